@@ -1,0 +1,13 @@
+# One test executable per file tests/test_*.cpp; each is registered with CTest through
+# gtest_discover_tests so that `ctest` reports every case.
+include(GoogleTest)
+file(GLOB CDPR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${CDPR_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE cdpr_core GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${CDPR_WARNINGS})
+  target_compile_definitions(${name} PRIVATE CDPR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                             CDPR_CLI="$<TARGET_FILE:cdpr>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

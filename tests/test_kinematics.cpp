@@ -1,0 +1,59 @@
+// Kinematics identities: the analytic Jacobian (paper eq. 5) against central finite
+// differences of the inverse kinematics (paper eq. 2).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "cdpr/kinematics.hpp"
+#include "cdpr/so3.hpp"
+#include "test_util.hpp"
+
+namespace cdpr {
+namespace {
+
+TEST(Kinematics, JacobianMatchesCentralFiniteDifferences) {
+  const RobotModel robot(default_robot_params());
+  std::mt19937_64 rng(20261213);
+  KinematicsData kd(robot), kp(robot), km(robot);
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Pose x = test::random_pose(rng);
+    inverse_kinematics(robot, x, kd);
+    for (int k = 0; k < 6; ++k) {
+      // Perturb along twist direction k: translation in the world, or a world-frame rotation
+      // R -> exp(h e_k) R, which is what the angular part of xdot means.
+      Pose xp = x, xm = x;
+      if (k < 3) {
+        xp.p_world[k] += h;
+        xm.p_world[k] -= h;
+      } else {
+        const Vec3 dphi = h * Vec3::Unit(k - 3);
+        xp.R_world_platform = exp_so3(dphi) * x.R_world_platform;
+        xm.R_world_platform = exp_so3(-dphi) * x.R_world_platform;
+      }
+      inverse_kinematics(robot, xp, kp);
+      inverse_kinematics(robot, xm, km);
+      const VecM fd = (kp.L - km.L) / (2.0 * h);
+      const VecM an = kd.J.col(k);
+      const double rel = (fd - an).norm() / std::max(an.norm(), 1e-3);
+      worst = std::max(worst, rel);
+    }
+  }
+  EXPECT_LT(worst, 1e-7);
+}
+
+TEST(Kinematics, LengthsMatchDefinition) {
+  const RobotModel robot(default_robot_params());
+  KinematicsData kd(robot);
+  inverse_kinematics(robot, Pose{}, kd);
+  // At home, every cable joins (±1, ±2, ±0.5) to (±0.1, ±0.1, ±0.1) of the same signs.
+  const double expected = Vec3(0.9, 1.9, 0.4).norm();
+  for (int i = 0; i < robot.num_cables(); ++i) EXPECT_NEAR(kd.L[i], expected, 1e-15);
+  // W t = -J^T t: equal tensions at home give zero net wrench by symmetry.
+  const VecM t = VecM::Constant(robot.num_cables(), 50.0);
+  EXPECT_LT((structure_matrix(kd) * t).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace cdpr

@@ -103,8 +103,7 @@ double JsonView::positive(const std::string& key) const {
 
 long JsonView::integer(const std::string& key) const {
   const JsonView v = at(key);
-  if (!v.raw().is_number_integer())
-    v.fail("expected an integer, got " + describe_json(v.raw()));
+  if (!v.raw().is_number_integer()) v.fail("expected an integer, got " + describe_json(v.raw()));
   return v.raw().get<long>();
 }
 

@@ -18,7 +18,7 @@ void inverse_kinematics(const RobotModel& robot, const Pose& pose, KinematicsDat
   d.E.noalias() = pose.R_world_platform * b;
   for (int i = 0; i < m; ++i) {
     const Vec3 li = pose.p_world + d.E.col(i) - a.col(i);  // paper eq. 1
-    const double Li = li.norm();                             // paper eq. 2
+    const double Li = li.norm();                           // paper eq. 2
     const Vec3 si = li / Li;
     d.l.col(i) = li;
     d.L[i] = Li;

@@ -25,8 +25,7 @@ bool finite3(const Vec3& v) { return v.allFinite(); }
 
 }  // namespace
 
-RobotModel::RobotModel(RobotParams params, const std::string& source)
-    : params_(std::move(params)) {
+RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(std::move(params)) {
   const auto& p = params_;
   const std::size_t m = p.frame_anchors_m.size();
   if (p.platform_anchors_m.size() != m)
@@ -163,8 +162,8 @@ Mat3 read_inertia(const JsonView& v) {
 RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   const JsonView root(j, source);
   root.require_object();
-  root.only_keys(
-      {"name", "frame", "platform", "cable_density_kg_per_m", "tension_N", "gravity_m_s2", "cables"});
+  root.only_keys({"name", "frame", "platform", "cable_density_kg_per_m", "tension_N",
+                  "gravity_m_s2", "cables"});
   RobotParams p;
   p.name = root.string_or("name", "robot");
 
@@ -199,7 +198,9 @@ RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   return RobotModel(std::move(p), source);
 }
 
-RobotModel load_robot(const std::string& path) { return robot_from_json(read_json_file(path), path); }
+RobotModel load_robot(const std::string& path) {
+  return robot_from_json(read_json_file(path), path);
+}
 
 nlohmann::json robot_to_json(const RobotModel& robot) {
   const auto& p = robot.params();

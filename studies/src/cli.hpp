@@ -10,8 +10,8 @@
 namespace cdpr::cli {
 
 struct Option {
-  std::string name;       ///< without the leading "--"
-  std::string value_name; ///< empty for a flag
+  std::string name;        ///< without the leading "--"
+  std::string value_name;  ///< empty for a flag
   std::string help;
   std::string default_value;
 };
@@ -36,9 +36,9 @@ class Args {
 
 struct Command {
   std::string name;
-  std::string summary;   ///< one line
-  std::string usage;     ///< e.g. "cdpr simulate CONFIG.json [options]"
-  std::string details;   ///< paragraphs after the usage line
+  std::string summary;  ///< one line
+  std::string usage;    ///< e.g. "cdpr simulate CONFIG.json [options]"
+  std::string details;  ///< paragraphs after the usage line
   std::vector<Option> options;
   std::function<int(const Args&)> run;
 

@@ -10,11 +10,11 @@ namespace cdpr {
 /// (one per thread), no allocation afterwards.
 struct KinematicsData {
   explicit KinematicsData(const RobotModel& robot);
-  Mat3M E;   ///< 3 x m, E_i = R b_i (world)
-  Mat3M l;   ///< 3 x m, l_i = p + E_i - a_i
-  VecM L;    ///< m, cable lengths |l_i| (m)
-  Mat3M s;   ///< 3 x m, unit vectors s_i = l_i / L_i (A_i -> B_i)
-  MatM6 J;   ///< m x 6, row i = [s_i^T, (E_i x s_i)^T], so Ldot = J xdot
+  Mat3M E;  ///< 3 x m, E_i = R b_i (world)
+  Mat3M l;  ///< 3 x m, l_i = p + E_i - a_i
+  VecM L;   ///< m, cable lengths |l_i| (m)
+  Mat3M s;  ///< 3 x m, unit vectors s_i = l_i / L_i (A_i -> B_i)
+  MatM6 J;  ///< m x 6, row i = [s_i^T, (E_i x s_i)^T], so Ldot = J xdot
 };
 
 /// Fills E, l, L, s and J of `d` at `pose`.

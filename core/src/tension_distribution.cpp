@@ -1,0 +1,372 @@
+// Redundancy resolution: input checks, the shared factorisation of W, the closed-form baselines
+// and the dispatcher. The exact polygon method is in tension_polygon.cpp, the active-set QP in
+// tension_active_set.cpp, the Ceres reference in tension_reference.cpp.
+#include "cdpr/tension_distribution.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cdpr {
+namespace {
+
+// Bounds are checked with a tolerance of kRelTol * max(1, |t_min|, |t_max|): well above the
+// rounding of t0 + N lambda (~1e-13 N for 500 N tensions), far below anything physical.
+constexpr double kRelTol = 1e-11;
+
+double bound_tol(double t_min, double t_max) {
+  return kRelTol * std::max({1.0, std::abs(t_min), std::abs(t_max)});
+}
+
+double max_violation(const VecM& t, double t_min, double t_max) {
+  double v = 0.0;
+  for (int i = 0; i < t.size(); ++i) v = std::max({v, t_min - t[i], t[i] - t_max});
+  return v;
+}
+
+bool all_finite(const VecM& v) {
+  for (int i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+bool inputs_finite(const Mat6M& W, const Vec6& F) {
+  for (int j = 0; j < W.cols(); ++j)
+    for (int k = 0; k < 6; ++k)
+      if (!std::isfinite(W(k, j))) return false;
+  for (int k = 0; k < 6; ++k)
+    if (!std::isfinite(F[k])) return false;
+  return true;
+}
+
+// Common checks. Fills t with the fallback and returns false (with `res` set) on bad input.
+bool check_inputs(const Mat6M& W, double t_min, double t_max, VecM& t, TdResult& res) {
+  const int m = static_cast<int>(W.cols());
+  const bool bounds_ok = std::isfinite(t_min) && std::isfinite(t_max) && t_min <= t_max;
+  t.setConstant(m, std::isfinite(t_min) ? t_min : 0.0);
+  if (!bounds_ok || m == 0) {
+    res.status = TdStatus::InvalidInput;
+    return false;
+  }
+  return true;
+}
+
+// t_i + (F - W t) spread by W^+: the closed form of Pott 2009 on the cables in `free_idx`, with
+// the others fixed at t[i]. Returns false if W restricted to the free cables is rank-deficient.
+bool closed_form_on(const Mat6M& W, const Vec6& F, double t_mid, const int* free_idx, int nfree,
+                    VecM& t) {
+  Mat6M Wf(6, nfree);
+  VecM tf(nfree);
+  for (int k = 0; k < nfree; ++k) {
+    Wf.col(k) = W.col(free_idx[k]);
+    t[free_idx[k]] = t_mid;
+  }
+  const Vec6 rhs = F - W * t;  // t holds t_mid on the free cables, the fixed bounds elsewhere
+  detail::WFactor f;
+  if (!detail::factor_w(Wf, f, false)) return false;
+  detail::min_norm_solution(f, rhs, tf);
+  for (int k = 0; k < nfree; ++k) t[free_idx[k]] += tf[k];
+  return true;
+}
+
+TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, double t_min, double t_max, double tol,
+                              VecM& t, int& iterations) {
+  const int m = static_cast<int>(W.cols());
+  const double t_mid = 0.5 * (t_min + t_max);
+  int free_idx[kMaxCables];
+  int nfree = m;
+  for (int i = 0; i < m; ++i) free_idx[i] = i;
+  t.setConstant(m, t_mid);
+  iterations = 0;
+  while (true) {
+    ++iterations;
+    if (!closed_form_on(W, F, t_mid, free_idx, nfree, t)) return TdStatus::Infeasible;
+    // Pott 2013: the free cable that violates its bound most is fixed at that bound and the
+    // closed form is applied again to the others, as long as they still span the wrench space.
+    int worst = -1;
+    double worst_v = tol;
+    for (int k = 0; k < nfree; ++k) {
+      const double v = std::max(t_min - t[free_idx[k]], t[free_idx[k]] - t_max);
+      if (v > worst_v) {
+        worst_v = v;
+        worst = k;
+      }
+    }
+    if (worst < 0) return TdStatus::Feasible;
+    if (nfree <= 6) return TdStatus::Infeasible;  // no redundancy left to shift tension with
+    const int i = free_idx[worst];
+    t[i] = t[i] < t_min ? t_min : t_max;
+    for (int k = worst; k + 1 < nfree; ++k) free_idx[k] = free_idx[k + 1];
+    --nfree;
+  }
+}
+
+// Solves the null-space problem min |lambda| s.t. t_min <= base + N lambda <= t_max. On success
+// `t` = base + N lambda. On failure `t` = the compromise (documented in the header).
+TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, double t_min, double t_max,
+                          const VecM& base, VecM& t, int& iterations) {
+  const int r = f.r;
+  t = base;
+  iterations = 0;
+  if (r == 0) {
+    return max_violation(base, t_min, t_max) <= bound_tol(t_min, t_max) ? TdStatus::Optimal
+                                                                        : TdStatus::Infeasible;
+  }
+  if (method == TdMethod::ExactPolygon && r == 2) {
+    Eigen::Vector2d lam;
+    if (detail::nearest_in_polygon(base, f.N, t_min, t_max, lam)) {
+      t.noalias() += f.N.leftCols<2>() * lam;
+      return TdStatus::Optimal;
+    }
+    Vec6 l6;
+    detail::max_uniform_slack(base, f.N, r, t_min, t_max, l6);
+    t.noalias() += f.N.leftCols<2>() * l6.head<2>();
+    return TdStatus::Infeasible;
+  }
+  Vec6 lam;
+  const detail::QpOutcome out =
+      detail::nearest_active_set(base, f.N, r, t_min, t_max, lam, iterations);
+  if (out == detail::QpOutcome::Infeasible && r <= 3)
+    detail::max_uniform_slack(base, f.N, r, t_min, t_max, lam);
+  t.noalias() += f.N.leftCols(r) * lam.head(r);
+  switch (out) {
+    case detail::QpOutcome::Optimal:
+      return TdStatus::Optimal;
+    case detail::QpOutcome::Infeasible:
+      return TdStatus::Infeasible;
+    default:
+      return TdStatus::NotConverged;
+  }
+}
+
+void finish(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t, TdResult& res) {
+  if (!all_finite(t)) {  // safety net: never hand NaN to a controller
+    t.setConstant(W.cols(), t_min);
+    res.status = TdStatus::Degenerate;
+  }
+  res.residual_N = (W * t - F).norm();
+  res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+}
+
+}  // namespace
+
+namespace detail {
+
+bool factor_w(const Mat6M& W, WFactor& f, bool want_null) {
+  const int m = static_cast<int>(W.cols());
+  f.m = m;
+  f.r = m - 6;
+  f.full_rank = false;
+  if (m < 6) return false;
+  f.qr = W.transpose();  // A = W^T (m x 6) = Q [R; 0]
+  MatM6& A = f.qr;
+  // Householder QR (LAPACK dgeqr2 conventions: H_k = I - tau_k v_k v_k^T, v_k(k) = 1).
+  for (int k = 0; k < 6; ++k) {
+    const double alpha = A(k, k);
+    const double xnorm = A.col(k).segment(k + 1, m - k - 1).norm();
+    if (xnorm == 0.0) {
+      f.tau[k] = 0.0;
+      f.rdiag[k] = alpha;
+      continue;
+    }
+    const double beta = -std::copysign(std::hypot(alpha, xnorm), alpha);
+    f.tau[k] = (beta - alpha) / beta;
+    A.col(k).segment(k + 1, m - k - 1) /= (alpha - beta);
+    A(k, k) = beta;
+    f.rdiag[k] = beta;
+    for (int j = k + 1; j < 6; ++j) {
+      const double w =
+          A(k, j) + A.col(k).segment(k + 1, m - k - 1).dot(A.col(j).segment(k + 1, m - k - 1));
+      A(k, j) -= f.tau[k] * w;
+      A.col(j).segment(k + 1, m - k - 1) -= (f.tau[k] * w) * A.col(k).segment(k + 1, m - k - 1);
+    }
+  }
+  const double dmax = f.rdiag.cwiseAbs().maxCoeff();
+  const double dmin = f.rdiag.cwiseAbs().minCoeff();
+  // Without pivoting, |R_kk| bounds the conditioning from below: a rank-deficient W always
+  // shows a (numerically) zero diagonal entry.
+  f.full_rank = dmax > 0.0 && std::isfinite(dmax) && dmin > 1e-9 * dmax;
+  if (!f.full_rank) return false;
+  if (want_null) {
+    // N = Q [0; I_r]: apply H_5 ... H_0 to the unit vectors e_6 .. e_{m-1}.
+    f.N.setZero(m, f.r);
+    for (int j = 0; j < f.r; ++j) {
+      auto x = f.N.col(j);
+      x[6 + j] = 1.0;
+      for (int k = 5; k >= 0; --k) {
+        if (f.tau[k] == 0.0) continue;
+        const double w = x[k] + A.col(k).segment(k + 1, m - k - 1).dot(x.segment(k + 1, m - k - 1));
+        x[k] -= f.tau[k] * w;
+        x.segment(k + 1, m - k - 1) -= (f.tau[k] * w) * A.col(k).segment(k + 1, m - k - 1);
+      }
+    }
+  }
+  return true;
+}
+
+void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0) {
+  // W = [R^T 0] Q^T, so W t = F with minimum |t| is t = Q [R^-T F; 0].
+  const int m = f.m;
+  const MatM6& A = f.qr;
+  Vec6 y;
+  for (int k = 0; k < 6; ++k) {  // forward substitution with R^T (lower triangular)
+    double s = F[k];
+    for (int j = 0; j < k; ++j) s -= A(j, k) * y[j];
+    y[k] = s / A(k, k);
+  }
+  t0.setZero(m);
+  t0.head<6>() = y;
+  for (int k = 5; k >= 0; --k) {
+    if (f.tau[k] == 0.0) continue;
+    const double w = t0[k] + A.col(k).segment(k + 1, m - k - 1).dot(t0.segment(k + 1, m - k - 1));
+    t0[k] -= f.tau[k] * w;
+    t0.segment(k + 1, m - k - 1) -= (f.tau[k] * w) * A.col(k).segment(k + 1, m - k - 1);
+  }
+}
+
+}  // namespace detail
+
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
+                             double t_max, VecM& t) {
+  TdResult res;
+  if (!check_inputs(W, t_min, t_max, t, res)) return res;
+  if (!inputs_finite(W, F)) {
+    res.status = TdStatus::InvalidInput;
+    return res;
+  }
+  if (method == TdMethod::Reference) {
+    res = detail::reference_solve(W, F, t_min, t_max, t);
+    finish(W, F, t_min, t_max, t, res);
+    return res;
+  }
+  const bool need_null = method == TdMethod::ExactPolygon || method == TdMethod::ActiveSetQP;
+  detail::WFactor f;
+  if (!detail::factor_w(W, f, need_null)) {
+    res.status = TdStatus::Degenerate;
+    finish(W, F, t_min, t_max, t, res);
+    return res;
+  }
+  const double tol = bound_tol(t_min, t_max);
+  switch (method) {
+    case TdMethod::PseudoInverse:
+      detail::min_norm_solution(f, F, t);
+      // The unconstrained minimum-norm solution is the constrained optimum when it is feasible.
+      res.status = max_violation(t, t_min, t_max) <= tol ? TdStatus::Optimal : TdStatus::Infeasible;
+      res.iterations = 1;
+      break;
+    case TdMethod::ClosedForm: {
+      const double t_mid = 0.5 * (t_min + t_max);
+      VecM tp;
+      detail::min_norm_solution(f, F - W * VecM::Constant(f.m, t_mid), tp);
+      t = VecM::Constant(f.m, t_mid) + tp;
+      res.status =
+          max_violation(t, t_min, t_max) <= tol ? TdStatus::Feasible : TdStatus::Infeasible;
+      res.iterations = 1;
+      break;
+    }
+    case TdMethod::ImprovedClosedForm:
+      res.status = improved_closed_form(W, F, t_min, t_max, tol, t, res.iterations);
+      break;
+    default: {  // ExactPolygon, ActiveSetQP
+      VecM t0;
+      detail::min_norm_solution(f, F, t0);
+      // t0 is orthogonal to null(W) and N orthonormal: |t0 + N lambda|^2 = |t0|^2 + |lambda|^2,
+      // so the minimum-norm tensions are the feasible lambda nearest the origin.
+      res.status = solve_null_space(method, f, t_min, t_max, t0, t, res.iterations);
+      break;
+    }
+  }
+  finish(W, F, t_min, t_max, t, res);
+  return res;
+}
+
+TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t) {
+  TdResult res;
+  const int m = static_cast<int>(W.cols());
+  const bool t_ok = t.size() == m && all_finite(t);
+  const VecM t_in = t;
+  if (!check_inputs(W, t_min, t_max, t, res)) return res;
+  if (!t_ok || !inputs_finite(W, Vec6::Zero())) {
+    res.status = TdStatus::InvalidInput;
+    return res;
+  }
+  detail::WFactor f;
+  if (!detail::factor_w(W, f, true)) {
+    t = t_in;  // nothing can be shifted; leave the controller's tensions as they were
+    res.status = TdStatus::Degenerate;
+    res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+    return res;
+  }
+  // Same geometry as the exact method with the base point t_in instead of W^+ F: the shift
+  // dt = N lambda has |dt| = |lambda|, so the answer is the feasible lambda nearest the origin.
+  res.status = solve_null_space(TdMethod::ExactPolygon, f, t_min, t_max, t_in, t, res.iterations);
+  if (!all_finite(t)) {
+    t = t_in;
+    res.status = TdStatus::Degenerate;
+  }
+  res.residual_N = (W * (t - t_in)).norm();
+  res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+  return res;
+}
+
+double tension_slack(const Mat6M& W, const Vec6& F, double t_min, double t_max) {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  if (!std::isfinite(t_min) || !std::isfinite(t_max) || t_min > t_max || !inputs_finite(W, F))
+    return kNone;
+  detail::WFactor f;
+  if (!detail::factor_w(W, f, true) || f.r > 4) return kNone;
+  VecM t0;
+  detail::min_norm_solution(f, F, t0);
+  Vec6 lam;
+  return detail::max_uniform_slack(t0, f.N, f.r, t_min, t_max, lam);
+}
+
+const char* to_string(TdMethod method) {
+  switch (method) {
+    case TdMethod::PseudoInverse:
+      return "pseudo_inverse";
+    case TdMethod::ClosedForm:
+      return "closed_form";
+    case TdMethod::ImprovedClosedForm:
+      return "improved_closed_form";
+    case TdMethod::ExactPolygon:
+      return "exact";
+    case TdMethod::ActiveSetQP:
+      return "active_set";
+    case TdMethod::Reference:
+      return "reference";
+  }
+  return "unknown";
+}
+
+const char* to_string(TdStatus status) {
+  switch (status) {
+    case TdStatus::Optimal:
+      return "optimal";
+    case TdStatus::Feasible:
+      return "feasible";
+    case TdStatus::Infeasible:
+      return "infeasible";
+    case TdStatus::Degenerate:
+      return "degenerate";
+    case TdStatus::InvalidInput:
+      return "invalid_input";
+    case TdStatus::NotConverged:
+      return "not_converged";
+  }
+  return "unknown";
+}
+
+bool parse_td_method(const std::string& name, TdMethod& method) {
+  static constexpr TdMethod kAll[] = {TdMethod::PseudoInverse,      TdMethod::ClosedForm,
+                                      TdMethod::ImprovedClosedForm, TdMethod::ExactPolygon,
+                                      TdMethod::ActiveSetQP,        TdMethod::Reference};
+  for (TdMethod mth : kAll)
+    if (name == to_string(mth)) {
+      method = mth;
+      return true;
+    }
+  return false;
+}
+
+}  // namespace cdpr

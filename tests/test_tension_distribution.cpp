@@ -1,0 +1,326 @@
+// Tension distribution identities on seeded random poses of the default robot:
+//   W t = F and the bounds wherever a method reports success; the exact polygon method, the
+//   active-set QP and the Ceres reference agree (tensions and verdict); the closed forms never
+//   claim a bound-violating solution; bad input gives a status and finite tensions; the
+//   tension guard keeps the wrench and restores the bounds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "cdpr/kinematics.hpp"
+#include "cdpr/tension_distribution.hpp"
+#include "test_util.hpp"
+
+namespace cdpr {
+namespace {
+
+struct Case {
+  Mat6M W;
+  Vec6 F;
+};
+
+// Gravity wrench [0, 0, m g, 0, 0, 0] (m = 5 kg) plus a disturbance whose size is drawn per case
+// up to 150 N / 15 N m, so that a good share of the cases lie beyond the feasible set.
+std::vector<Case> make_cases(int n, std::uint64_t seed) {
+  const RobotModel robot(default_robot_params());
+  KinematicsData kd(robot);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::vector<Case> cases(static_cast<std::size_t>(n));
+  for (auto& c : cases) {
+    inverse_kinematics(robot, test::random_pose(rng), kd);
+    c.W = structure_matrix(kd);
+    const double amp = u01(rng);
+    Vec6 d = test::random_vec6(rng, 1.0);
+    d.head<3>() *= 150.0 * amp;
+    d.tail<3>() *= 15.0 * amp;
+    c.F = Vec6(0, 0, 5.0 * kGravity_m_s2, 0, 0, 0) + d;
+  }
+  return cases;
+}
+
+constexpr double kTmin = 10.0, kTmax = 500.0;
+constexpr double kWrenchTol = 1e-9, kBoundTol = 1e-8, kAgreeTol = 1e-6;
+
+double violation(const VecM& t) {
+  double v = 0.0;
+  for (int i = 0; i < t.size(); ++i) v = std::max({v, kTmin - t[i], t[i] - kTmax});
+  return v;
+}
+
+bool finite(const VecM& t) { return t.allFinite(); }
+
+const std::vector<Case>& cases10k() {
+  static const std::vector<Case> c = make_cases(10000, 20261213);
+  return c;
+}
+
+TEST(TensionDistribution, SuccessMeansWrenchAndBoundsHold) {
+  const TdMethod methods[] = {TdMethod::PseudoInverse, TdMethod::ClosedForm,
+                              TdMethod::ImprovedClosedForm, TdMethod::ExactPolygon,
+                              TdMethod::ActiveSetQP};
+  for (TdMethod mth : methods) {
+    int ok = 0;
+    for (const Case& c : cases10k()) {
+      VecM t;
+      const TdResult r = distribute_tensions(mth, c.W, c.F, kTmin, kTmax, t);
+      ASSERT_EQ(t.size(), 8);
+      ASSERT_TRUE(finite(t)) << to_string(mth);
+      const double res = (c.W * t - c.F).norm();
+      EXPECT_NEAR(r.residual_N, res, 1e-12);
+      EXPECT_NEAR(r.bound_violation_N, violation(t), 1e-12);
+      if (td_success(r.status)) {
+        ++ok;
+        EXPECT_LT(res, kWrenchTol) << to_string(mth);
+        EXPECT_LT(violation(t), kBoundTol) << to_string(mth);
+      } else {
+        EXPECT_EQ(r.status, TdStatus::Infeasible) << to_string(mth);
+        if (mth != TdMethod::ImprovedClosedForm) {  // its rank-loss exit is no compromise
+          // Every non-reference compromise keeps the wrench and reports its bound violation.
+          EXPECT_LT(res, kWrenchTol) << to_string(mth);
+          EXPECT_GT(r.bound_violation_N, 0.0) << to_string(mth);
+        }
+      }
+    }
+    std::printf("%-22s success on %5d / %zu cases\n", to_string(mth), ok, cases10k().size());
+  }
+}
+
+TEST(TensionDistribution, ExactAndActiveSetAgreeAndDominateBaselines) {
+  int feasible = 0, infeasible = 0;
+  for (const Case& c : cases10k()) {
+    VecM te, ta, tp, tc, ti;
+    const TdResult re = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, te);
+    const TdResult ra = distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, kTmin, kTmax, ta);
+    const TdResult rp = distribute_tensions(TdMethod::PseudoInverse, c.W, c.F, kTmin, kTmax, tp);
+    const TdResult rc = distribute_tensions(TdMethod::ClosedForm, c.W, c.F, kTmin, kTmax, tc);
+    const TdResult ri =
+        distribute_tensions(TdMethod::ImprovedClosedForm, c.W, c.F, kTmin, kTmax, ti);
+    ASSERT_EQ(re.status == TdStatus::Optimal, ra.status == TdStatus::Optimal);
+    if (re.status == TdStatus::Optimal) {
+      ++feasible;
+      EXPECT_LT((te - ta).cwiseAbs().maxCoeff(), kAgreeTol);
+      // Any feasible solution has a norm no smaller than the optimum.
+      if (td_success(rc.status)) {
+        EXPECT_LE(te.norm(), tc.norm() + 1e-9);
+      }
+      if (td_success(ri.status)) {
+        EXPECT_LE(te.norm(), ti.norm() + 1e-9);
+      }
+      if (td_success(rp.status)) {
+        EXPECT_LT((te - tp).cwiseAbs().maxCoeff(), kAgreeTol);
+      }
+    } else {
+      ++infeasible;
+      EXPECT_EQ(re.status, TdStatus::Infeasible);
+      // A baseline that found tensions would prove the polygon non-empty.
+      EXPECT_FALSE(td_success(rp.status));
+      EXPECT_FALSE(td_success(rc.status));
+      EXPECT_FALSE(td_success(ri.status));
+    }
+    // Pott's improved closed form starts from the closed form: it cannot find fewer.
+    if (td_success(rc.status)) {
+      EXPECT_TRUE(td_success(ri.status));
+    }
+  }
+  std::printf("exact: %d feasible, %d infeasible\n", feasible, infeasible);
+  // Both verdicts must be well represented, or the agreement above proves little.
+  EXPECT_GT(feasible, 1000);
+  EXPECT_GT(infeasible, 1000);
+}
+
+// The Ceres reference costs ~0.2 ms per solve: all 10,000 cases take about 2 s.
+TEST(TensionDistribution, ExactMatchesCeresReference) {
+  int both = 0;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < cases10k().size(); ++k) {
+    const Case& c = cases10k()[k];
+    VecM te, tr;
+    const TdResult re = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, te);
+    const TdResult rr = distribute_tensions(TdMethod::Reference, c.W, c.F, kTmin, kTmax, tr);
+    ASSERT_TRUE(finite(tr));
+    EXPECT_LT(violation(tr), kBoundTol);
+    ASSERT_EQ(re.status == TdStatus::Optimal, rr.status == TdStatus::Optimal)
+        << "case " << k << " exact " << to_string(re.status) << " reference "
+        << to_string(rr.status) << " ref residual " << rr.residual_N << " exact violation "
+        << re.bound_violation_N;
+    if (rr.status == TdStatus::Optimal) {
+      ++both;
+      EXPECT_LT(rr.residual_N, kWrenchTol);
+      worst = std::max(worst, (te - tr).cwiseAbs().maxCoeff());
+    }
+  }
+  std::printf("reference: %d feasible of %zu, worst |t_exact - t_ref| = %.3g N\n", both,
+              cases10k().size(), worst);
+  EXPECT_LT(worst, kAgreeTol);
+  EXPECT_GT(both, 1000);
+}
+
+// W with one cable removed (m = 7) or with an extra cable (m = 9, 10): the active set and the
+// exact entry point (which falls back to it) against the reference.
+TEST(TensionDistribution, ActiveSetMatchesReferenceForOtherCableCounts) {
+  std::mt19937_64 rng(7);
+  const auto& all = cases10k();
+  for (int m : {7, 9, 10}) {
+    int feasible = 0;
+    for (int k = 0; k < 300; ++k) {
+      const Case& c = all[static_cast<std::size_t>(k)];
+      Mat6M W(6, m);
+      for (int j = 0; j < std::min(m, 8); ++j) W.col(j) = c.W.col(j);
+      for (int j = 8; j < m; ++j) {  // a cable pulling the platform centre toward a random point
+        Vec6 w = Vec6::Zero();
+        w.head<3>() = test::random_vec6(rng, 1.0).head<3>().normalized();
+        W.col(j) = w;
+      }
+      VecM ta, tr;
+      const TdResult ra = distribute_tensions(TdMethod::ActiveSetQP, W, c.F, kTmin, kTmax, ta);
+      const TdResult rr = distribute_tensions(TdMethod::Reference, W, c.F, kTmin, kTmax, tr);
+      ASSERT_EQ(ta.size(), m);
+      ASSERT_EQ(ra.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << "m " << m;
+      if (ra.status == TdStatus::Optimal) {
+        ++feasible;
+        EXPECT_LT(ra.residual_N, kWrenchTol);
+        EXPECT_LT(violation(ta), kBoundTol);
+        EXPECT_LT((ta - tr).cwiseAbs().maxCoeff(), kAgreeTol) << "m " << m;
+      } else {
+        EXPECT_LT(ra.residual_N, kWrenchTol);  // compromise keeps the wrench
+      }
+    }
+    EXPECT_GT(feasible, 30) << "m " << m;
+  }
+}
+
+TEST(TensionDistribution, DegenerateAndNonFiniteInputsGiveStatus) {
+  const Case& c = cases10k()[0];
+  const TdMethod methods[] = {TdMethod::PseudoInverse,      TdMethod::ClosedForm,
+                              TdMethod::ImprovedClosedForm, TdMethod::ExactPolygon,
+                              TdMethod::ActiveSetQP,        TdMethod::Reference};
+  Mat6M rank5 = c.W;
+  rank5.row(5) = 2.0 * rank5.row(4);  // dependent rows: rank 5
+  Mat6M planar = c.W;
+  planar.row(2).setZero();  // no cable can pull along z
+  const Mat6M five = c.W.leftCols(5);
+  Mat6M nanW = c.W;
+  nanW(3, 2) = std::numeric_limits<double>::quiet_NaN();
+  Vec6 infF = c.F;
+  infF[1] = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (TdMethod mth : methods) {
+    VecM t;
+    EXPECT_EQ(distribute_tensions(mth, rank5, c.F, kTmin, kTmax, t).status, TdStatus::Degenerate);
+    EXPECT_TRUE(finite(t));
+    EXPECT_EQ(distribute_tensions(mth, planar, c.F, kTmin, kTmax, t).status, TdStatus::Degenerate);
+    EXPECT_TRUE(finite(t));
+    EXPECT_EQ(distribute_tensions(mth, five, c.F, kTmin, kTmax, t).status, TdStatus::Degenerate);
+    EXPECT_EQ(t.size(), 5);
+    EXPECT_TRUE(finite(t));
+    EXPECT_EQ(distribute_tensions(mth, nanW, c.F, kTmin, kTmax, t).status, TdStatus::InvalidInput);
+    EXPECT_TRUE(finite(t));
+    EXPECT_EQ(distribute_tensions(mth, c.W, infF, kTmin, kTmax, t).status, TdStatus::InvalidInput);
+    EXPECT_TRUE(finite(t));
+    EXPECT_EQ(distribute_tensions(mth, c.W, c.F, nan, kTmax, t).status, TdStatus::InvalidInput);
+    EXPECT_TRUE(finite(t));
+    EXPECT_EQ(distribute_tensions(mth, c.W, c.F, kTmax, kTmin, t).status, TdStatus::InvalidInput);
+    EXPECT_TRUE(finite(t));
+  }
+  VecM t = VecM::Constant(8, 20.0);
+  t[3] = nan;
+  EXPECT_EQ(guard_tensions(c.W, kTmin, kTmax, t).status, TdStatus::InvalidInput);
+  EXPECT_TRUE(finite(t));
+  t = VecM::Constant(8, 20.0);
+  EXPECT_EQ(guard_tensions(rank5, kTmin, kTmax, t).status, TdStatus::Degenerate);
+  EXPECT_TRUE(finite(t));
+  EXPECT_EQ(tension_slack(rank5, c.F, kTmin, kTmax), -std::numeric_limits<double>::infinity());
+}
+
+// The controllers' use: optimal tensions for the model wrench plus a joint-space PD term that
+// may push some cables below t_min.
+TEST(TensionGuard, KeepsWrenchAndRestoresBounds) {
+  std::mt19937_64 rng(99);
+  int restored = 0, infeasible = 0, untouched = 0;
+  for (std::size_t k = 0; k < 10000; ++k) {
+    const Case& c = cases10k()[k];
+    VecM t0;
+    if (distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, t0).status !=
+        TdStatus::Optimal)
+      continue;
+    VecM t = t0;
+    for (int i = 0; i < t.size(); ++i) t[i] += 40.0 * test::random_vec6(rng, 1.0)[0];
+    const VecM t_in = t;
+    const Vec6 w_in = c.W * t_in;
+    const TdResult r = guard_tensions(c.W, kTmin, kTmax, t);
+    ASSERT_TRUE(finite(t));
+    EXPECT_LT((c.W * t - w_in).norm(), kWrenchTol);
+    EXPECT_NEAR(r.residual_N, (c.W * (t - t_in)).norm(), 1e-12);
+    // Same verdict as distributing the wrench of t_in from scratch.
+    VecM tf;
+    const TdResult rf = distribute_tensions(TdMethod::ActiveSetQP, c.W, w_in, kTmin, kTmax, tf);
+    ASSERT_EQ(r.status == TdStatus::Optimal, rf.status == TdStatus::Optimal);
+    if (r.status == TdStatus::Optimal) {
+      EXPECT_LT(violation(t), kBoundTol);
+      if (violation(t_in) == 0.0) {
+        ++untouched;
+        EXPECT_EQ(t, t_in);  // already within bounds: no shift
+      } else {
+        ++restored;
+      }
+      // Minimal shift: the guard's |dt| is no larger than the shift to the min-norm solution.
+      EXPECT_LE((t - t_in).norm(), (tf - t_in).norm() + 1e-9);
+    } else {
+      ++infeasible;
+      EXPECT_GT(r.bound_violation_N, 0.0);
+    }
+  }
+  std::printf("guard: %d restored, %d already feasible, %d infeasible\n", restored, untouched,
+              infeasible);
+  EXPECT_GT(restored, 1000);
+}
+
+// The uniform slack s: the bounds shrunk by s (less a hair) are still feasible, shrunk by a bit
+// more they are not; and an infeasible wrench's exact compromise violates the bounds by -s.
+TEST(TensionSlack, IsTheLargestFeasibleShrinkOfTheBounds) {
+  int pos = 0, neg = 0;
+  for (std::size_t k = 0; k < 2000; ++k) {
+    const Case& c = cases10k()[k];
+    const double s = tension_slack(c.W, c.F, kTmin, kTmax);
+    ASSERT_TRUE(std::isfinite(s));
+    VecM t;
+    const TdResult r = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, t);
+    if (s > 1e-6) {
+      ++pos;
+      EXPECT_EQ(r.status, TdStatus::Optimal);
+      EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin + s - 1e-7,
+                                    kTmax - s + 1e-7, t)
+                    .status,
+                TdStatus::Optimal);
+      EXPECT_EQ(distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, kTmin + s + 1e-5,
+                                    kTmax - s - 1e-5, t)
+                    .status,
+                TdStatus::Infeasible);
+    } else if (s < -1e-6) {
+      ++neg;
+      EXPECT_EQ(r.status, TdStatus::Infeasible);
+      EXPECT_NEAR(r.bound_violation_N, -s, 1e-9);
+    }
+  }
+  EXPECT_GT(pos, 200);
+  EXPECT_GT(neg, 200);
+}
+
+TEST(TensionDistribution, MethodNamesRoundTrip) {
+  for (const char* name : {"pseudo_inverse", "closed_form", "improved_closed_form", "exact",
+                           "active_set", "reference"}) {
+    TdMethod m = TdMethod::PseudoInverse;
+    ASSERT_TRUE(parse_td_method(name, m)) << name;
+    EXPECT_STREQ(to_string(m), name);
+  }
+  TdMethod m = TdMethod::ActiveSetQP;
+  EXPECT_FALSE(parse_td_method("Exact", m));
+  EXPECT_EQ(m, TdMethod::ActiveSetQP);
+}
+
+}  // namespace
+}  // namespace cdpr

@@ -96,35 +96,48 @@ void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const
   const double rho = robot.cable_density_kg_per_m();
   if (!(cables.inertia || cables.weight) || rho == 0.0) return;
   const int n = robot.num_cables();
+  // With Mc = (rho L / 3)(I + 2 s s^T) and Gamma^T s = j (row i of J, transposed):
+  //   Gamma^T Mc Gamma = w (Gamma^T Gamma + 2 j j^T),  w = rho L / 3,
+  //   Gamma^T Gamma = [I, -[E]x; [E]x, |E|^2 I - E E^T],
+  // so the sums over cables need only a few scalars and 3-vectors plus J^T diag(2w) J.
+  double sw = 0.0;
+  Vec3 swE = Vec3::Zero();
+  Mat3 swEE = Mat3::Zero();
+  VecM w2(n);
   for (int i = 0; i < n; ++i) {
     const Vec3 s = d.kin.s.col(i);
     const Vec3 E = d.kin.E.col(i);
     const double L = d.kin.L[i];
-    const Mat3 ss = s * s.transpose();
-    const Mat3 P = Mat3::Identity() - ss;
-    const Mat3 Ex = skew(E);
     if (cables.inertia) {
-      const Mat3 Mc = rho * L * (ss + P / 3.0);
+      const double wi = rho * L / 3.0;
+      sw += wi;
+      swE += wi * E;
+      swEE += wi * (E.squaredNorm() * Mat3::Identity() - E * E.transpose());
+      w2[i] = 2.0 * wi;
       const Vec3 vB = v + w.cross(E);
       const double Ld = d.Ldot[i];
       const Vec3 vperp = vB - Ld * s;
-      // M += Gamma^T Mc Gamma, Gamma = [I, -Ex].
-      const Mat3 McEx = Mc * Ex;
-      d.M.topLeftCorner<3, 3>() += Mc;
-      d.M.topRightCorner<3, 3>() -= McEx;
-      d.M.bottomLeftCorner<3, 3>() += Ex * Mc;
-      d.M.bottomRightCorner<3, 3>() -= Ex * McEx;
-      // A force -fv on the platform enters the left-hand side as +Gamma^T fv.
-      const Vec3 fv =
-          Mc * w.cross(w.cross(E)) + 0.5 * rho * vperp.squaredNorm() * s + (rho / 3.0) * Ld * vperp;
+      const Vec3 u = w.cross(w.cross(E));  // a_B = Gamma xddot + u
+      // The cable pushes -fv on the platform, so +Gamma^T fv joins H on the left-hand side.
+      const Vec3 fv = wi * (u + 2.0 * s.dot(u) * s) + 0.5 * rho * vperp.squaredNorm() * s +
+                      (rho / 3.0) * Ld * vperp;
       d.H.head<3>() += fv;
       d.H.tail<3>() += E.cross(fv);
     }
     if (cables.weight) {
-      const Vec3 fw = rho * L * (ss + 0.5 * P) * g;  // half the transverse weight, all the axial
+      // All of the axial weight and half of the transverse weight reach the platform.
+      const Vec3 fw = rho * L * (g.dot(s) * s + 0.5 * (g - g.dot(s) * s));
       d.G.head<3>() -= fw;
       d.G.tail<3>() -= E.cross(fw);
     }
+  }
+  if (cables.inertia) {
+    const Mat3 Sx = skew(swE);
+    d.M.topLeftCorner<3, 3>().diagonal().array() += sw;
+    d.M.topRightCorner<3, 3>() -= Sx;
+    d.M.bottomLeftCorner<3, 3>() += Sx;
+    d.M.bottomRightCorner<3, 3>() += swEE;
+    d.M.noalias() += d.kin.J.transpose() * w2.asDiagonal() * d.kin.J;
   }
 }
 

@@ -153,8 +153,9 @@ const ControlOutput& Controller::compute(const Measurement& y, const Reference& 
       if (!td_success(g.status)) out_.flags |= kGuardInfeasible;
     }
   }
-  if (out_.tensions_N.minCoeff() < tmin - 1e-9) out_.flags |= kBelowMin;
-  if (out_.tensions_N.maxCoeff() > tmax + 1e-9) out_.flags |= kAboveMax;
+  // 1 uN: below any physical meaning, above the solvers' rounding at the bounds.
+  if (out_.tensions_N.minCoeff() < tmin - kTensionTolerance_N) out_.flags |= kBelowMin;
+  if (out_.tensions_N.maxCoeff() > tmax + kTensionTolerance_N) out_.flags |= kAboveMax;
   return out_;
 }
 

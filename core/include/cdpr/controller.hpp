@@ -57,6 +57,9 @@ struct Measurement {
   VecM Ldot;  ///< m, measured cable rates
 };
 
+/// Tolerance for "below t_min" / "above t_max" in flags and metrics (N).
+inline constexpr double kTensionTolerance_N = 1e-6;
+
 /// Bit flags in ControlOutput::flags.
 enum ControlFlag : unsigned {
   kTdInfeasible = 1u << 0,     ///< the requested wrench is outside the feasible set

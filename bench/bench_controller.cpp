@@ -1,0 +1,100 @@
+// Control step of each controller, one RK4 step with continuous integrated control, and the
+// paper's whole helix run. Targets: integrated step <= 1 us, RK4 step <= 4 us, helix <= 1 s.
+#include <benchmark/benchmark.h>
+
+#include "cdpr/controller.hpp"
+#include "cdpr/plant.hpp"
+#include "cdpr/simulation.hpp"
+#include "cdpr/so3.hpp"
+
+namespace {
+
+using namespace cdpr;
+
+const RobotModel& robot() {
+  static const RobotModel r(default_robot_params());
+  return r;
+}
+
+// A measured state slightly off a reference on the helix.
+void setup(Measurement& y, Reference& ref) {
+  const auto helix = make_helix(HelixParams{});
+  helix->evaluate(1.3, ref);
+  KinematicsData kin(robot());
+  y.pose = ref.pose;
+  y.pose.p_world += Vec3(2e-6, -1e-6, 1.5e-6);
+  y.pose.R_world_platform = exp_so3(Vec3(1e-6, 2e-6, -1e-6)) * y.pose.R_world_platform;
+  y.twist = ref.twist + Vec6::Constant(1e-5);
+  inverse_kinematics(robot(), y.pose, kin);
+  y.L = kin.L;
+  y.Ldot = kin.J * y.twist;
+}
+
+void BM_ControlStep(benchmark::State& st, ControllerType type) {
+  ControllerConfig cfg;
+  cfg.type = type;
+  Controller ctrl(robot(), cfg);
+  Measurement y;
+  Reference ref;
+  setup(y, ref);
+  for (auto _ : st) {
+    const ControlOutput& out = ctrl.compute(y, ref);
+    benchmark::DoNotOptimize(out.tensions_N.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK_CAPTURE(BM_ControlStep, joint, ControllerType::JointOnly);
+BENCHMARK_CAPTURE(BM_ControlStep, workspace, ControllerType::WorkspaceOnly);
+BENCHMARK_CAPTURE(BM_ControlStep, idc, ControllerType::IDC);
+BENCHMARK_CAPTURE(BM_ControlStep, integrated, ControllerType::Integrated);
+
+// One RK4 step: four (measure + integrated control + inertial plant derivative) evaluations.
+void BM_Rk4StepIntegrated(benchmark::State& st) {
+  ControllerConfig cfg;
+  Controller ctrl(robot(), cfg);
+  const Plant plant(robot(), CableOptions{true, false});
+  DynamicsData dyn(robot());
+  KinematicsData kin(robot());
+  const auto helix = make_helix(HelixParams{});
+  Measurement y;
+  Reference ref;
+  setup(y, ref);
+  PlantState s;
+  s.p_world = y.pose.p_world;
+  s.q_world_platform = Quat(y.pose.R_world_platform);
+  s.v_world = y.twist.head<3>();
+  s.w_world = y.twist.tail<3>();
+  const StateVec x0 = pack(s);
+  auto rhs = [&](double t, const StateVec& xs, StateVec& dx) {
+    const PlantState ps = unpack(xs);
+    y.pose = ps.pose();
+    y.twist = ps.twist();
+    inverse_kinematics(robot(), y.pose, kin);
+    y.L = kin.L;
+    y.Ldot.noalias() = kin.J * y.twist;
+    helix->evaluate(t, ref);
+    plant.derivative(xs, ctrl.compute(y, ref).tensions_N, Vec6::Zero(), dyn, dx);
+  };
+  for (auto _ : st) {
+    StateVec x = x0;
+    rk4_step(x, 1.3, 5e-5, rhs);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_Rk4StepIntegrated);
+
+// The paper scenario: 4.5 s of robot time at h = 5e-5 s, integrated control, inertial cables.
+void BM_PaperHelixRun(benchmark::State& st) {
+  Scenario sc;
+  sc.plant_robot = std::make_shared<const RobotModel>(default_robot_params());
+  sc.controller_robot = sc.plant_robot;
+  sc.trajectory = make_helix(HelixParams{});
+  sc.sim.log_rate_hz = 0;
+  for (auto _ : st) {
+    const SimResult r = simulate(sc);
+    benchmark::DoNotOptimize(r.metrics.max_position_m);
+  }
+}
+BENCHMARK(BM_PaperHelixRun)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace

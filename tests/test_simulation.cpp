@@ -1,0 +1,276 @@
+// Closed-loop identities: exact tracking with a perfect model, convergence of regulation, the
+// Lyapunov function of paper eq. 21, sign conventions, the tension guard, divergence reports.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cdpr/controller.hpp"
+#include "cdpr/plant.hpp"
+#include "cdpr/scenario.hpp"
+#include "cdpr/simulation.hpp"
+#include "cdpr/so3.hpp"
+
+namespace cdpr {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Scenario base_scenario(ControllerType type) {
+  Scenario sc;
+  sc.plant_robot = std::make_shared<const RobotModel>(default_robot_params());
+  sc.controller_robot = sc.plant_robot;
+  sc.controller.type = type;
+  sc.trajectory = make_helix(HelixParams{});
+  sc.plant.cables = CableOptions{};  // massless: the controller's model is exact
+  sc.sim.log_rate_hz = 0;
+  return sc;
+}
+
+TEST(Simulation, ExactModelTracksTheHelixExactly) {
+  // With M^ = M, G^ = G and no cable dynamics, F_IDC produces xddot_d exactly and the error
+  // stays at integration rounding (started on the path at rest).
+  for (ControllerType type : {ControllerType::IDC, ControllerType::Integrated}) {
+    const SimResult r = simulate(base_scenario(type));
+    ASSERT_EQ(r.status, RunStatus::Ok) << to_string(type);
+    EXPECT_LT(r.metrics.max_position_m, 1e-9) << to_string(type);
+    EXPECT_LT(r.metrics.max_rotation_deg, 1e-7) << to_string(type);
+    // TD keeps t >= t_min; the integrated controller's t_j (K_pj times a ~1e-9 m error) may
+    // add a rounding-sized dip below it.
+    EXPECT_GT(r.metrics.min_tension_N, 10.0 - (type == ControllerType::IDC ? 1e-6 : 1e-3))
+        << to_string(type);
+    EXPECT_NEAR(r.metrics.simulated_s, 4.5, 1e-9);
+  }
+}
+
+TEST(Simulation, ModelMismatchIsVisible) {
+  // The same run with a 10 % heavier controller model must show a real error: the tracking
+  // test above is not passing for want of a plant.
+  Scenario sc = base_scenario(ControllerType::IDC);
+  RobotParams p = default_robot_params();
+  p.mass_kg *= 1.1;
+  sc.controller_robot = std::make_shared<const RobotModel>(p);
+  const SimResult r = simulate(sc);
+  EXPECT_GT(r.metrics.max_position_m, 1e-6);
+}
+
+Scenario regulation(ControllerType type) {
+  Scenario sc = base_scenario(type);
+  Pose home;
+  home.p_world = Vec3(0.0, 0.0, -0.1);
+  sc.trajectory = make_hold(home, 2.0);
+  sc.sim.offset_position_m = Vec3(0.01, 0.0, 0.0);
+  sc.sim.offset_rotation_rad = Vec3(0.0, 0.0, 1.0 * kDeg);
+  sc.sim.t_end_s = 2.0;
+  sc.sim.log_rate_hz = 50;
+  return sc;
+}
+
+TEST(Simulation, RegulationConvergesForAllFourControllers) {
+  for (ControllerType type : {ControllerType::JointOnly, ControllerType::WorkspaceOnly,
+                              ControllerType::IDC, ControllerType::Integrated}) {
+    const SimResult r = simulate(regulation(type));
+    ASSERT_EQ(r.status, RunStatus::Ok) << to_string(type);
+    const Vec6 e_end = r.log.back().error;
+    EXPECT_LT(e_end.head<3>().norm(), 1e-5) << to_string(type);         // from 1 cm
+    EXPECT_LT(e_end.tail<3>().norm(), 1e-3 * kDeg) << to_string(type);  // from 1 deg
+  }
+}
+
+// Paper eq. 21: V = 1/2 edot^T M edot + 1/2 e_L^T K_pj e_L + 1/2 e^T K_pw e. With an exact,
+// isotropic model (M constant, H = 0), a feasible W t = F and no slack, the closed loop gives
+// dV/dt = -edot^T (K_vw + J^T K_vj J) edot <= 0 exactly (for isotropic K_pw the rotation-vector
+// error obeys e^T de/dt = -e^T w, so the log map does not spoil it).
+TEST(Simulation, LyapunovFunctionOfEq21NeverIncreases) {
+  const RobotModel robot(default_robot_params());
+  ControllerConfig cfg;
+  cfg.type = ControllerType::Integrated;
+  Controller ctrl(robot, cfg);
+  const Plant plant(robot, CableOptions{});
+  DynamicsData dyn(robot);
+  KinematicsData kin(robot), kin_d(robot);
+  Pose home;
+  home.p_world = Vec3(0.0, 0.0, -0.1);
+  const auto hold = make_hold(home, 1.0);
+  Reference ref;
+  hold->evaluate(0.0, ref);
+  inverse_kinematics(robot, home, kin_d);
+  PlantState s0 = PlantState::at_rest(home);
+  // A 2 mm, 0.1 deg offset keeps the requested wrench inside the feasible set, which the
+  // identity needs (W t = F exactly).
+  s0.p_world += Vec3(0.002, 0.0, 0.0);
+  s0.q_world_platform = Quat(exp_so3(Vec3(0.0, 0.0, 0.1 * kDeg)) * home.R_world_platform);
+  StateVec x = pack(s0);
+  Measurement y;
+  bool all_feasible = true;
+  auto rhs = [&](double, const StateVec& xs, StateVec& dx) {
+    const PlantState s = unpack(xs);
+    y.pose = s.pose();
+    y.twist = s.twist();
+    inverse_kinematics(robot, y.pose, kin);
+    y.L = kin.L;
+    y.Ldot = kin.J * y.twist;
+    const ControlOutput& out = ctrl.compute(y, ref);
+    all_feasible = all_feasible && td_success(out.td.status);
+    plant.derivative(xs, out.tensions_N, Vec6::Zero(), dyn, dx);
+  };
+  auto V = [&](const StateVec& xs) {
+    const PlantState s = unpack(xs);
+    const Vec6 e = pose_error(ref.pose, s.pose());
+    const Vec6 edot = -s.twist();
+    inverse_kinematics(robot, s.pose(), kin);
+    const VecM eL = kin_d.L - kin.L;
+    const Mat6 M = platform_mass_matrix(robot, s.pose().R_world_platform);
+    return 0.5 * edot.dot(M * edot) + 0.5 * cfg.Kpj * eL.squaredNorm() +
+           0.5 * e.dot(cfg.Kpw.cwiseProduct(e));
+  };
+  const double V0 = V(x);
+  double Vprev = V0, worst_rise = 0.0;
+  const double h = 2e-5;
+  for (int k = 0; k < 25000; ++k) {  // 0.5 s
+    rk4_step(x, k * h, h, rhs);
+    const double Vk = V(x);
+    worst_rise = std::max(worst_rise, Vk - Vprev);
+    Vprev = Vk;
+  }
+  EXPECT_TRUE(all_feasible);
+  EXPECT_LT(worst_rise, 1e-9 * V0);
+  EXPECT_LT(Vprev, 1e-3 * V0);  // and it really decays
+}
+
+Measurement exact_measurement(const RobotModel& robot, const Pose& pose) {
+  KinematicsData kin(robot);
+  inverse_kinematics(robot, pose, kin);
+  Measurement y;
+  y.pose = pose;
+  y.L = kin.L;
+  y.Ldot = VecM::Zero(robot.num_cables());
+  return y;
+}
+
+TEST(Controller, LongerCableGetsMoreTension) {
+  const RobotModel robot(default_robot_params());
+  ControllerConfig cfg;
+  cfg.type = ControllerType::JointOnly;
+  Controller ctrl(robot, cfg);
+  Reference ref;
+  ref.pose.p_world = Vec3(0.05, -0.1, 0.0);
+  Measurement y = exact_measurement(robot, ref.pose);
+  const VecM t0 = ctrl.compute(y, ref).tensions_N;
+  for (int i = 0; i < robot.num_cables(); ++i) {
+    Measurement yi = y;
+    yi.L[i] += 1e-4;  // cable i measured 0.1 mm longer than desired
+    const VecM t = ctrl.compute(yi, ref).tensions_N;
+    EXPECT_NEAR(t[i] - t0[i], cfg.Kpj * 1e-4, 1e-6);
+    yi = y;
+    yi.Ldot[i] = 1e-3;  // lengthening faster than desired
+    EXPECT_NEAR(ctrl.compute(yi, ref).tensions_N[i] - t0[i], cfg.Kvj * 1e-3, 1e-6);
+  }
+}
+
+TEST(Controller, WorkspacePdPushesTowardTheDesiredPose) {
+  const RobotModel robot(default_robot_params());
+  ControllerConfig cfg;
+  cfg.type = ControllerType::WorkspaceOnly;
+  Controller ctrl(robot, cfg);
+  Reference ref;
+  for (int k = 0; k < 6; ++k) {
+    Pose actual;
+    const double d = 1e-3;
+    if (k < 3)
+      actual.p_world[k] = -d;  // the platform lags the reference along -axis k
+    else
+      actual.R_world_platform = exp_so3(-d * Vec3::Unit(k - 3));
+    const Measurement y = exact_measurement(robot, actual);
+    const ControlOutput& out = ctrl.compute(y, ref);
+    KinematicsData kin(robot);
+    inverse_kinematics(robot, actual, kin);
+    const Vec6 wrench =
+        -kin.J.transpose() * out.tensions_N - robot.gravity_wrench(Mat3::Identity());
+    // The net wrench beyond gravity points back to the reference: K_pw d along +axis k.
+    EXPECT_NEAR(wrench[k], cfg.Kpw[k] * d, 1e-6 * cfg.Kpw[k] * d + 1e-9) << k;
+  }
+}
+
+TEST(Controller, TensionGuardRestoresTMinWithoutChangingTheWrench) {
+  const RobotModel robot(default_robot_params());
+  ControllerConfig plain, guarded;
+  plain.type = guarded.type = ControllerType::Integrated;
+  guarded.guard = TensionGuard::NullSpaceShift;
+  Controller c0(robot, plain), c1(robot, guarded);
+  Reference ref;
+  ref.pose.p_world = Vec3(0.0, 0.0, -0.1);
+  Pose actual = ref.pose;
+  actual.p_world.x() += 2e-4;  // t_j of up to ~2e5 * 2e-4 = 40 N per cable: some drop below t_min
+  const Measurement y = exact_measurement(robot, actual);
+  const VecM t0 = c0.compute(y, ref).tensions_N;
+  const ControlOutput& out = c1.compute(y, ref);
+  ASSERT_LT(t0.minCoeff(), robot.t_min_N());  // the unguarded command does go below t_min
+  EXPECT_GE(out.tensions_N.minCoeff(), robot.t_min_N() - 1e-6);
+  EXPECT_EQ(out.flags & kBelowMin, 0u);
+  KinematicsData kin(robot);
+  inverse_kinematics(robot, actual, kin);
+  const Vec6 w0 = -kin.J.transpose() * t0, w1 = -kin.J.transpose() * out.tensions_N;
+  EXPECT_LT((w1 - w0).norm(), 1e-9);
+}
+
+TEST(Simulation, DivergenceIsReported) {
+  // Sampled control at the paper's gains: whatever the outcome, the report must be consistent.
+  for (double rate : {200.0, 1000.0}) {
+    Scenario sc = base_scenario(ControllerType::Integrated);
+    sc.sim.sampled = true;
+    sc.sim.rate_hz = rate;
+    sc.sim.t_end_s = 1.0;
+    const SimResult r = simulate(sc);
+    if (r.status == RunStatus::Diverged) {
+      EXPECT_GT(r.t_diverged_s, 0.0);
+      EXPECT_LE(r.t_diverged_s, 1.0);
+      EXPECT_FALSE(r.diverged_reason.empty());
+    } else {
+      EXPECT_LE(r.metrics.max_position_m, sc.sim.diverge_position_m);
+      EXPECT_TRUE(std::isfinite(r.metrics.rms_position_m));
+      EXPECT_NEAR(r.metrics.simulated_s, 1.0, 1e-9);
+    }
+  }
+  // A bound below the initial offset must stop the run at once.
+  Scenario sc = regulation(ControllerType::Integrated);
+  sc.sim.diverge_position_m = 1e-3;
+  const SimResult r = simulate(sc);
+  EXPECT_EQ(r.status, RunStatus::Diverged);
+  EXPECT_EQ(r.t_diverged_s, 0.0);
+  EXPECT_EQ(r.diverged_reason, "position error above bound");
+}
+
+TEST(Scenario, BadFieldsNameTheFieldAndExpectation) {
+  const std::string dir = CDPR_SOURCE_DIR "/studies/robots";
+  auto expect_error = [&](const nlohmann::json& j, const std::string& needle) {
+    try {
+      scenario_from_json(j, "s.json", dir);
+      ADD_FAILURE() << "no error for " << j.dump();
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  const nlohmann::json ok = {{"robot", "kntu_cdrpm.json"}};
+  EXPECT_NO_THROW(scenario_from_json(ok, "s.json", dir));
+  nlohmann::json j = ok;
+  j["controller"] = {{"type", "pid"}};
+  expect_error(j, "s.json: controller.type: expected one of \"joint\", \"workspace\"");
+  j = ok;
+  j["plant"] = {{"cable_modle", "massless"}};
+  expect_error(j, "s.json: plant.cable_modle: unknown field");
+  j = ok;
+  j["simulator"] = {{"dt_s", -1.0}};
+  expect_error(j, "s.json: simulator: dt_s: expected a positive step");
+  j = ok;
+  j["simulator"] = {{"control", {{"noise_length_m", 1e-6}}}};
+  expect_error(j, "need \"mode\": \"sampled\"");
+  j = ok;
+  j["controller"] = {{"Kpw", {1, 2, 3}}};
+  expect_error(j, "s.json: controller.Kpw: expected 6 numbers, got 3");
+  j = ok;
+  j["robot"] = "missing.json";
+  expect_error(j, "missing.json: cannot open file");
+}
+
+}  // namespace
+}  // namespace cdpr

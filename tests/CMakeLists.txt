@@ -5,7 +5,8 @@ file(GLOB CDPR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*
 foreach(src ${CDPR_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cdpr_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE cdpr_studies GTest::gtest GTest::gtest_main)
+  add_dependencies(${name} cdpr)
   target_compile_options(${name} PRIVATE ${CDPR_WARNINGS})
   target_compile_definitions(${name} PRIVATE CDPR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                              CDPR_CLI="$<TARGET_FILE:cdpr>")

@@ -1,0 +1,401 @@
+#include "study.hpp"
+
+#include <ceres/version.h>
+#include <fcntl.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "cdpr/json_view.hpp"
+#include "cdpr/scenario.hpp"
+#include "cdpr/simulation.hpp"
+#include "study_tables.hpp"
+
+namespace cdpr::study {
+
+namespace fs = std::filesystem;
+
+std::string hash_text(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+namespace {
+
+// Sets a dotted path in a JSON object, creating intermediate objects. A value {"delete": true}
+// removes the field instead.
+void set_path(nlohmann::json& root, const std::string& path, const nlohmann::json& value) {
+  nlohmann::json* node = &root;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = path.find('.', start);
+    const std::string key =
+        path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (dot == std::string::npos) {
+      if (value.is_object() && value.size() == 1 && value.contains("delete"))
+        node->erase(key);
+      else
+        (*node)[key] = value;
+      return;
+    }
+    if (!node->contains(key) || !(*node)[key].is_object()) (*node)[key] = nlohmann::json::object();
+    node = &(*node)[key];
+    start = dot + 1;
+  }
+}
+
+std::vector<nlohmann::json> axis_values(const JsonView& a, const Spec& spec,
+                                        const nlohmann::json& base) {
+  std::vector<nlohmann::json> out;
+  int sources = 0;
+  for (const char* k : {"values", "linspace", "logspace", "workspace_samples"})
+    sources += a.has(k) ? 1 : 0;
+  if (sources != 1)
+    a.fail("expected exactly one of \"values\", \"linspace\", \"logspace\", \"workspace_samples\"");
+  if (a.has("values")) {
+    const JsonView v = a.at("values");
+    v.require_array();
+    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(v.raw()[i]);
+  } else if (a.has("linspace") || a.has("logspace")) {
+    const bool log = a.has("logspace");
+    const auto n = a.numbers(log ? "logspace" : "linspace", 3);
+    const double count = n[2];
+    if (count < 1 || count != std::floor(count) || count > 1e6)
+      a.fail_field(log ? "logspace" : "linspace", "expected [start, stop, count] with count >= 1");
+    const int c = static_cast<int>(count);
+    for (int i = 0; i < c; ++i) {
+      const double u = c == 1 ? 0.0 : static_cast<double>(i) / (c - 1);
+      const double x = n[0] + u * (n[1] - n[0]);
+      out.push_back(log ? std::pow(10.0, x) : x);
+    }
+  } else {
+    out = workspace_sample_values(a.at("workspace_samples"), spec.base_dir, base);
+  }
+  if (out.empty()) a.fail("empty axis: expected at least one value");
+  return out;
+}
+
+}  // namespace
+
+Spec load_spec(const std::string& path) {
+  Spec spec;
+  spec.file = path;
+  spec.raw = read_json_file(path);
+  spec.hash = hash_text(spec.raw.dump());
+  const fs::path p(path);
+  spec.base_dir = p.has_parent_path() ? p.parent_path().string() : ".";
+  const JsonView root(spec.raw, path);
+  root.require_object();
+  root.only_keys({"name", "description", "base", "axes", "logs", "claims", "report_notes"});
+  spec.name = root.has("name") ? root.string("name") : p.stem().string();
+  if (spec.name.empty() || spec.name.find('/') != std::string::npos)
+    root.fail_field("name", "expected a non-empty name without '/'");
+  const JsonView base = root.at("base");
+  base.require_object();
+  if (root.has("logs")) {
+    const JsonView l = root.at("logs");
+    l.only_keys({"controllers", "max_runs"});
+    if (l.has("controllers")) {
+      const JsonView c = l.at("controllers");
+      c.require_array();
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        if (!c.raw()[i].is_string()) c.at(i).fail("expected a controller name");
+        spec.log_controllers.push_back(c.raw()[i].get<std::string>());
+      }
+    }
+    spec.log_max_runs = static_cast<std::size_t>(l.integer_or("max_runs", 8));
+  }
+  if (root.has("claims")) spec.claims = root.choice("claims", {"paper"});
+
+  if (root.has("axes")) {
+    const JsonView axes = root.at("axes");
+    axes.require_array();
+    for (std::size_t i = 0; i < axes.size(); ++i) {
+      const JsonView a = axes.at(i);
+      a.require_object();
+      Axis axis;
+      std::vector<JsonView> members;
+      if (a.has("zip")) {
+        a.only_keys({"zip"});
+        const JsonView z = a.at("zip");
+        z.require_array();
+        if (z.size() == 0) z.fail("empty zip: expected at least one axis");
+        for (std::size_t k = 0; k < z.size(); ++k) members.push_back(z.at(k));
+      } else {
+        members.push_back(a);
+      }
+      for (const JsonView& mbr : members) {
+        mbr.require_object();
+        mbr.only_keys({"path", "values", "linspace", "logspace", "workspace_samples"});
+        const std::string ap = mbr.string("path");
+        if (ap.empty())
+          mbr.fail_field("path", "expected a parameter path such as \"trajectory.radius_m\"");
+        axis.paths.push_back(ap);
+        axis.values.push_back(axis_values(mbr, spec, base.raw()));
+        if (axis.values.back().size() != axis.values.front().size())
+          mbr.fail("zipped axes must have equal lengths, got " +
+                   std::to_string(axis.values.back().size()) + " and " +
+                   std::to_string(axis.values.front().size()));
+      }
+      spec.axes.push_back(std::move(axis));
+    }
+  }
+
+  // Expand the grid, last axis fastest, and validate every scenario now.
+  std::size_t total = 1;
+  for (const Axis& a : spec.axes) total *= a.size();
+  spec.runs.reserve(total);
+  std::vector<std::size_t> idx(spec.axes.size(), 0);
+  for (std::size_t r = 0; r < total; ++r) {
+    Run run;
+    run.id = r;
+    run.scenario = base.raw();
+    for (std::size_t a = 0; a < spec.axes.size(); ++a)
+      for (std::size_t k = 0; k < spec.axes[a].paths.size(); ++k) {
+        const auto& v = spec.axes[a].values[k][idx[a]];
+        set_path(run.scenario, spec.axes[a].paths[k], v);
+        run.params.emplace_back(spec.axes[a].paths[k], v);
+      }
+    try {
+      (void)scenario_from_json(run.scenario, path + " (base + axes)", spec.base_dir);
+    } catch (const ConfigError& e) {
+      std::string ps;
+      for (const auto& [k, v] : run.params) ps += (ps.empty() ? "" : ", ") + k + " = " + v.dump();
+      throw ConfigError(
+          std::string(e.what()) +
+          (ps.empty() ? std::string() : " [in run " + std::to_string(r) + ": " + ps + "]"));
+    }
+    run.hash = hash_text(run.scenario.dump());
+    spec.runs.push_back(std::move(run));
+    for (std::size_t a = spec.axes.size(); a-- > 0;) {
+      if (++idx[a] < spec.axes[a].size()) break;
+      idx[a] = 0;
+    }
+  }
+  return spec;
+}
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted = true; }
+
+// One journal line per finished run. The journal is append-only; each line is complete JSON
+// followed by '\n' and fsync'd before the next run is reported, so a crash loses at most the
+// runs in flight, never a finished one.
+class Journal {
+ public:
+  Journal(const std::string& path, const std::string& spec_hash, bool fresh) : path_(path) {
+    if (fresh) std::remove(path.c_str());
+    std::ifstream in(path, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::size_t good_end = 0, pos = 0;
+    bool header_ok = false;
+    while (true) {
+      const std::size_t nl = text.find('\n', pos);
+      if (nl == std::string::npos) break;  // an unterminated last line was cut mid-write
+      nlohmann::json j = nlohmann::json::parse(text.substr(pos, nl - pos), nullptr, false);
+      if (j.is_discarded()) break;
+      if (pos == 0) {
+        if (!j.contains("spec_hash") || j["spec_hash"] != spec_hash)
+          throw std::runtime_error(path +
+                                   ": this journal belongs to another version of the spec "
+                                   "(hash " +
+                                   j.value("spec_hash", std::string("?")) + ", now " + spec_hash +
+                                   "); rerun with --fresh to start over");
+        header_ok = true;
+      } else {
+        records_[j.at("run_id").get<std::size_t>()] = j;
+      }
+      good_end = nl + 1;
+      pos = nl + 1;
+    }
+    if (good_end < text.size()) fs::resize_file(path, good_end);  // drop a torn last line
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd_ < 0) throw std::runtime_error(path + ": cannot open the journal for writing");
+    if (!header_ok) append(nlohmann::json{{"spec_hash", spec_hash}});
+  }
+  ~Journal() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  void append(const nlohmann::json& record) {
+    const std::string line = record.dump() + "\n";
+    std::size_t off = 0;
+    while (off < line.size()) {
+      const ssize_t n = ::write(fd_, line.data() + off, line.size() - off);
+      if (n <= 0) throw std::runtime_error(path_ + ": write failed");
+      off += static_cast<std::size_t>(n);
+    }
+    ::fsync(fd_);
+    if (record.contains("run_id")) records_[record["run_id"].get<std::size_t>()] = record;
+  }
+  const std::map<std::size_t, nlohmann::json>& records() const { return records_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::map<std::size_t, nlohmann::json> records_;
+};
+
+std::string git_commit() {
+  std::string out;
+  const std::string cmd = "git -C \"" CDPR_SOURCE_DIR "\" rev-parse HEAD 2>/dev/null";
+  if (FILE* f = ::popen(cmd.c_str(), "r")) {
+    char buf[128];
+    if (std::fgets(buf, sizeof buf, f)) out = buf;
+    ::pclose(f);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out.empty() ? CDPR_GIT_COMMIT : out;
+}
+
+void progress_bar(std::size_t done, std::size_t total, double elapsed_s, std::size_t done_here) {
+  const int width = 30;
+  const int fill = total ? static_cast<int>(width * done / total) : width;
+  const double eta =
+      done_here ? elapsed_s / static_cast<double>(done_here) * static_cast<double>(total - done)
+                : 0.0;
+  std::fprintf(stderr, "\r[%.*s%.*s] %zu/%zu runs, %.0f s elapsed, ETA %.0f s   ", fill,
+               "##############################", width - fill, "..............................",
+               done, total, elapsed_s, eta);
+}
+
+}  // namespace
+
+int run_study(const Spec& spec, const RunnerOptions& opt) {
+  const std::string out = opt.out_dir.empty() ? std::string("results/") + spec.name : opt.out_dir;
+  fs::create_directories(out);
+  const auto wall0 = std::chrono::steady_clock::now();
+  Journal journal(out + "/journal.jsonl", spec.hash, opt.fresh);
+
+  std::vector<std::size_t> pending;
+  for (const Run& r : spec.runs) {
+    auto it = journal.records().find(r.id);
+    if (it == journal.records().end()) {
+      pending.push_back(r.id);
+    } else if (it->second.value("hash", std::string()) != r.hash) {
+      throw std::runtime_error(out + "/journal.jsonl: run " + std::to_string(r.id) +
+                               " was made from a different scenario; rerun with --fresh");
+    }
+  }
+  const std::size_t already = spec.runs.size() - pending.size();
+  if (opt.progress && already > 0)
+    std::fprintf(stderr, "study %s: resuming, %zu of %zu runs already done\n", spec.name.c_str(),
+                 already, spec.runs.size());
+
+  // Which runs keep a time-series log.
+  std::set<std::size_t> logged;
+  for (const Run& r : spec.runs) {
+    if (logged.size() >= spec.log_max_runs) break;
+    std::string type = "integrated";
+    if (r.scenario.contains("controller") && r.scenario["controller"].contains("type"))
+      type = r.scenario["controller"]["type"].get<std::string>();
+    for (const auto& c : spec.log_controllers)
+      if (c == type || c == "all") logged.insert(r.id);
+  }
+  if (!logged.empty()) fs::create_directories(out + "/logs");
+
+  g_interrupted = false;
+  auto old_handler = std::signal(SIGINT, on_sigint);
+  std::atomic<std::size_t> done_here{0};
+  std::string first_error;
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const long n_pending = static_cast<long>(pending.size());
+  if (opt.progress) progress_bar(already, spec.runs.size(), 0.0, 0);
+
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (long k = 0; k < n_pending; ++k) {
+    if (g_interrupted) continue;
+    const Run& run = spec.runs[pending[static_cast<std::size_t>(k)]];
+    nlohmann::json rec;
+    rec["run_id"] = run.id;
+    rec["hash"] = run.hash;
+    try {
+      Scenario sc = scenario_from_json(run.scenario, spec.file, spec.base_dir);
+      if (!logged.count(run.id)) sc.sim.log_rate_hz = 0;
+      const SimResult res = simulate(sc);
+      rec["metrics"] = metrics_to_json(res);
+      rec["status"] = to_string(res.status);
+      if (logged.count(run.id))
+        write_log_csv(res, sc.plant_robot->num_cables(),
+                      out + "/logs/run_" + std::to_string(run.id) + ".csv");
+    } catch (const std::exception& e) {
+      rec["status"] = "failed";
+      rec["error"] = e.what();
+    }
+    if (g_interrupted && rec["status"] == "failed") continue;
+#pragma omp critical(journal)
+    {
+      try {
+        journal.append(rec);
+      } catch (const std::exception& e) {
+        if (first_error.empty()) first_error = e.what();
+        g_interrupted = true;
+      }
+      ++done_here;
+      if (opt.progress)
+        progress_bar(
+            already + done_here, spec.runs.size(),
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(),
+            done_here);
+    }
+  }
+  std::signal(SIGINT, old_handler);
+  if (opt.progress) std::fprintf(stderr, "\n");
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  const bool complete = journal.records().size() == spec.runs.size();
+  write_tables(spec, journal.records(), out);
+  nlohmann::json manifest;
+  manifest["study"] = spec.name;
+  manifest["spec_file"] = spec.file;
+  manifest["spec_hash"] = spec.hash;
+  manifest["spec"] = spec.raw;
+  manifest["git_commit"] = git_commit();
+  manifest["libraries"] = {
+      {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+                    "." + std::to_string(EIGEN_MINOR_VERSION)},
+      {"ceres", CERES_VERSION_STRING},
+      {"nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                            std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
+                            std::to_string(NLOHMANN_JSON_VERSION_PATCH)},
+      {"compiler", __VERSION__},
+      {"openmp", _OPENMP}};
+  manifest["threads"] = threads;
+  manifest["runs_total"] = spec.runs.size();
+  manifest["runs_done"] = journal.records().size();
+  manifest["runs_this_invocation"] = done_here.load();
+  manifest["runs_resumed"] = already;
+  manifest["wall_s_this_invocation"] = wall;
+  manifest["complete"] = complete;
+  write_file_atomic(out + "/manifest.json", manifest.dump(2) + "\n");
+  if (opt.progress)
+    std::fprintf(stderr, "study %s: %zu/%zu runs in %s (%.2f s this time, %d threads)\n",
+                 spec.name.c_str(), journal.records().size(), spec.runs.size(), out.c_str(), wall,
+                 threads);
+  return g_interrupted ? 130 : 0;
+}
+
+}  // namespace cdpr::study

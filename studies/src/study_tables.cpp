@@ -1,0 +1,420 @@
+#include "study_tables.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include "cdpr/simulation.hpp"
+
+namespace cdpr::study {
+namespace {
+
+std::string fmt(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6e", v);
+  return buf;
+}
+
+std::string fmt_short(double v) {
+  if (!std::isfinite(v)) return fmt(v);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// A parameter value as one CSV field: strings bare, numbers %.9g, arrays [a;b;c].
+std::string param_text(const nlohmann::json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number()) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", v.get<double>());
+    return buf;
+  }
+  if (v.is_array()) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ";" : "") + param_text(v[i]);
+    return s + "]";
+  }
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  std::string s = v.dump();
+  for (char& c : s)
+    if (c == ',') c = ';';
+  return s;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+const char* kDofs[6] = {"x_m", "y_m", "z_m", "theta_x_deg", "theta_y_deg", "theta_z_deg"};
+const char* kDofNames[6] = {"x", "y", "z", "θx", "θy", "θz"};
+
+double metric(const nlohmann::json& rec, const std::string& group, const std::string& key) {
+  if (!rec.contains("metrics")) return NAN;
+  const auto& m = rec["metrics"];
+  if (group.empty()) return m.contains(key) ? m[key].get<double>() : NAN;
+  if (!m.contains(group) || !m[group].contains(key)) return NAN;
+  return m[group][key].get<double>();
+}
+
+std::string controller_of(const Run& r) {
+  if (r.scenario.contains("controller") && r.scenario["controller"].contains("type"))
+    return r.scenario["controller"]["type"].get<std::string>();
+  return "integrated";
+}
+
+// The other axes' values: the group a run belongs to in the summaries.
+std::string group_of(const Run& r) {
+  std::string g;
+  for (const auto& [k, v] : r.params)
+    if (k != "controller.type") g += (g.empty() ? "" : ", ") + k + " = " + param_text(v);
+  return g.empty() ? "base" : g;
+}
+
+struct Row {
+  std::string group, controller, status;
+  double v2[8], vinf[8];  // 6 DOF, position norm, rotation norm
+  double min_t, max_t;
+};
+
+std::string md_table(const std::vector<std::string>& head,
+                     const std::vector<std::vector<std::string>>& rows) {
+  std::ostringstream os;
+  os << "|";
+  for (const auto& h : head) os << " " << h << " |";
+  os << "\n|";
+  for (std::size_t i = 0; i < head.size(); ++i) os << (i < 2 ? " --- |" : " ---: |");
+  os << "\n";
+  for (const auto& r : rows) {
+    os << "|";
+    for (const auto& c : r) os << " " << c << " |";
+    os << "\n";
+  }
+  return os.str();
+}
+
+void write_triple(const std::string& base, const std::vector<std::string>& head,
+                  const std::vector<std::vector<std::string>>& rows, const std::string& title) {
+  std::ostringstream csv;
+  for (std::size_t i = 0; i < head.size(); ++i) csv << (i ? "," : "") << csv_field(head[i]);
+  csv << "\n";
+  nlohmann::json js = nlohmann::json::array();
+  for (const auto& r : rows) {
+    nlohmann::json o = nlohmann::json::object();
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      csv << (i ? "," : "") << csv_field(r[i]);
+      char* end = nullptr;
+      const double d = std::strtod(r[i].c_str(), &end);
+      if (!r[i].empty() && *end == '\0')
+        o[head[i]] = d;
+      else
+        o[head[i]] = r[i];
+    }
+    csv << "\n";
+    js.push_back(o);
+  }
+  write_file_atomic(base + ".csv", csv.str());
+  write_file_atomic(base + ".json", js.dump(2) + "\n");
+  write_file_atomic(base + ".md", "# " + title + "\n\n" + md_table(head, rows));
+}
+
+struct Claim {
+  std::string claim, paper, ours, verdict, basis;
+};
+
+}  // namespace
+
+void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
+                  const std::string& out) {
+  // runs.csv
+  std::vector<std::string> param_cols;
+  for (const Axis& a : spec.axes)
+    for (const auto& p : a.paths) param_cols.push_back(p);
+  std::ostringstream csv;
+  csv << "run_id";
+  for (const auto& p : param_cols) csv << "," << csv_field(p);
+  csv << ",controller,status,t_diverged_s";
+  for (const char* g : {"rms", "max"})
+    for (const char* d : kDofs) csv << "," << g << "_" << d;
+  csv << ",rms_position_m,max_position_m,rms_rotation_deg,max_rotation_deg,min_tension_N,"
+         "max_tension_N,time_below_min_s,td_infeasible_steps,simulated_s,error\n";
+  std::vector<Row> rows;
+  for (const Run& r : spec.runs) {
+    auto it = records.find(r.id);
+    if (it == records.end()) continue;  // not run yet (interrupted)
+    const auto& rec = it->second;
+    csv << r.id;
+    for (const auto& [k, v] : r.params) csv << "," << csv_field(param_text(v));
+    const std::string status = rec.value("status", std::string("failed"));
+    csv << "," << controller_of(r) << "," << status << ","
+        << (status == "diverged" ? fmt(metric(rec, "", "t_diverged_s")) : std::string(""));
+    for (const char* g : {"rms", "max"})
+      for (const char* d : kDofs) csv << "," << fmt(metric(rec, g, d));
+    csv << "," << fmt(metric(rec, "rms", "position_m")) << ","
+        << fmt(metric(rec, "max", "position_m")) << "," << fmt(metric(rec, "rms", "rotation_deg"))
+        << "," << fmt(metric(rec, "max", "rotation_deg")) << ","
+        << fmt(metric(rec, "", "min_tension_N")) << "," << fmt(metric(rec, "", "max_tension_N"))
+        << "," << fmt(metric(rec, "", "time_below_min_s")) << ","
+        << fmt(metric(rec, "", "td_infeasible_steps")) << "," << fmt(metric(rec, "", "simulated_s"))
+        << "," << csv_field(rec.value("error", std::string())) << "\n";
+    Row row;
+    row.group = group_of(r);
+    row.controller = controller_of(r);
+    row.status = status;
+    for (int k = 0; k < 6; ++k) {
+      row.v2[k] = metric(rec, "rms", kDofs[k]);
+      row.vinf[k] = metric(rec, "max", kDofs[k]);
+    }
+    row.v2[6] = metric(rec, "rms", "position_m");
+    row.v2[7] = metric(rec, "rms", "rotation_deg");
+    row.vinf[6] = metric(rec, "max", "position_m");
+    row.vinf[7] = metric(rec, "max", "rotation_deg");
+    row.min_t = metric(rec, "", "min_tension_N");
+    row.max_t = metric(rec, "", "max_tension_N");
+    rows.push_back(row);
+  }
+  write_file_atomic(out + "/runs.csv", csv.str());
+
+  // norms: the table behind paper Fig. 7.
+  std::vector<std::string> head = {"group", "controller", "norm", "status"};
+  for (const char* d : kDofNames) head.push_back(d);
+  head.insert(head.end(), {"position", "rotation", "min_tension_N"});
+  std::vector<std::vector<std::string>> norms;
+  for (const Row& r : rows)
+    for (int n = 0; n < 2; ++n) {
+      std::vector<std::string> line = {r.group, r.controller, n == 0 ? "2" : "inf", r.status};
+      for (int k = 0; k < 8; ++k) line.push_back(fmt(n == 0 ? r.v2[k] : r.vinf[k]));
+      line.push_back(fmt(r.min_t));
+      norms.push_back(line);
+    }
+  head[4] = "x_m";
+  head[5] = "y_m";
+  head[6] = "z_m";
+  head[7] = "theta_x_deg";
+  head[8] = "theta_y_deg";
+  head[9] = "theta_z_deg";
+  head[10] = "position_m";
+  head[11] = "rotation_deg";
+  write_triple(out + "/norms", head, norms,
+               spec.name + ": 2-norm (RMS) and ∞-norm (max) of the tracking error per DOF");
+
+  // ratio integrated / IDC per group.
+  std::vector<std::vector<std::string>> ratios;
+  std::vector<std::string> rhead = {"group", "norm"};
+  for (int k = 6; k < 12; ++k) rhead.push_back(head[static_cast<std::size_t>(k - 2)]);
+  rhead.insert(rhead.end(), {"position_m", "rotation_deg"});
+  std::set<std::string> groups;
+  for (const Row& r : rows) groups.insert(r.group);
+  for (const auto& g : groups) {
+    const Row *idc = nullptr, *integ = nullptr;
+    for (const Row& r : rows)
+      if (r.group == g) {
+        if (r.controller == "idc") idc = &r;
+        if (r.controller == "integrated") integ = &r;
+      }
+    if (!idc || !integ) continue;
+    for (int n = 0; n < 2; ++n) {
+      std::vector<std::string> line = {g, n == 0 ? "2" : "inf"};
+      for (int k = 0; k < 8; ++k) {
+        const double a = n == 0 ? integ->v2[k] : integ->vinf[k];
+        const double b = n == 0 ? idc->v2[k] : idc->vinf[k];
+        line.push_back(fmt(a / b));
+      }
+      ratios.push_back(line);
+    }
+  }
+  if (!ratios.empty())
+    write_triple(
+        out + "/ratio_integrated_to_idc", rhead, ratios,
+        spec.name + ": integrated error / IDC error (the paper claims <= 0.2, i.e. 80% less)");
+
+  // The paper's claims.
+  std::vector<Claim> claims;
+  if (spec.claims == "paper") {
+    auto find = [&](const std::string& c) -> const Row* {
+      for (const Row& r : rows)
+        if (r.controller == c && r.group == "base") return &r;
+      return nullptr;
+    };
+    const Row* in = find("integrated");
+    const Row* idc = find("idc");
+    const Row* jt = find("joint");
+    auto verdict = [](bool ok) { return std::string(ok ? "holds" : "does not hold"); };
+    if (in) {
+      claims.push_back({"integrated: position error < 4 µm", "< 4 µm",
+                        fmt_short(in->vinf[6] * 1e6) + " µm (max ‖e_p‖)",
+                        verdict(in->vinf[6] < 4e-6), "∞-norm of the Euclidean position error"});
+      claims.push_back({"integrated: orientation error < 4e-5 deg", "< 4e-5 deg",
+                        fmt_short(in->vinf[7]) + " deg (max ‖e_R‖)", verdict(in->vinf[7] < 4e-5),
+                        "∞-norm of the rotation-vector error"});
+      claims.push_back({"tensions always positive (integrated)", "> 0 N",
+                        "min " + fmt_short(in->min_t) + " N", verdict(in->min_t > 0.0),
+                        "lowest commanded tension over the run; t_min itself is 10 N"});
+    }
+    if (in && idc) {
+      const char* what[4] = {"position 2-norm", "rotation 2-norm", "position ∞-norm",
+                             "rotation ∞-norm"};
+      const double a[4] = {in->v2[6], in->v2[7], in->vinf[6], in->vinf[7]};
+      const double b[4] = {idc->v2[6], idc->v2[7], idc->vinf[6], idc->vinf[7]};
+      for (int k = 0; k < 4; ++k) {
+        const double red = 100.0 * (1.0 - a[k] / b[k]);
+        claims.push_back(
+            {std::string("integrated 80% below IDC: ") + what[k], ">= 80% lower",
+             fmt_short(red) + "% lower (" + fmt_short(a[k]) + " vs " + fmt_short(b[k]) + ")",
+             verdict(red >= 80.0), "Euclidean norm, integrated vs IDC"});
+      }
+      double worst = INFINITY;
+      int worst_k = 0;
+      for (int k = 0; k < 6; ++k)
+        for (int n = 0; n < 2; ++n) {
+          const double red =
+              100.0 * (1.0 - (n ? in->vinf[k] / idc->vinf[k] : in->v2[k] / idc->v2[k]));
+          if (red < worst) {
+            worst = red;
+            worst_k = k;
+          }
+        }
+      claims.push_back({"integrated better than IDC in every DOF (Fig. 7)", "all 6 DOF, both norms",
+                        "least reduction " + fmt_short(worst) + "% (" + kDofNames[worst_k] + ")",
+                        verdict(worst > 0.0), "per-DOF 2- and ∞-norms"});
+    }
+    if (jt) {
+      claims.push_back({"joint-space PD: about 1.5 mm (cited from [26])", "1.5e-3 m",
+                        fmt_short(jt->vinf[6] * 1e3) + " mm",
+                        verdict(jt->vinf[6] > 0.75e-3 && jt->vinf[6] < 3e-3),
+                        "∞-norm of the position error; 'about' taken as within a factor of 2"});
+      claims.push_back({"joint-space PD: about 0.35e-3 deg (cited from [26])", "0.35e-3 deg",
+                        fmt_short(jt->vinf[7]) + " deg",
+                        verdict(jt->vinf[7] > 0.175e-3 && jt->vinf[7] < 0.7e-3),
+                        "∞-norm of the rotation error, within a factor of 2"});
+    }
+    std::vector<std::vector<std::string>> crow;
+    for (const Claim& c : claims) crow.push_back({c.claim, c.paper, c.ours, c.verdict, c.basis});
+    write_triple(out + "/claims", {"claim", "paper", "ours", "verdict", "basis"}, crow,
+                 spec.name + ": the paper's claims against this reproduction");
+  }
+
+  // REPORT.md
+  std::ostringstream rep;
+  rep << "# Study `" << spec.name << "`\n\n";
+  if (spec.raw.contains("description")) rep << spec.raw["description"].get<std::string>() << "\n\n";
+  rep << "Made by `build/studies/cdpr study " << spec.file << "`. Spec hash `" << spec.hash << "`; "
+      << records.size() << " of " << spec.runs.size()
+      << " runs finished. Tables: `runs.csv`, `norms.*`"
+      << (ratios.empty() ? "" : ", `ratio_integrated_to_idc.*`")
+      << (claims.empty() ? "" : ", `claims.*`") << "; provenance in `manifest.json`.\n\n";
+  if (!claims.empty()) {
+    rep << "## The paper's claims\n\n";
+    std::vector<std::vector<std::string>> crow;
+    for (const Claim& c : claims)
+      crow.push_back({c.claim, c.paper, c.ours, "**" + c.verdict + "**"});
+    rep << md_table({"claim", "paper", "ours", "verdict"}, crow) << "\n";
+  }
+  if (spec.raw.contains("report_notes")) {
+    rep << "## Assumptions and notes\n\n";
+    for (const auto& n : spec.raw["report_notes"]) rep << "- " << n.get<std::string>() << "\n";
+    rep << "\n";
+  }
+  rep << "## Error norms (2-norm = RMS over the run, ∞-norm = max)\n\n"
+      << "Position in µm, orientation in deg.\n\n";
+  {
+    std::vector<std::vector<std::string>> t;
+    for (const Row& r : rows)
+      for (int n = 0; n < 2; ++n) {
+        std::vector<std::string> line = {r.group, r.controller, n == 0 ? "2" : "∞", r.status};
+        for (int k = 0; k < 8; ++k) {
+          const double v = n == 0 ? r.v2[k] : r.vinf[k];
+          line.push_back(fmt_short((k < 3 || k == 6) ? v * 1e6 : v));
+        }
+        t.push_back(line);
+      }
+    rep << md_table({"group", "controller", "norm", "status", "x µm", "y µm", "z µm", "θx deg",
+                     "θy deg", "θz deg", "‖p‖ µm", "‖θ‖ deg"},
+                    t)
+        << "\n";
+  }
+  if (!ratios.empty()) {
+    rep << "## Integrated / IDC\n\n" << md_table(rhead, ratios) << "\n";
+  }
+  write_file_atomic(out + "/REPORT.md", rep.str());
+}
+
+}  // namespace cdpr::study
+
+#include <random>
+
+#include "cdpr/kinematics.hpp"
+#include "cdpr/scenario.hpp"
+#include "cdpr/so3.hpp"
+#include "cdpr/tension_distribution.hpp"
+
+namespace cdpr::study {
+
+std::vector<nlohmann::json> workspace_sample_values(const JsonView& v, const std::string& base_dir,
+                                                    const nlohmann::json& base_scenario) {
+  v.require_object();
+  v.only_keys({"count", "seed", "wrench_box", "orientation_rad", "margin_N", "extent"});
+  const long count = v.integer("count");
+  if (count < 1 || count > 100000) v.fail_field("count", "expected 1 to 100000 samples");
+  const std::uint64_t seed = static_cast<std::uint64_t>(v.integer_or("seed", 1));
+  Vec6 box = Vec6::Zero();
+  if (v.has("wrench_box")) {
+    const auto b = v.numbers("wrench_box", 6);
+    for (int k = 0; k < 6; ++k) box[k] = std::abs(b[static_cast<std::size_t>(k)]);
+  }
+  const Vec3 rot = v.vec3_or("orientation_rad", Vec3::Zero());
+  const double margin = v.number_or("margin_N", 0.0);
+  const double extent = v.number_or("extent", 0.8);  // fraction of the frame half sizes
+  if (!(extent > 0 && extent <= 1)) v.fail_field("extent", "expected a fraction in (0, 1]");
+  // The robot of the base scenario (validated again when the runs are built).
+  const Scenario sc = scenario_from_json(base_scenario, v.file(), base_dir);
+  const RobotModel& robot = *sc.plant_robot;
+  KinematicsData kin(robot);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<nlohmann::json> out;
+  const Mat3 R = exp_so3(rot);
+  const Vec6 G = robot.gravity_wrench(R);
+  const double tmin = robot.t_min_N() + margin, tmax = robot.t_max_N() - margin;
+  VecM t(robot.num_cables());
+  // Rejection sampling: a pose is feasible when gravity plus every vertex of the disturbance
+  // box can be produced within [t_min + margin, t_max - margin] (by convexity of the feasible
+  // wrench set, the vertices suffice).
+  long attempts = 0;
+  while (static_cast<long>(out.size()) < count) {
+    if (++attempts > 1000 * count)
+      v.fail("found too few feasible poses: loosen wrench_box or margin_N");
+    Pose x;
+    x.R_world_platform = R;
+    for (int k = 0; k < 3; ++k)
+      x.p_world[k] = extent * robot.params().frame_half_extent_m[k] * u(rng);
+    inverse_kinematics(robot, x, kin);
+    const Mat6M W = -kin.J.transpose();
+    bool ok = true;
+    for (int vtx = 0; vtx < 64 && ok; ++vtx) {
+      Vec6 F = G;
+      for (int k = 0; k < 6; ++k) F[k] += ((vtx >> k) & 1 ? 1.0 : -1.0) * box[k];
+      ok = td_success(distribute_tensions(TdMethod::ExactPolygon, W, F, tmin, tmax, t).status);
+      if (box.isZero()) break;
+    }
+    if (ok) {
+      char buf[3][24];
+      nlohmann::json p = nlohmann::json::array();
+      for (int k = 0; k < 3; ++k) {
+        // Rounded to 0.1 mm so the value reads well in tables; still feasible by the margin.
+        std::snprintf(buf[k], sizeof buf[k], "%.4f", x.p_world[k]);
+        p.push_back(std::strtod(buf[k], nullptr));
+      }
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+}  // namespace cdpr::study

@@ -1,0 +1,26 @@
+// Output tables of a study: runs.csv, the norms and ratio summaries (CSV, JSON, Markdown),
+// the paper's claims table and REPORT.md. Everything here is a pure function of the spec and
+// the journal records, formatted with fixed precision, so it is byte-identical across thread
+// counts and resumes.
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cdpr/json_view.hpp"
+#include "study.hpp"
+
+namespace cdpr::study {
+
+void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
+                  const std::string& out_dir);
+
+/// Values for a "workspace_samples" axis: {"count": N, "seed": S, "wrench_box": [6] (default
+/// 0), "orientation_rad": [3] (default 0)}: N seeded positions from the feasible workspace of the
+/// base scenario's robot, each a JSON [x, y, z].
+std::vector<nlohmann::json> workspace_sample_values(const JsonView& v, const std::string& base_dir,
+                                                    const nlohmann::json& base_scenario);
+
+}  // namespace cdpr::study

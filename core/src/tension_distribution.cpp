@@ -151,76 +151,141 @@ void finish(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t, 
 }  // namespace
 
 namespace detail {
+namespace {
 
-bool factor_w(const Mat6M& W, WFactor& f, bool want_null) {
+// Householder QR of A = W^T (m x 6). M > 0 fixes m at compile time so the loops unroll; M = 0
+// takes m from f.m.
+template <int M>
+bool factor_impl(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM* t0) {
+  const int m = M > 0 ? M : f.m;
+  for (int k = 0; k < 6; ++k)
+    for (int i = 0; i < m; ++i) f.a[k][i] = W(k, i);
+  for (int k = 0; k < 6; ++k) {
+    double* v = f.a[k];
+    double xn2 = 0.0;
+    for (int i = k + 1; i < m; ++i) xn2 += v[i] * v[i];
+    const double alpha = v[k];
+    if (xn2 == 0.0) {
+      f.tau[k] = 0.0;
+      f.rdiag[k] = alpha;
+      continue;
+    }
+    const double beta = -std::copysign(std::sqrt(alpha * alpha + xn2), alpha);
+    f.tau[k] = (beta - alpha) / beta;
+    const double scale = 1.0 / (alpha - beta);
+    for (int i = k + 1; i < m; ++i) v[i] *= scale;
+    v[k] = beta;
+    f.rdiag[k] = beta;
+    for (int j = k + 1; j < 6; ++j) {
+      double* c = f.a[j];
+      double w = c[k];
+      for (int i = k + 1; i < m; ++i) w += v[i] * c[i];
+      w *= f.tau[k];
+      c[k] -= w;
+      for (int i = k + 1; i < m; ++i) c[i] -= w * v[i];
+    }
+  }
+  double dmax = 0.0, dmin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 6; ++k) {
+    dmax = std::max(dmax, std::abs(f.rdiag[k]));
+    dmin = std::min(dmin, std::abs(f.rdiag[k]));
+  }
+  // Without pivoting, |R_kk| still bounds the conditioning from below: a rank-deficient W
+  // always shows a (numerically) zero diagonal entry.
+  f.full_rank = dmax > 0.0 && std::isfinite(dmax) && dmin > 1e-9 * dmax;
+  if (!f.full_rank) return false;
+  if (F == nullptr) t0 = nullptr;
+  const int nv = (want_null ? f.r : 0) + (t0 != nullptr ? 1 : 0);
+  if (nv == 0) return true;
+  // Columns of Q [y; 0] (t0, with y = R^-T F) and Q [0; I_r] (N), reflected together so the
+  // independent dot products overlap (this step is latency-bound at this size).
+  constexpr int kCap = (M > 0 ? M - 6 : kMaxCables - 6) + 1;
+  double x[kCap][kMaxCables] = {};
+  int c0 = 0;
+  if (t0 != nullptr) {
+    for (int k = 0; k < 6; ++k) {  // forward substitution with R^T (lower triangular)
+      double s = (*F)[k];
+      for (int j = 0; j < k; ++j) s -= f.a[k][j] * x[0][j];
+      x[0][k] = s / f.a[k][k];
+    }
+    c0 = 1;
+  }
+  for (int j = 0; j + c0 < nv; ++j) x[j + c0][6 + j] = 1.0;
+  for (int k = 5; k >= 0; --k) {
+    const double* v = f.a[k];
+    const double tk = f.tau[k];
+    for (int c = 0; c < nv; ++c) {
+      double w = x[c][k];
+      for (int i = k + 1; i < m; ++i) w += v[i] * x[c][i];
+      w *= tk;
+      x[c][k] -= w;
+      for (int i = k + 1; i < m; ++i) x[c][i] -= w * v[i];
+    }
+  }
+  if (t0 != nullptr) {
+    t0->resize(m);
+    for (int i = 0; i < m; ++i) (*t0)[i] = x[0][i];
+  }
+  if (want_null) {
+    f.N.resize(m, f.r);
+    for (int j = 0; j < f.r; ++j)
+      for (int i = 0; i < m; ++i) f.N(i, j) = x[j + c0][i];
+  }
+  return true;
+}
+
+template <int M>
+void min_norm_impl(const WFactor& f, const Vec6& F, VecM& t0) {
+  // W = [R^T 0] Q^T, so W t = F with minimum |t| is t = Q [R^-T F; 0].
+  const int m = M > 0 ? M : f.m;
+  double x[kMaxCables] = {};
+  for (int k = 0; k < 6; ++k) {  // forward substitution with R^T (lower triangular)
+    double s = F[k];
+    for (int j = 0; j < k; ++j) s -= f.a[k][j] * x[j];
+    x[k] = s / f.a[k][k];
+  }
+  for (int k = 5; k >= 0; --k) {
+    const double* v = f.a[k];
+    double w = x[k];
+    for (int i = k + 1; i < m; ++i) w += v[i] * x[i];
+    w *= f.tau[k];
+    x[k] -= w;
+    for (int i = k + 1; i < m; ++i) x[i] -= w * v[i];
+  }
+  t0.resize(m);
+  for (int i = 0; i < m; ++i) t0[i] = x[i];
+}
+
+}  // namespace
+
+bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM* t0) {
   const int m = static_cast<int>(W.cols());
   f.m = m;
   f.r = m - 6;
   f.full_rank = false;
   if (m < 6) return false;
-  f.qr = W.transpose();  // A = W^T (m x 6) = Q [R; 0]
-  MatM6& A = f.qr;
-  // Householder QR (LAPACK dgeqr2 conventions: H_k = I - tau_k v_k v_k^T, v_k(k) = 1).
-  for (int k = 0; k < 6; ++k) {
-    const double alpha = A(k, k);
-    const double xnorm = A.col(k).segment(k + 1, m - k - 1).norm();
-    if (xnorm == 0.0) {
-      f.tau[k] = 0.0;
-      f.rdiag[k] = alpha;
-      continue;
-    }
-    const double beta = -std::copysign(std::hypot(alpha, xnorm), alpha);
-    f.tau[k] = (beta - alpha) / beta;
-    A.col(k).segment(k + 1, m - k - 1) /= (alpha - beta);
-    A(k, k) = beta;
-    f.rdiag[k] = beta;
-    for (int j = k + 1; j < 6; ++j) {
-      const double w =
-          A(k, j) + A.col(k).segment(k + 1, m - k - 1).dot(A.col(j).segment(k + 1, m - k - 1));
-      A(k, j) -= f.tau[k] * w;
-      A.col(j).segment(k + 1, m - k - 1) -= (f.tau[k] * w) * A.col(k).segment(k + 1, m - k - 1);
-    }
+  switch (m) {
+    case 6:
+      return factor_impl<6>(W, f, want_null, F, t0);
+    case 7:
+      return factor_impl<7>(W, f, want_null, F, t0);
+    case 8:
+      return factor_impl<8>(W, f, want_null, F, t0);
+    default:
+      return factor_impl<0>(W, f, want_null, F, t0);
   }
-  const double dmax = f.rdiag.cwiseAbs().maxCoeff();
-  const double dmin = f.rdiag.cwiseAbs().minCoeff();
-  // Without pivoting, |R_kk| bounds the conditioning from below: a rank-deficient W always
-  // shows a (numerically) zero diagonal entry.
-  f.full_rank = dmax > 0.0 && std::isfinite(dmax) && dmin > 1e-9 * dmax;
-  if (!f.full_rank) return false;
-  if (want_null) {
-    // N = Q [0; I_r]: apply H_5 ... H_0 to the unit vectors e_6 .. e_{m-1}.
-    f.N.setZero(m, f.r);
-    for (int j = 0; j < f.r; ++j) {
-      auto x = f.N.col(j);
-      x[6 + j] = 1.0;
-      for (int k = 5; k >= 0; --k) {
-        if (f.tau[k] == 0.0) continue;
-        const double w = x[k] + A.col(k).segment(k + 1, m - k - 1).dot(x.segment(k + 1, m - k - 1));
-        x[k] -= f.tau[k] * w;
-        x.segment(k + 1, m - k - 1) -= (f.tau[k] * w) * A.col(k).segment(k + 1, m - k - 1);
-      }
-    }
-  }
-  return true;
 }
 
 void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0) {
-  // W = [R^T 0] Q^T, so W t = F with minimum |t| is t = Q [R^-T F; 0].
-  const int m = f.m;
-  const MatM6& A = f.qr;
-  Vec6 y;
-  for (int k = 0; k < 6; ++k) {  // forward substitution with R^T (lower triangular)
-    double s = F[k];
-    for (int j = 0; j < k; ++j) s -= A(j, k) * y[j];
-    y[k] = s / A(k, k);
-  }
-  t0.setZero(m);
-  t0.head<6>() = y;
-  for (int k = 5; k >= 0; --k) {
-    if (f.tau[k] == 0.0) continue;
-    const double w = t0[k] + A.col(k).segment(k + 1, m - k - 1).dot(t0.segment(k + 1, m - k - 1));
-    t0[k] -= f.tau[k] * w;
-    t0.segment(k + 1, m - k - 1) -= (f.tau[k] * w) * A.col(k).segment(k + 1, m - k - 1);
+  switch (f.m) {
+    case 6:
+      return min_norm_impl<6>(f, F, t0);
+    case 7:
+      return min_norm_impl<7>(f, F, t0);
+    case 8:
+      return min_norm_impl<8>(f, F, t0);
+    default:
+      return min_norm_impl<0>(f, F, t0);
   }
 }
 
@@ -241,7 +306,8 @@ TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, dou
   }
   const bool need_null = method == TdMethod::ExactPolygon || method == TdMethod::ActiveSetQP;
   detail::WFactor f;
-  if (!detail::factor_w(W, f, need_null)) {
+  VecM t0;  // W^+ F, computed with N in one pass for the null-space methods
+  if (!detail::factor_w(W, f, need_null, &F, need_null ? &t0 : nullptr)) {
     res.status = TdStatus::Degenerate;
     finish(W, F, t_min, t_max, t, res);
     return res;
@@ -268,8 +334,6 @@ TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, dou
       res.status = improved_closed_form(W, F, t_min, t_max, tol, t, res.iterations);
       break;
     default: {  // ExactPolygon, ActiveSetQP
-      VecM t0;
-      detail::min_norm_solution(f, F, t0);
       // t0 is orthogonal to null(W) and N orthonormal: |t0 + N lambda|^2 = |t0|^2 + |lambda|^2,
       // so the minimum-norm tensions are the feasible lambda nearest the origin.
       res.status = solve_null_space(method, f, t_min, t_max, t0, t, res.iterations);
@@ -314,9 +378,8 @@ double tension_slack(const Mat6M& W, const Vec6& F, double t_min, double t_max) 
   if (!std::isfinite(t_min) || !std::isfinite(t_max) || t_min > t_max || !inputs_finite(W, F))
     return kNone;
   detail::WFactor f;
-  if (!detail::factor_w(W, f, true) || f.r > 4) return kNone;
   VecM t0;
-  detail::min_norm_solution(f, F, t0);
+  if (!detail::factor_w(W, f, true, &F, &t0) || f.r > 4) return kNone;
   Vec6 lam;
   return detail::max_uniform_slack(t0, f.N, f.r, t_min, t_max, lam);
 }

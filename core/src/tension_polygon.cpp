@@ -7,14 +7,16 @@
 // intersection is a convex polygon P in the lambda-plane. When base = W^+ F (orthogonal to
 // null(W)), |t|^2 = |base|^2 + |lambda|^2, so the optimum is the point of P nearest the origin;
 // for the tension guard base is the controller's t and |dt| = |lambda|: the same question.
-// The nearest point is (KKT, at most two active constraints, all multipliers >= 0):
-//   1. the origin, if it is in P;
-//   2. else the projection of the origin onto a violated line a . lambda = b (b > 0 for
-//      a . lambda >= b; multiplier b / |a|^2 > 0) that lies in P;
-//   3. else a vertex where two lines meet, one of them violated at the origin, with
-//      lambda = mu_1 a_1 + mu_2 a_2, mu >= 0, that lies in P.
-// The first candidate that passes is the unique optimum: no search over all candidates, no
-// iteration, no tolerance other than the feasibility test. If none passes, P is empty.
+// The nearest point is either the origin (if it is in P) or lies on a line a . lambda = b that
+// the origin violates (b > 0): at the optimum lambda* = sum mu_k a_k over the active lines with
+// mu_k >= 0, so |lambda*|^2 = sum mu_k b_k > 0 needs some active line with b_k > 0. On such a
+// line, lambda = p + s d (p the projection of the origin, d along the line, p . d = 0) has
+// |lambda|^2 = |p|^2 + s^2 |d|^2, and the other strips cut it to an interval [s_lo, s_hi] (the
+// polygon's edge on that line). Its point nearest the origin is s = clamp(0, s_lo, s_hi): the
+// projection itself if it lies on the edge (then it is the optimum: one active constraint with
+// a positive multiplier), else the edge's end vertex. The optimum is the best of these points
+// over the violated lines; if every such edge is empty, so is P. Cost O(m) per violated line,
+// no iteration, no tolerance other than the feasibility test.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -29,101 +31,77 @@ double feas_tol(double t_min, double t_max) {
   return 1e-11 * std::max({1.0, std::abs(t_min), std::abs(t_max)});
 }
 
-struct Strips {
-  int m = 0;
-  double nx[kMaxCables], ny[kMaxCables];  // rows of N
-  double lo[kMaxCables], hi[kMaxCables];  // lo_i <= n_i . lambda <= hi_i
-  double tol = 0.0;
-
-  bool contains(double x, double y) const {
-    for (int i = 0; i < m; ++i) {
-      const double v = nx[i] * x + ny[i] * y;
-      if (v < lo[i] - tol || v > hi[i] + tol) return false;
-    }
-    return true;
-  }
-  // Line k (0 <= k < 2m) as a . lambda >= b: k = 2i lower bound of cable i, 2i + 1 upper bound.
-  void line(int k, double& ax, double& ay, double& b) const {
-    const int i = k / 2;
-    if (k % 2 == 0) {
-      ax = nx[i];
-      ay = ny[i];
-      b = lo[i];
-    } else {
-      ax = -nx[i];
-      ay = -ny[i];
-      b = -hi[i];
-    }
-  }
-};
-
 }  // namespace
 
 bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t_max,
                         Eigen::Vector2d& lambda) {
-  Strips s;
-  s.m = static_cast<int>(base.size());
-  s.tol = feas_tol(t_min, t_max);
-  for (int i = 0; i < s.m; ++i) {
-    s.nx[i] = N(i, 0);
-    s.ny[i] = N(i, 1);
-    s.lo[i] = t_min - base[i];
-    s.hi[i] = t_max - base[i];
+  const int m = static_cast<int>(base.size());
+  const double tol = feas_tol(t_min, t_max);
+  double nx[kMaxCables], ny[kMaxCables], lo[kMaxCables], hi[kMaxCables];
+  bool inside = true;
+  for (int i = 0; i < m; ++i) {
+    nx[i] = N(i, 0);
+    ny[i] = N(i, 1);
+    lo[i] = t_min - base[i] - tol;  // tolerance folded in once
+    hi[i] = t_max - base[i] + tol;
+    inside = inside && lo[i] <= 0.0 && hi[i] >= 0.0;
   }
-  // 1. The unconstrained optimum.
-  if (s.contains(0.0, 0.0)) {
+  if (inside) {  // the unconstrained optimum
     lambda.setZero();
     return true;
   }
-  // Lines violated at the origin (b > 0); a cable whose row of N vanishes cannot be moved,
-  // and if it is out of bounds the polygon is empty.
-  int viol[2 * kMaxCables];
-  int nv = 0;
-  for (int k = 0; k < 2 * s.m; ++k) {
-    double ax, ay, b;
-    s.line(k, ax, ay, b);
-    if (b <= 0.0) continue;
-    if (ax * ax + ay * ay < 1e-24) {
-      if (b > s.tol) return false;
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < m; ++i) {
+    // Lines of cable i violated at the origin: lower (n . lambda >= lo) or upper (<= hi).
+    double b;
+    if (lo[i] + tol > 0.0)
+      b = lo[i] + tol;
+    else if (hi[i] - tol < 0.0)
+      b = hi[i] - tol;
+    else
       continue;
-    }
-    viol[nv++] = k;
-  }
-  // 2. Projections of the origin onto the violated lines.
-  for (int q = 0; q < nv; ++q) {
-    double ax, ay, b;
-    s.line(viol[q], ax, ay, b);
-    const double c = b / (ax * ax + ay * ay);
-    if (s.contains(c * ax, c * ay)) {
-      lambda = Eigen::Vector2d(c * ax, c * ay);
-      return true;
-    }
-  }
-  // 3. Vertices on a violated line with both KKT multipliers >= 0.
-  for (int q = 0; q < nv; ++q) {
-    double ax, ay, b;
-    s.line(viol[q], ax, ay, b);
-    const double na = std::hypot(ax, ay);
-    for (int k = 0; k < 2 * s.m; ++k) {
-      if (k / 2 == viol[q] / 2) continue;  // the same cable's other line is parallel
-      double cx, cy, d;
-      s.line(k, cx, cy, d);
-      const double det = ax * cy - ay * cx;
-      if (std::abs(det) <= 1e-12 * na * std::hypot(cx, cy)) continue;
-      // Solve a . v = b, c . v = d (Cramer).
-      const double vx = (b * cy - ay * d) / det;
-      const double vy = (ax * d - b * cx) / det;
-      // v = mu_a a + mu_c c.
-      const double mu_a = (vx * cy - vy * cx) / det;
-      const double mu_c = (ax * vy - ay * vx) / det;
-      if (mu_a < 0.0 || mu_c < 0.0) continue;
-      if (s.contains(vx, vy)) {
-        lambda = Eigen::Vector2d(vx, vy);
-        return true;
+    const double nn = nx[i] * nx[i] + ny[i] * ny[i];
+    if (nn < 1e-24) return false;  // a cable the null space cannot move, out of bounds
+    const double px = nx[i] * b / nn, py = ny[i] * b / nn;  // projection of the origin
+    const double dx = -ny[i], dy = nx[i];                   // along the line
+    // Edge on this line: [s_lo, s_hi] with the tolerance (decides emptiness) and [e_lo, e_hi]
+    // without it (places the vertex exactly on the true line, even for near-parallel strips).
+    double s_lo = -std::numeric_limits<double>::infinity(), s_hi = -s_lo;
+    double e_lo = s_lo, e_hi = s_hi;
+    for (int h = 0; h < m && s_lo <= s_hi; ++h) {
+      if (h == i) continue;
+      const double c = nx[h] * px + ny[h] * py;
+      const double g = nx[h] * dx + ny[h] * dy;
+      if (std::abs(g) < 1e-14) {  // parallel strip: all or nothing
+        if (c < lo[h] || c > hi[h]) s_lo = s_hi + 1.0;
+        continue;
+      }
+      const double ig = 1.0 / g;
+      const double s1 = (lo[h] - c) * ig, s2 = (hi[h] - c) * ig;
+      const double e1 = (lo[h] + tol - c) * ig, e2 = (hi[h] - tol - c) * ig;
+      if (g > 0.0) {
+        s_lo = std::max(s_lo, s1);
+        s_hi = std::min(s_hi, s2);
+        e_lo = std::max(e_lo, e1);
+        e_hi = std::min(e_hi, e2);
+      } else {
+        s_lo = std::max(s_lo, s2);
+        s_hi = std::min(s_hi, s1);
+        e_lo = std::max(e_lo, e2);
+        e_hi = std::min(e_hi, e1);
       }
     }
+    if (s_lo > s_hi) continue;  // the line misses the polygon
+    // Empty only within the tolerance: a sliver, take its middle.
+    const double s = e_lo <= e_hi ? std::clamp(0.0, e_lo, e_hi) : 0.5 * (e_lo + e_hi);
+    const double d2 = (px * px + py * py) + s * s * nn;
+    if (d2 < best) {
+      best = d2;
+      lambda = Eigen::Vector2d(px + s * dx, py + s * dy);
+      if (s == 0.0) return true;  // projection on the edge: the KKT optimum
+    }
   }
-  return false;
+  return best < std::numeric_limits<double>::infinity();
 }
 
 namespace {

@@ -72,17 +72,20 @@ namespace detail {
 /// Gives the minimum-norm solution t0 = W^+ F and an orthonormal null-space basis N (m x r).
 struct WFactor {
   int m = 0;
+  int r = 0;  ///< m - 6
   bool full_rank = false;
-  MatM6 qr;    ///< Householder vectors below the diagonal, R on and above it
-  Vec6 tau;    ///< Householder coefficients
-  Vec6 rdiag;  ///< diagonal of R
-  MatMM N;     ///< m x (m-6) orthonormal basis of null(W)
-  int r = 0;   ///< m - 6
+  /// a[k] = column k of W^T (row k of W), overwritten by R (on and above the diagonal) and the
+  /// Householder vectors (below it); contiguous rows so the reflections are plain dot products.
+  double a[6][kMaxCables];
+  double tau[6];    ///< Householder coefficients
+  double rdiag[6];  ///< diagonal of R
+  MatMM N;          ///< m x r orthonormal basis of null(W)
 };
 
 /// Returns false (and f.full_rank = false) if W is not 6 x m with m in [6, kMaxCables] of
-/// rank 6. `want_null` also builds N.
-bool factor_w(const Mat6M& W, WFactor& f, bool want_null);
+/// rank 6. `want_null` also builds N; a non-null `F` also gives *t0 = W^+ F (same pass).
+bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F = nullptr,
+              VecM* t0 = nullptr);
 /// t0 = W^+ F (m).
 void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0);
 

@@ -1,0 +1,105 @@
+// Tension distribution speed and success rate per method on the same 1000 seeded feasible cases
+// of the default robot: a random pose (tests/test_util.hpp) and the gravity wrench plus a random
+// disturbance of up to 100 N / 10 N m, kept if the Ceres reference finds it feasible.
+//
+// One benchmark iteration = one solve, cycling through the cases; the reported time is the mean
+// per solve over the run, and with --benchmark_repetitions the median aggregate is the median of
+// those means. Counter `found` = fraction of the cases the method solves within the bounds.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "../tests/test_util.hpp"
+#include "cdpr/kinematics.hpp"
+#include "cdpr/tension_distribution.hpp"
+
+namespace cdpr {
+namespace {
+
+struct Case {
+  Mat6M W;
+  Vec6 F;
+};
+
+constexpr double kTmin = 10.0, kTmax = 500.0;
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> c = [] {
+    const RobotModel robot(default_robot_params());
+    KinematicsData kd(robot);
+    std::mt19937_64 rng(424242);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    std::vector<Case> out;
+    while (out.size() < 1000) {
+      inverse_kinematics(robot, test::random_pose(rng), kd);
+      Case k{structure_matrix(kd), Vec6::Zero()};
+      const double amp = u01(rng);
+      Vec6 d = test::random_vec6(rng, 1.0);
+      d.head<3>() *= 100.0 * amp;
+      d.tail<3>() *= 10.0 * amp;
+      k.F = robot.gravity_wrench(Mat3::Identity()) + d;
+      VecM t;
+      if (distribute_tensions(TdMethod::Reference, k.W, k.F, kTmin, kTmax, t).status ==
+          TdStatus::Optimal)
+        out.push_back(k);
+    }
+    return out;
+  }();
+  return c;
+}
+
+void BM_Distribute(benchmark::State& state, TdMethod method) {
+  const auto& cs = cases();
+  VecM t;
+  int found = 0;
+  for (const Case& c : cs)
+    found += td_success(distribute_tensions(method, c.W, c.F, kTmin, kTmax, t).status) ? 1 : 0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Case& c = cs[k];
+    TdResult r = distribute_tensions(method, c.W, c.F, kTmin, kTmax, t);
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(t.data());
+    k = k + 1 == cs.size() ? 0 : k + 1;
+  }
+  state.counters["found"] = static_cast<double>(found) / static_cast<double>(cs.size());
+}
+
+// The tension guard on the optimal tensions plus a joint-space-PD-like perturbation.
+void BM_Guard(benchmark::State& state) {
+  const auto& cs = cases();
+  std::mt19937_64 rng(5);
+  std::vector<VecM> perturbed;
+  for (const Case& c : cs) {
+    VecM t;
+    distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, t);
+    for (int i = 0; i < t.size(); ++i) t[i] += 40.0 * test::random_vec6(rng, 1.0)[0];
+    perturbed.push_back(t);
+  }
+  int found = 0;
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    VecM t = perturbed[k];
+    found += guard_tensions(cs[k].W, kTmin, kTmax, t).status == TdStatus::Optimal ? 1 : 0;
+  }
+  std::size_t k = 0;
+  for (auto _ : state) {
+    VecM t = perturbed[k];
+    TdResult r = guard_tensions(cs[k].W, kTmin, kTmax, t);
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(t.data());
+    k = k + 1 == cs.size() ? 0 : k + 1;
+  }
+  state.counters["found"] = static_cast<double>(found) / static_cast<double>(cs.size());
+}
+
+BENCHMARK_CAPTURE(BM_Distribute, pseudo_inverse, TdMethod::PseudoInverse);
+BENCHMARK_CAPTURE(BM_Distribute, closed_form, TdMethod::ClosedForm);
+BENCHMARK_CAPTURE(BM_Distribute, improved_closed_form, TdMethod::ImprovedClosedForm);
+BENCHMARK_CAPTURE(BM_Distribute, exact, TdMethod::ExactPolygon);
+BENCHMARK_CAPTURE(BM_Distribute, active_set, TdMethod::ActiveSetQP);
+BENCHMARK_CAPTURE(BM_Distribute, reference, TdMethod::Reference);
+BENCHMARK(BM_Guard);
+
+}  // namespace
+}  // namespace cdpr

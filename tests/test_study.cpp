@@ -1,0 +1,168 @@
+// The study runner, driven through the `cdpr` program as a user would: determinism across
+// thread counts, resume after an interruption, bad-spec errors before any run.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Cli {
+  int code;
+  std::string err;
+};
+
+Cli cdpr(const std::string& args, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string cmd = std::string(CDPR_CLI) + " " + args + " 2>" + err.string() + " >/dev/null";
+  const int rc = std::system(cmd.c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read(err)};
+}
+
+class StudyTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("cdpr_study_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A small, fast study: 2 controllers x 3 durations of a short helix, one sampled run that
+  // diverges at the paper's gains.
+  fs::path write_spec(const std::string& axes, const std::string& name = "small") {
+    const fs::path p = dir_ / (name + ".json");
+    std::ofstream(p) << R"({"name": ")" << name << R"(",
+      "base": {"robot": ")"
+                     << CDPR_SOURCE_DIR << R"(/studies/robots/kntu_cdrpm.json",
+               "trajectory": {"type": "helix", "duration_s": 0.3, "radius_m": 0.05},
+               "plant": {"cable_model": "inertial"},
+               "simulator": {"dt_s": 5e-5, "t_end_s": 0.35}},
+      "axes": )" << axes
+                     << R"(,
+      "logs": {"controllers": ["integrated"], "max_runs": 2}})";
+    return p;
+  }
+  fs::path dir_;
+};
+
+const char* kAxes = R"([
+  {"path": "controller.type", "values": ["idc", "integrated"]},
+  {"path": "trajectory.duration_s", "values": [0.2, 0.25, 0.3]}])";
+
+TEST_F(StudyTest, TablesAreByteIdenticalForOneAndTwoThreads) {
+  const fs::path spec = write_spec(kAxes);
+  ASSERT_EQ(
+      cdpr("study " + spec.string() + " --quiet --threads 1 --out " + (dir_ / "t1").string(), dir_)
+          .code,
+      0);
+  ASSERT_EQ(
+      cdpr("study " + spec.string() + " --quiet --threads 2 --out " + (dir_ / "t2").string(), dir_)
+          .code,
+      0);
+  for (const char* f : {"runs.csv", "norms.csv", "norms.json", "norms.md",
+                        "ratio_integrated_to_idc.csv", "REPORT.md", "logs/run_3.csv"}) {
+    const std::string a = read(dir_ / "t1" / f), b = read(dir_ / "t2" / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_EQ(a, b) << f;
+  }
+  EXPECT_EQ(read(dir_ / "t1" / "runs.csv").find(",diverged,"), std::string::npos);  // real runs
+  // 6 runs and a header.
+  const std::string runs = read(dir_ / "t1" / "runs.csv");
+  EXPECT_EQ(std::count(runs.begin(), runs.end(), '\n'), 7);
+}
+
+TEST_F(StudyTest, ResumeRedoesNothingFinishedAndLosesNothing) {
+  const fs::path spec = write_spec(kAxes);
+  const fs::path full = dir_ / "full", part = dir_ / "part";
+  ASSERT_EQ(cdpr("study " + spec.string() + " --quiet --out " + full.string(), dir_).code, 0);
+  ASSERT_EQ(cdpr("study " + spec.string() + " --quiet --out " + part.string(), dir_).code, 0);
+  // Interrupt after 4 of 6 runs: keep the header and 4 records, then a line torn mid-write.
+  std::istringstream lines(read(part / "journal.jsonl"));
+  std::string line, kept;
+  for (int k = 0; k < 5 && std::getline(lines, line); ++k) kept += line + "\n";
+  std::getline(lines, line);
+  kept += line.substr(0, line.size() / 2);
+  std::ofstream(part / "journal.jsonl", std::ios::trunc) << kept;
+  ASSERT_EQ(cdpr("study " + spec.string() + " --quiet --out " + part.string(), dir_).code, 0);
+  EXPECT_EQ(read(part / "runs.csv"), read(full / "runs.csv"));
+  const std::string manifest = read(part / "manifest.json");
+  EXPECT_NE(manifest.find("\"runs_this_invocation\": 2"), std::string::npos) << manifest;
+  EXPECT_NE(manifest.find("\"runs_resumed\": 4"), std::string::npos);
+  // The journal now holds each run exactly once.
+  const std::string j = read(part / "journal.jsonl");
+  for (int id = 0; id < 6; ++id) {
+    const std::string key = "\"run_id\":" + std::to_string(id) + ",";
+    const auto first = j.find(key);
+    ASSERT_NE(first, std::string::npos) << id;
+    EXPECT_EQ(j.find(key, first + 1), std::string::npos) << id;
+  }
+  // A second resume runs nothing.
+  ASSERT_EQ(cdpr("study " + spec.string() + " --quiet --out " + part.string(), dir_).code, 0);
+  EXPECT_NE(read(part / "manifest.json").find("\"runs_this_invocation\": 0"), std::string::npos);
+}
+
+TEST_F(StudyTest, ResumeRefusesAChangedSpec) {
+  const fs::path out = dir_ / "out";
+  ASSERT_EQ(
+      cdpr("study " + write_spec(kAxes).string() + " --quiet --out " + out.string(), dir_).code, 0);
+  const Cli r =
+      cdpr("study " + write_spec(R"([{"path": "controller.type", "values": ["idc"]}])").string() +
+               " --quiet --out " + out.string(),
+           dir_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("belongs to another version of the spec"), std::string::npos) << r.err;
+}
+
+TEST_F(StudyTest, BadSpecsFailBeforeAnyRun) {
+  struct Case {
+    const char* axes;
+    const char* needle;
+  } cases[] = {
+      {R"([{"path": "trajectory.radius", "values": [0.1]}])", "trajectory.radius: unknown field"},
+      {R"([{"path": "controller.type", "values": []}])", "axes[0]: empty axis"},
+      {R"([{"path": "controller.type", "values": ["pid"]}])",
+       "controller.type: expected one of \"joint\", \"workspace\", \"idc\", \"integrated\", got "
+       "\"pid\""},
+      {R"([{"path": "controller.type", "values": ["idc"], "range": [1, 2]}])",
+       "axes[0].range: unknown field"},
+      {R"([{"zip": [{"path": "trajectory.radius_m", "values": [0.1, 0.2]},
+                    {"path": "trajectory.height_m", "values": [0.1]}]}])",
+       "zipped axes must have equal lengths"},
+  };
+  for (const auto& c : cases) {
+    const fs::path out = dir_ / "never";
+    const Cli r =
+        cdpr("study " + write_spec(c.axes).string() + " --quiet --out " + out.string(), dir_);
+    EXPECT_EQ(r.code, 1) << c.axes;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("small.json"), std::string::npos) << r.err;  // names the file
+    EXPECT_FALSE(fs::exists(out)) << c.axes;                          // nothing ran
+  }
+}
+
+TEST_F(StudyTest, ADivergedRunIsARowAndTheStudyGoesOn) {
+  const fs::path spec = write_spec(R"([
+    {"path": "simulator.control", "values": [{"mode": "continuous"}, {"mode": "sampled", "rate_hz": 100}]}])");
+  ASSERT_EQ(cdpr("study " + spec.string() + " --quiet --out " + (dir_ / "o").string(), dir_).code,
+            0);
+  const std::string runs = read(dir_ / "o" / "runs.csv");
+  EXPECT_NE(runs.find(",integrated,ok,"), std::string::npos) << runs;
+  EXPECT_NE(runs.find(",integrated,diverged,"), std::string::npos) << runs;
+}
+
+}  // namespace

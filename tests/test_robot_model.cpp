@@ -155,6 +155,21 @@ TEST(RobotModelErrors, DISABLED_NumberOverflowInFile) {
   expect_config_error([&] { load_robot(path); }, {path + ": ", "1e999"});
 }
 
+// A directory opens as an ifstream on Linux and fails on the first read with
+// std::ios_base::failure, which read_json_file does not translate. DISABLED until it checks for a
+// regular file (or catches std::exception around the parse); see the report.
+TEST(RobotModelErrors, DISABLED_PathIsADirectory) {
+  const std::string path = ::testing::TempDir();
+  expect_config_error([&] { load_robot(path); }, {path + ": "});
+}
+
+// A positive-number field must echo the offending value readably; positive() formats it with
+// std::to_string, which prints -1e-07 as "-0.000000". DISABLED until it uses %g formatting.
+TEST(RobotModelErrors, DISABLED_NonPositiveValueIsEchoedReadably) {
+  expect_load_error([](nlohmann::json& j) { j["platform"]["half_size_m"] = -1e-7; },
+                    {"platform.half_size_m: ", "expected a positive number, got -1e-07"});
+}
+
 TEST(RobotModelErrors, MissingField) {
   expect_load_error([](nlohmann::json& j) { j["platform"].erase("mass_kg"); },
                     {"platform.mass_kg: ", "missing required field"});

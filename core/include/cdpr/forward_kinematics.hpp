@@ -9,7 +9,12 @@
 //  - forward_kinematics: Ceres, automatic differentiation, the rotation as a unit quaternion on
 //    ceres::EigenQuaternionManifold. The reference solver.
 //  - forward_kinematics_lm: Levenberg-Marquardt in plain Eigen with the analytic Jacobian of
-//    kinematics.hpp, no heap allocation. For the inner loop (state estimation at every step).
+//    kinematics.hpp and the exact Hessian, no heap allocation. For the inner loop (state
+//    estimation at every step).
+// Gauss-Newton (Ceres) converges only linearly at the non-zero minimum of inconsistent lengths
+// (a 5 cm error on one cable takes ~50 iterations); when the iteration limit stops it there, one
+// exact-Hessian Newton step certifies the minimum, so the status is Inconsistent, not
+// NoConvergence.
 #pragma once
 
 #include <string>
@@ -61,7 +66,9 @@ FkResult forward_kinematics(const RobotModel& robot, const VecM& lengths_m, cons
 
 /// The same problem solved by Levenberg-Marquardt in plain Eigen: the Jacobian rows of
 /// inverse_kinematics are exactly dL/d[translation; world rotation vector], and the update is
-/// p += dp, R = exp(dphi) R. Fixed-size matrices only: no heap allocation. Never throws.
+/// p += dp, R = exp(dphi) R. The model matrix is the exact Hessian J^T J + sum_i r_i Hess(L_i)
+/// while the residual is above tolerance (quadratic convergence also for inconsistent lengths),
+/// Gauss-Newton J^T J otherwise. Fixed-size matrices only: no heap allocation. Never throws.
 FkResult forward_kinematics_lm(const RobotModel& robot, const VecM& lengths_m, const Pose& guess,
                                const FkOptions& options = {});
 

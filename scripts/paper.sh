@@ -1,9 +1,30 @@
 #!/usr/bin/env bash
-# Quick-start command 1: set up, build, and run the paper study (results/paper/).
-# Extra arguments go to `cdpr study` (for example --threads 1 or --fresh).
+# Quick-start command 1 (the main job): set up, build, run the paper study and its figures
+# (results/paper/), then the sensitivity studies and their figures (results/sensitivity_*/).
+# Options: --paper-only   run only the paper study and its figures
+#          --threads N    OpenMP threads for the studies (default: all cores)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+PAPER_ONLY=0
+THREADS=0
+while (($#)); do
+  case "$1" in
+    --paper-only) PAPER_ONLY=1 ;;
+    --threads) THREADS="$2"; shift ;;
+    *) echo "paper.sh: unknown option $1 (expected --paper-only or --threads N)" >&2; exit 2 ;;
+  esac
+  shift
+done
 "$ROOT/scripts/setup.sh"
 cd "$ROOT"
-build/studies/cdpr study studies/paper.json --fresh "$@"
-echo "paper study: see results/paper/REPORT.md"
+PY=/usr/bin/python3  # Debian's interpreter, which has python3-matplotlib
+build/studies/cdpr study studies/paper.json --fresh --threads "$THREADS"
+"$PY" plots/paper_figures.py results/paper
+if ((PAPER_ONLY == 0)); then
+  for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
+           sensitivity_disturbance sensitivity_rate sensitivity_poses; do
+    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
+    "$PY" plots/study_plots.py "results/$s"
+  done
+fi
+echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

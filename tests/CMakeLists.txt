@@ -12,3 +12,7 @@ foreach(src ${CDPR_TEST_SOURCES})
                              CDPR_CLI="$<TARGET_FILE:cdpr>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The plot scripts, on a small synthetic study (Debian's system Python has matplotlib).
+add_test(NAME plots COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py)
+set_tests_properties(plots PROPERTIES TIMEOUT 900)

@@ -80,10 +80,17 @@ std::vector<nlohmann::json> axis_values(const JsonView& a, const Spec& spec,
     if (count < 1 || count != std::floor(count) || count > 1e6)
       a.fail_field(log ? "logspace" : "linspace", "expected [start, stop, count] with count >= 1");
     const int c = static_cast<int>(count);
+    // An integral linspace (e.g. seeds [1, 1000, 1000]) gives integers, so integer fields
+    // such as seeds accept it.
+    const bool integral = !log && n[0] == std::floor(n[0]) && n[1] == std::floor(n[1]) &&
+                          (c == 1 || std::fmod(n[1] - n[0], c - 1) == 0.0);
     for (int i = 0; i < c; ++i) {
       const double u = c == 1 ? 0.0 : static_cast<double>(i) / (c - 1);
       const double x = n[0] + u * (n[1] - n[0]);
-      out.push_back(log ? std::pow(10.0, x) : x);
+      if (integral)
+        out.push_back(static_cast<long>(std::llround(x)));
+      else
+        out.push_back(log ? std::pow(10.0, x) : x);
     }
   } else {
     out = workspace_sample_values(a.at("workspace_samples"), spec.base_dir, base);

@@ -145,7 +145,7 @@ TEST(RobotModelErrors, InvalidJson) {
 // parse_error, and read_json_file catches only parse_error, so the exception escapes untranslated
 // without the file name. DISABLED until read_json_file catches nlohmann::json::exception (the
 // base of both); see the report of this test's author.
-TEST(RobotModelErrors, DISABLED_NumberOverflowInFile) {
+TEST(RobotModelErrors, NumberOverflowInFile) {
   const std::string text = default_robot_json().dump(2);
   const std::string key = "\"mass_kg\": 5.0";
   const auto at = text.find(key);
@@ -158,14 +158,14 @@ TEST(RobotModelErrors, DISABLED_NumberOverflowInFile) {
 // A directory opens as an ifstream on Linux and fails on the first read with
 // std::ios_base::failure, which read_json_file does not translate. DISABLED until it checks for a
 // regular file (or catches std::exception around the parse); see the report.
-TEST(RobotModelErrors, DISABLED_PathIsADirectory) {
+TEST(RobotModelErrors, PathIsADirectory) {
   const std::string path = ::testing::TempDir();
   expect_config_error([&] { load_robot(path); }, {path + ": "});
 }
 
 // A positive-number field must echo the offending value readably; positive() formats it with
 // std::to_string, which prints -1e-07 as "-0.000000". DISABLED until it uses %g formatting.
-TEST(RobotModelErrors, DISABLED_NonPositiveValueIsEchoedReadably) {
+TEST(RobotModelErrors, NonPositiveValueIsEchoedReadably) {
   expect_load_error([](nlohmann::json& j) { j["platform"]["half_size_m"] = -1e-7; },
                     {"platform.half_size_m: ", "expected a positive number, got -1e-07"});
 }

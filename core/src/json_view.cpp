@@ -2,18 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace cdpr {
 
 nlohmann::json read_json_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw ConfigError(path + ": cannot open file (not a regular file)");
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open file");
   try {
     return nlohmann::json::parse(in, nullptr, true, /*ignore_comments=*/true);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse errors and number overflow (1e999)
     throw ConfigError(path + ": invalid JSON: " + e.what());
+  } catch (const std::exception& e) {
+    throw ConfigError(path + ": cannot read file: " + e.what());
   }
 }
 
@@ -97,7 +103,12 @@ double JsonView::number_or(const std::string& key, double fallback) const {
 
 double JsonView::positive(const std::string& key) const {
   const double v = number(key);
-  if (!(v > 0.0)) fail_field(key, "expected a positive number, got " + std::to_string(v));
+  if (!(v > 0.0)) {
+    std::ostringstream os;
+    os.precision(6);
+    os << v;
+    fail_field(key, "expected a positive number, got " + os.str());
+  }
   return v;
 }
 

@@ -316,6 +316,18 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
       crow.push_back({c.claim, c.paper, c.ours, "**" + c.verdict + "**"});
     rep << md_table({"claim", "paper", "ours", "verdict"}, crow) << "\n";
   }
+  if (spec.claims == "paper") {
+    rep << "## Figures\n\n"
+        << "Made from these tables by `/usr/bin/python3 plots/paper_figures.py " << out
+        << "` (captions in `FIGURES.md`).\n\n"
+        << "![Fig. 4: desired path and cables](fig4_path.png)\n\n"
+        << "![Fig. 5: integrated controller, pose error against time](fig5_errors.png)\n\n"
+        << "![Fig. 6: cable tensions against time](fig6_tensions.png)\n\n"
+        << "![Fig. 7: 2-norm and ∞-norm per DOF and controller](fig7_norms.png)\n\n";
+  } else {
+    rep << "Figures: `FIGURES.md`, made by `/usr/bin/python3 plots/study_plots.py " << out
+        << "`.\n\n";
+  }
   if (spec.raw.contains("report_notes")) {
     rep << "## Assumptions and notes\n\n";
     for (const auto& n : spec.raw["report_notes"]) rep << "- " << n.get<std::string>() << "\n";

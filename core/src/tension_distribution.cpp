@@ -31,12 +31,8 @@ bool all_finite(const VecM& v) {
 }
 
 bool inputs_finite(const Mat6M& W, const Vec6& F) {
-  for (int j = 0; j < W.cols(); ++j)
-    for (int k = 0; k < 6; ++k)
-      if (!std::isfinite(W(k, j))) return false;
-  for (int k = 0; k < 6; ++k)
-    if (!std::isfinite(F[k])) return false;
-  return true;
+  // 0 * x is NaN exactly for x = +-inf or NaN: one branch-free sum instead of 6 (m + 1) tests.
+  return std::isfinite((W.array() * 0.0).sum() + (F.array() * 0.0).sum());
 }
 
 // Common checks. Fills t with the fallback and returns false (with `res` set) on bad input.

@@ -54,7 +54,6 @@ void BM_Rk4StepIntegrated(benchmark::State& st) {
   Controller ctrl(robot(), cfg);
   const Plant plant(robot(), CableOptions{true, false});
   DynamicsData dyn(robot());
-  KinematicsData kin(robot());
   const auto helix = make_helix(HelixParams{});
   Measurement y;
   Reference ref;
@@ -66,14 +65,15 @@ void BM_Rk4StepIntegrated(benchmark::State& st) {
   s.w_world = y.twist.tail<3>();
   const StateVec x0 = pack(s);
   auto rhs = [&](double t, const StateVec& xs, StateVec& dx) {
+    // As in simulate(): the measurement's IK is reused by the plant derivative.
     const PlantState ps = unpack(xs);
     y.pose = ps.pose();
     y.twist = ps.twist();
-    inverse_kinematics(robot(), y.pose, kin);
-    y.L = kin.L;
-    y.Ldot.noalias() = kin.J * y.twist;
+    inverse_kinematics(robot(), y.pose, dyn.kin);
+    y.L = dyn.kin.L;
+    y.Ldot.noalias() = dyn.kin.J * y.twist;
     helix->evaluate(t, ref);
-    plant.derivative(xs, ctrl.compute(y, ref).tensions_N, Vec6::Zero(), dyn, dx);
+    plant.derivative(xs, ctrl.compute(y, ref).tensions_N, Vec6::Zero(), dyn, dx, true);
   };
   for (auto _ : st) {
     StateVec x = x0;

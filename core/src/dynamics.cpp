@@ -77,6 +77,11 @@ Mat6 platform_mass_matrix(const RobotModel& robot, const Mat3& R) {
 void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const Pose& pose,
                       const Vec6& twist, DynamicsData& d) {
   inverse_kinematics(robot, pose, d.kin);
+  compute_dynamics_given_kinematics(robot, cables, pose, twist, d);
+}
+
+void compute_dynamics_given_kinematics(const RobotModel& robot, const CableOptions& cables,
+                                       const Pose& pose, const Vec6& twist, DynamicsData& d) {
   const Mat3& R = pose.R_world_platform;
   const Vec3 v = twist.head<3>();
   const Vec3 w = twist.tail<3>();
@@ -99,11 +104,10 @@ void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const
   // With Mc = (rho L / 3)(I + 2 s s^T) and Gamma^T s = j (row i of J, transposed):
   //   Gamma^T Mc Gamma = w (Gamma^T Gamma + 2 j j^T),  w = rho L / 3,
   //   Gamma^T Gamma = [I, -[E]x; [E]x, |E|^2 I - E E^T],
-  // so the sums over cables need only a few scalars and 3-vectors plus J^T diag(2w) J.
+  // so the sums over cables need only a few scalars and 3-vectors plus sum 2 w j j^T.
   double sw = 0.0;
   Vec3 swE = Vec3::Zero();
   Mat3 swEE = Mat3::Zero();
-  VecM w2(n);
   for (int i = 0; i < n; ++i) {
     const Vec3 s = d.kin.s.col(i);
     const Vec3 E = d.kin.E.col(i);
@@ -113,7 +117,10 @@ void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const
       sw += wi;
       swE += wi * E;
       swEE += wi * (E.squaredNorm() * Mat3::Identity() - E * E.transpose());
-      w2[i] = 2.0 * wi;
+      // 2 w j j^T, with j = row i of J; a fixed-size rank-1 update (a dynamic-size
+      // J^T diag J product would go through Eigen's GEMM path).
+      const Vec6 j = d.kin.J.row(i).transpose();
+      d.M.noalias() += (2.0 * wi) * j * j.transpose();
       const Vec3 vB = v + w.cross(E);
       const double Ld = d.Ldot[i];
       const Vec3 vperp = vB - Ld * s;
@@ -137,7 +144,6 @@ void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const
     d.M.topRightCorner<3, 3>() -= Sx;
     d.M.bottomLeftCorner<3, 3>() += Sx;
     d.M.bottomRightCorner<3, 3>() += swEE;
-    d.M.noalias() += d.kin.J.transpose() * w2.asDiagonal() * d.kin.J;
   }
 }
 

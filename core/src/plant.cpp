@@ -29,10 +29,13 @@ PlantState unpack(const StateVec& x) {
 }
 
 void Plant::derivative(const StateVec& x, const VecM& tensions_N, const Vec6& w_d, DynamicsData& d,
-                       StateVec& dx) const {
+                       StateVec& dx, bool kinematics_ready) const {
   const PlantState s = unpack(x);
   const Vec6 xdot = s.twist();
-  compute_dynamics(*robot_, cables_, s.pose(), xdot, d);
+  if (kinematics_ready)
+    compute_dynamics_given_kinematics(*robot_, cables_, s.pose(), xdot, d);
+  else
+    compute_dynamics(*robot_, cables_, s.pose(), xdot, d);
   const Vec6 xddot = forward_dynamics(d, tensions_N, w_d);
   dx.segment<3>(0) = s.v_world;
   // qdot = 1/2 [0; w] (x) q for a world-frame angular velocity w.

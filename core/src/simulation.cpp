@@ -174,9 +174,10 @@ SimResult simulate(const Scenario& sc) {
   VecM held = VecM::Zero(m);  // sampled control: the command between samples
   VecM applied(m);
   ControlOutput first;  // the command at the start of each step, for the metrics
+  // Continuous control measures with dyn.kin, which the plant derivative then reuses.
   auto command_at = [&](double t, const StateVec& xs) -> const ControlOutput& {
     const PlantState s = unpack(xs);
-    measure_exact(truth, s, kin_meas, y);
+    measure_exact(truth, s, dyn.kin, y);
     traj.evaluate(t, ref);
     return ctrl.compute(y, ref);
   };
@@ -194,7 +195,7 @@ SimResult simulate(const Scenario& sc) {
       }
       apply(out.tensions_N);
     }
-    plant.derivative(xs, applied, dist.at(t), dyn, dx);
+    plant.derivative(xs, applied, dist.at(t), dyn, dx, /*kinematics_ready=*/!o.sampled);
   };
 
   SimResult r;

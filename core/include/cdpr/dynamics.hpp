@@ -36,6 +36,9 @@ struct DynamicsData {
 /// Fills kin (inverse kinematics), M, H, G and Ldot of `d` at (pose, twist).
 void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const Pose& pose,
                       const Vec6& twist, DynamicsData& d);
+/// The same when d.kin already holds inverse_kinematics(robot, pose) (saves one IK per stage).
+void compute_dynamics_given_kinematics(const RobotModel& robot, const CableOptions& cables,
+                                       const Pose& pose, const Vec6& twist, DynamicsData& d);
 
 /// xddot from the terms in `d` (after compute_dynamics): solves M xddot = W t + w_d - H - G.
 Vec6 forward_dynamics(const DynamicsData& d, const VecM& tensions_N, const Vec6& w_d);

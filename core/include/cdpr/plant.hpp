@@ -40,8 +40,10 @@ class Plant {
   /// dx/dt at state x under tensions t (N) and disturbance wrench w_d. `d` is scratch and holds
   /// the dynamic terms and kinematics afterwards. The quaternion rate is 1/2 [0; w] (x) q,
   /// computed with the stage's own (unnormalised) q so RK4 keeps its order.
+  /// With `kinematics_ready`, d.kin must already hold the inverse kinematics of the true robot
+  /// at x (the simulator measures the cable lengths with it first).
   void derivative(const StateVec& x, const VecM& tensions_N, const Vec6& w_d, DynamicsData& d,
-                  StateVec& dx) const;
+                  StateVec& dx, bool kinematics_ready = false) const;
 
  private:
   const RobotModel* robot_;

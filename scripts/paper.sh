@@ -21,6 +21,11 @@ PY=/usr/bin/python3  # Debian's interpreter, which has python3-matplotlib
 build/studies/cdpr study studies/paper.json --fresh --threads "$THREADS"
 "$PY" plots/paper_figures.py results/paper
 if ((PAPER_ONLY == 0)); then
+  # Workspace maps of the default robot: positions at R = I, orientations at the centre.
+  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --out results/workspace/position_scan.csv
+  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --mode orientation \
+    --out results/workspace/orientation_scan.csv
+  "$PY" plots/study_plots.py results/workspace
   for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
            sensitivity_disturbance sensitivity_rate sensitivity_poses; do
     build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"

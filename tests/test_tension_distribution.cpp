@@ -324,3 +324,36 @@ TEST(TensionDistribution, MethodNamesRoundTrip) {
 
 }  // namespace
 }  // namespace cdpr
+
+namespace cdpr {
+namespace {
+
+// Regression: at (nearly) symmetric poses several cables have equal null-space rows, so the
+// polygon has coincident edges through one vertex. The exact method must still agree with the
+// active-set method there (it once moved far along a near-parallel edge: tensions of -112 N).
+TEST(TensionDistribution, ExactMethodIsRobustAtSymmetricPoses) {
+  const RobotModel robot(default_robot_params());
+  KinematicsData kd(robot);
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int k = 0; k < 20000; ++k) {
+    Pose x;
+    x.p_world = Vec3(0.0, 0.0, (k % 2) ? 0.1 : 0.0);
+    const double scale = std::pow(10.0, -6.0 - (k % 7));  // 1e-6 .. 1e-12 off symmetry
+    x.p_world += scale * Vec3(n(rng), n(rng), n(rng));
+    inverse_kinematics(robot, x, kd);
+    const Mat6M W = -kd.J.transpose();
+    Vec6 F = robot.gravity_wrench(Mat3::Identity());
+    for (int j = 0; j < 6; ++j) F[j] += scale * n(rng);
+    VecM te, ta;
+    const TdResult re = distribute_tensions(TdMethod::ExactPolygon, W, F, 10.0, 500.0, te);
+    const TdResult ra = distribute_tensions(TdMethod::ActiveSetQP, W, F, 10.0, 500.0, ta);
+    ASSERT_EQ(re.status, TdStatus::Optimal) << k;
+    ASSERT_EQ(ra.status, TdStatus::Optimal) << k;
+    ASSERT_LT((te - ta).cwiseAbs().maxCoeff(), 1e-6) << k;
+    ASSERT_GE(te.minCoeff(), 10.0 - 1e-6) << k;
+  }
+}
+
+}  // namespace
+}  // namespace cdpr

@@ -112,12 +112,16 @@ TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, double t_mi
     Eigen::Vector2d lam;
     if (detail::nearest_in_polygon(base, f.N, t_min, t_max, lam)) {
       t.noalias() += f.N.leftCols<2>() * lam;
-      return TdStatus::Optimal;
+      // Defensive check, O(m): a degenerate polygon must never yield out-of-bound tensions
+      // reported as optimal; if it does, the active-set method below decides.
+      if (max_violation(t, t_min, t_max) <= bound_tol(t_min, t_max)) return TdStatus::Optimal;
+      t = base;
+    } else {
+      Vec6 l6;
+      detail::max_uniform_slack(base, f.N, r, t_min, t_max, l6);
+      t.noalias() += f.N.leftCols<2>() * l6.head<2>();
+      return TdStatus::Infeasible;
     }
-    Vec6 l6;
-    detail::max_uniform_slack(base, f.N, r, t_min, t_max, l6);
-    t.noalias() += f.N.leftCols<2>() * l6.head<2>();
-    return TdStatus::Infeasible;
   }
   Vec6 lam;
   const detail::QpOutcome out =

@@ -72,7 +72,10 @@ bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t
       if (h == i) continue;
       const double c = nx[h] * px + ny[h] * py;
       const double g = nx[h] * dx + ny[h] * dy;
-      if (std::abs(g) < 1e-14) {  // parallel strip: all or nothing
+      // Parallel (or within 1e-9 rad of it) strip: all or nothing. Symmetric poses give cables
+      // with equal null-space rows; there the intersection s = (lo - c) / g is rounding noise
+      // divided by a tiny g, and taking it would move the point far along the line.
+      if (std::abs(g) <= 1e-9 * std::sqrt(nn * (nx[h] * nx[h] + ny[h] * ny[h]))) {
         if (c < lo[h] || c > hi[h]) s_lo = s_hi + 1.0;
         continue;
       }

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <random>
 
+#include "cdpr/identification.hpp"
 #include "cdpr/json_view.hpp"
 
 namespace cdpr {
@@ -69,7 +70,7 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
         cv.has("model") ? cv.at("model") : JsonView(kEmpty, source, "controller.model");
     mv.require_object();
     mv.only_keys({"robot", "mass_scale", "inertia_scale", "cable_density_scale", "anchor_error_m",
-                  "anchor_seed"});
+                  "anchor_seed", "identified"});
     const RobotModel base =
         mv.has("robot") ? robot_from_field(mv.at("robot"), base_dir) : *sc.plant_robot;
     const double ms = mv.number_or("mass_scale", 1.0), is = mv.number_or("inertia_scale", 1.0);
@@ -79,7 +80,17 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
     if (!(is > 0)) mv.fail_field("inertia_scale", "expected a positive scale");
     if (!(ds >= 0)) mv.fail_field("cable_density_scale", "expected a scale >= 0");
     if (!(ae >= 0)) mv.fail_field("anchor_error_m", "expected a standard deviation >= 0");
-    if (ms == 1.0 && is == 1.0 && ds == 1.0 && ae == 0.0 && !mv.has("robot")) {
+    if (mv.has("identified")) {
+      // The plant's robot (or model.robot) with the estimates of `cdpr identify` substituted.
+      const JsonView iv = mv.at("identified");
+      if (!iv.raw().is_string())
+        iv.fail("expected the path of an estimates JSON file, got " + describe_json(iv.raw()));
+      const std::string est = resolve(base_dir, iv.raw().get<std::string>());
+      const RobotParams ident = apply_identified(base.params(), read_json_file(est), est);
+      sc.controller_robot = std::make_shared<const RobotModel>(
+          perturb_params(ident, ms, is, ds, ae, seed_of(mv, "anchor_seed", 1)),
+          source + ": controller.model.identified");
+    } else if (ms == 1.0 && is == 1.0 && ds == 1.0 && ae == 0.0 && !mv.has("robot")) {
       sc.controller_robot = sc.plant_robot;
     } else {
       sc.controller_robot = std::make_shared<const RobotModel>(

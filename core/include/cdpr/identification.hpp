@@ -44,6 +44,7 @@
 // The first and last half_window rows are then dropped.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -64,7 +65,7 @@ const char* to_string(RobustLoss loss);
 struct Estimate {
   std::string name;  ///< e.g. "mass_kg", "Ixy_kg_m2", "a3_y_m", "offset5_m"
   double value = 0.0;
-  double sigma = 0.0;         ///< 1 sigma; +inf if not identifiable
+  double sigma = 0.0;  ///< 1 sigma; +inf if not identifiable
   bool identifiable = true;
 };
 
@@ -153,18 +154,18 @@ enum class KinCalMode { MeasuredPoses, OffsetsOnly };
 
 struct KinSample {
   double t_s = 0.0;
-  Pose pose;     ///< MeasuredPoses: the measured pose; OffsetsOnly: ignored (FK gives a guess)
-  VecM L_m;      ///< the m measured lengths (encoder readings)
+  Pose pose;  ///< MeasuredPoses: the measured pose; OffsetsOnly: ignored (FK gives a guess)
+  VecM L_m;   ///< the m measured lengths (encoder readings)
 };
 
 struct KinCalOptions {
   KinCalMode mode = KinCalMode::MeasuredPoses;
-  bool fit_frame_anchors = true;      ///< default true for MeasuredPoses; see calibrate_kinematics
+  bool fit_frame_anchors = true;  ///< default true for MeasuredPoses; see calibrate_kinematics
   bool fit_platform_anchors = false;
-  bool fit_offsets = false;           ///< always on for OffsetsOnly
+  bool fit_offsets = false;  ///< always on for OffsetsOnly
   RobustLoss loss = RobustLoss::None;
-  double loss_scale = 3.0;         ///< whitened units
-  double length_sigma_m = 0.0;     ///< > 0: residuals whitened by it
+  double loss_scale = 3.0;      ///< whitened units
+  double length_sigma_m = 0.0;  ///< > 0: residuals whitened by it
   int num_threads = 1;
   int max_iterations = 100;
   double rank_tolerance = 1e-8;
@@ -172,10 +173,10 @@ struct KinCalOptions {
   bool validate(std::string* why) const;
 };
 
-/// Calibrates the anchors / offsets starting from `nominal`. In OffsetsOnly mode the frame
-/// anchors are fitted only if fit_frame_anchors is set explicitly together with
-/// fit_platform_anchors == false ... (a free frame leaves a 6-DOF gauge, reported as
-/// unidentifiable). Throws ConfigError on invalid options or too few samples.
+/// Calibrates the anchors / offsets starting from `nominal`. OffsetsOnly always fits the offsets
+/// (and the poses); set fit_frame_anchors = false there unless the anchors are wanted too (with
+/// unknown poses a free frame leaves a 6-DOF gauge, reported as unidentifiable by name).
+/// Throws ConfigError on invalid options or too few samples.
 IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSample>& samples,
                               const KinCalOptions& options = {});
 
@@ -204,8 +205,8 @@ struct ExcitationOptions {
 
 struct Excitation {
   std::shared_ptr<const Trajectory> trajectory;
-  double amplitude_scale = 1.0;  ///< the factor applied for feasibility
-  double condition_number = 0.0; ///< of the dynamic identification it gives (noise-free)
+  double amplitude_scale = 1.0;   ///< the factor applied for feasibility
+  double condition_number = 0.0;  ///< of the dynamic identification it gives (noise-free)
   Identifiability identifiability;
 };
 
@@ -222,8 +223,8 @@ void write_trajectory_csv(const Trajectory& traj, double rate_hz, const std::str
 // Logs and results
 
 struct IdentificationLog {
-  std::vector<DynSample> dynamics;   ///< empty if the log has no tension columns
-  std::vector<KinSample> kinematics; ///< empty if the log has no length columns
+  std::vector<DynSample> dynamics;    ///< empty if the log has no tension columns
+  std::vector<KinSample> kinematics;  ///< empty if the log has no length columns
   bool had_derivatives = false;
 };
 

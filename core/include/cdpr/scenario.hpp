@@ -8,7 +8,10 @@
 //                  "coriolis_feedforward": false,
 //                  "model": {"robot": path | object (default: the plant's robot),
 //                            "mass_scale": 1, "inertia_scale": 1, "cable_density_scale": 1,
-//                            "anchor_error_m": 0, "anchor_seed": 1}},
+//                            "anchor_error_m": 0, "anchor_seed": 1,
+//                            "identified": "estimates.json"}},  // optional: the robot with the
+//                            // estimates of `cdpr identify` substituted (identification.hpp,
+//                            // apply_identified), path relative to the file; scales apply on top
 //   "trajectory": {"type": "helix", ...},                  // see trajectory.hpp
 //   "plant": {"cable_model": "massless" | "inertial" | "inertial_with_weight",
 //             "slack_cables": true,

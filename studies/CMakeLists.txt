@@ -1,11 +1,38 @@
 # The study runner (a library, so tests can use it) and the command-line program `cdpr`.
-add_library(cdpr_studies STATIC src/study.cpp src/study_tables.cpp)
+add_library(cdpr_studies STATIC src/study.cpp src/study_tables.cpp src/study_mpi.cpp)
 target_include_directories(cdpr_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cdpr_studies PUBLIC cdpr_core)
 target_compile_options(cdpr_studies PRIVATE ${CDPR_WARNINGS})
+
+# MPI is optional: with it, `mpirun -np N cdpr study SPEC` spreads the runs over the ranks;
+# without it, the program builds the same and `study` (and --shard, merge) works.
+option(CDPR_WITH_MPI "Build the MPI study runner when MPI is found" ON)
+set(CDPR_MPI_ENABLED OFF)
+if(CDPR_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    set(CDPR_MPI_ENABLED ON)
+    target_compile_definitions(cdpr_studies PUBLIC CDPR_WITH_MPI)
+    target_link_libraries(cdpr_studies PUBLIC MPI::MPI_CXX)
+    message(STATUS "cdpr: MPI study runner enabled (${MPIEXEC_EXECUTABLE})")
+  else()
+    message(STATUS "cdpr: MPI not found; the study runner is single-process (shards still work)")
+  endif()
+endif()
 
 file(GLOB CDPR_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/src/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
 add_executable(cdpr ${CDPR_APP_SOURCES})
 target_link_libraries(cdpr PRIVATE cdpr_studies)
 target_compile_options(cdpr PRIVATE ${CDPR_WARNINGS})
+
+# The MPI cases of tests/test_shards.cpp exist only when MPI was found and mpirun exists. The
+# test targets are made later (tests/), so the definition is added at the end of the top-level
+# directory.
+function(cdpr_study_mpi_tests)
+  if(TARGET test_shards AND CDPR_MPI_ENABLED AND MPIEXEC_EXECUTABLE AND EXISTS "${MPIEXEC_EXECUTABLE}")
+    target_compile_definitions(test_shards PRIVATE CDPR_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
+endfunction()
+set(CDPR_MPI_ENABLED ${CDPR_MPI_ENABLED} PARENT_SCOPE)
+cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL cdpr_study_mpi_tests)

@@ -57,19 +57,51 @@ struct Spec {
 
 /// Parses and expands a spec, and validates every run's scenario before anything runs.
 /// Throws ConfigError naming the spec file and the field.
-Spec load_spec(const std::string& path);
+/// validate = false skips the per-run scenario check (the costly part, ~1 ms a run): MPI
+/// workers use it, since rank 0 has checked every run before handing any out.
+Spec load_spec(const std::string& path, bool validate = true);
 
 struct RunnerOptions {
   std::string out_dir;  ///< default results/<name>
-  int threads = 0;      ///< 0: OpenMP default
+  int threads = 0;      ///< OpenMP threads (per MPI rank); 0: OpenMP default
   bool fresh = false;   ///< discard an existing journal
   bool progress = true;
-  long shard_index = -1, shard_count = 0;  ///< reserved for sharding
+  /// Scheduler shard: run only the ids with id % shard_count == shard_index - 1, into
+  /// <out_dir>/shard-<K>-of-<N>/ (journal.jsonl + shard.json; no tables: `study merge` writes
+  /// them). shard_count == 0: no sharding.
+  long shard_index = 0, shard_count = 0;
 };
 
 /// Runs what is not yet in the journal and writes all outputs. Returns the process exit code
-/// (0: all runs finished, even if some diverged; 130: interrupted).
+/// (0: all runs finished, even if some diverged; 130: interrupted). Under an MPI job of more
+/// than one rank (see mpi_begin), every rank calls this: rank 0 hands out the runs, journals
+/// them and writes the outputs; the other ranks compute and return 0.
 int run_study(const Spec& spec, const RunnerOptions& options);
+
+/// The folder of shard K of N inside out_dir: "<out_dir>/shard-K-of-N".
+std::string shard_dir(const std::string& out_dir, long k, long n);
+
+/// Combines the shard folders of `spec` into out_dir (default results/<name>): refuses shards of
+/// another spec hash, mixed shard counts, missing shards, incomplete shards and runs present
+/// twice, naming the folder and the problem; then writes the merged journal, the tables, the
+/// logs and the manifest exactly as a single process would. Empty `shard_dirs`: all
+/// out_dir/shard-*-of-* folders. Returns 0.
+int merge_shards(const Spec& spec, const std::vector<std::string>& shard_dirs,
+                 const std::string& out_dir);
+
+/// MPI (optional build component). mpi_begin() initialises MPI when the program was started by
+/// an MPI launcher (mpirun, srun with PMI/PMIx) and the build has MPI; it returns the rank and
+/// the size (0 and 1 otherwise). mpi_end() finalises; mpi_abort() ends every rank with a
+/// failure. Without MPI in the build these are no-ops (mpi_abort does nothing).
+struct MpiInfo {
+  int rank = 0, size = 1;
+  bool active = false;  ///< MPI_Init was called
+};
+MpiInfo mpi_begin();
+const MpiInfo& mpi_info();
+void mpi_end();
+[[noreturn]] void mpi_abort(int code);
+bool mpi_built();  ///< true when the program was built with MPI
 
 /// FNV-1a 64-bit, as 16 hex digits.
 std::string hash_text(const std::string& text);

@@ -1,0 +1,70 @@
+// Internals of the study runner shared by study.cpp (one process, shards, merge) and
+// study_mpi.cpp (ranks of an MPI job). Not part of the public API.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "study.hpp"
+
+namespace cdpr::study::detail {
+
+/// Reads a journal without touching it: the records by run id (a later line for the same id
+/// wins) and how many bytes form whole lines. Throws when the header names another spec hash.
+/// `duplicates` receives the ids seen more than once, if given.
+std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
+                                                   const std::string& spec_hash,
+                                                   std::size_t* good_bytes = nullptr,
+                                                   bool* has_header = nullptr,
+                                                   std::vector<std::size_t>* duplicates = nullptr);
+
+/// One journal line per finished run. The journal is append-only; each line is complete JSON
+/// followed by '\n' and fsync'd before the next run is reported, so a crash loses at most the
+/// runs in flight, never a finished one. Not thread-safe: callers serialise append().
+class Journal {
+ public:
+  Journal(const std::string& path, const std::string& spec_hash, bool fresh);
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  /// Writes one line; with `sync` (the default) also fsyncs, else the caller calls sync()
+  /// (group commit: the MPI master syncs once per batch of messages).
+  void append(const nlohmann::json& record, bool sync = true);
+  void sync();
+  const std::map<std::size_t, nlohmann::json>& records() const { return records_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::map<std::size_t, nlohmann::json> records_;
+};
+
+/// The runs that keep a time-series log (spec "logs").
+std::set<std::size_t> logged_runs(const Spec& spec);
+
+/// Simulates one run and returns its journal record; never throws (a failure is a record with
+/// status "failed"). Writes out_dir/logs/run_<id>.csv when `log` is set.
+nlohmann::json execute_run(const Spec& spec, const Run& run, bool log, const std::string& out_dir);
+
+/// Called on rank 0 after each record is journaled: (runs done so far in this invocation).
+using ProgressFn = std::function<void(std::size_t)>;
+
+/// Rank 0 of an MPI job: hands out `pending` run ids one at a time to the workers on request,
+/// runs some itself with `threads` OpenMP threads, journals every record. Returns the number of
+/// runs done in this invocation; `threads_total` receives the compute threads over all ranks.
+std::size_t mpi_master(const Spec& spec, const std::vector<std::size_t>& pending,
+                       const std::set<std::size_t>& logged, const std::string& out_dir, int threads,
+                       Journal& journal, const ProgressFn& progress, int* threads_total);
+
+/// Ranks > 0: request run ids from rank 0, run them with `threads` OpenMP threads, send back
+/// the records, until rank 0 says there is no more work.
+void mpi_worker(const Spec& spec, const std::set<std::size_t>& logged, const std::string& out_dir,
+                int threads);
+
+}  // namespace cdpr::study::detail

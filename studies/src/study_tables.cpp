@@ -318,15 +318,15 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
   }
   if (spec.claims == "paper") {
     rep << "## Figures\n\n"
-        << "Made from these tables by `/usr/bin/python3 plots/paper_figures.py " << out
-        << "` (captions in `FIGURES.md`).\n\n"
+        << "Made from these tables by `/usr/bin/python3 plots/paper_figures.py` on this folder "
+           "(captions in `FIGURES.md`).\n\n"
         << "![Fig. 4: desired path and cables](fig4_path.png)\n\n"
         << "![Fig. 5: integrated controller, pose error against time](fig5_errors.png)\n\n"
         << "![Fig. 6: cable tensions against time](fig6_tensions.png)\n\n"
         << "![Fig. 7: 2-norm and ∞-norm per DOF and controller](fig7_norms.png)\n\n";
   } else {
-    rep << "Figures: `FIGURES.md`, made by `/usr/bin/python3 plots/study_plots.py " << out
-        << "`.\n\n";
+    rep << "Figures: `FIGURES.md`, made by `/usr/bin/python3 plots/study_plots.py` on this "
+           "folder.\n\n";
   }
   if (spec.raw.contains("report_notes")) {
     rep << "## Assumptions and notes\n\n";

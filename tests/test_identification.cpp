@@ -132,6 +132,46 @@ TEST(Identification, NoisyTensionsEstimatesWithin3SigmaOver99Percent) {
   EXPECT_NEAR(chi2_sum / seeds, 1.0, 0.05);
 }
 
+TEST(Identification, RobustLossRejectsTensionOutliers) {
+  const RobotModel truth(truth_params());
+  const RobotModel nominal(default_robot_params());
+  const CableOptions cables{true, false};
+  const auto traj = excitation(truth, false);
+  auto samples = synthesize_dynamics(truth, cables, *traj, 100.0);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::uniform_int_distribution<int> cable(0, 7);
+  int corrupted = 0;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    for (int i = 0; i < 8; ++i) samples[k].tensions_N[i] += noise(rng);
+    if (k % 20 == 7) {  // 5 % of the samples: one tension off by 40 N
+      samples[k].tensions_N[cable(rng)] += 40.0;
+      ++corrupted;
+    }
+  }
+  DynIdOptions o;
+  o.cables = cables;
+  o.tension_sigma_N = 0.5;
+  const IdResult plain = identify_dynamics(nominal, samples, o);
+  o.loss = RobustLoss::Huber;
+  const IdResult huber = identify_dynamics(nominal, samples, o);
+  o.loss = RobustLoss::Cauchy;
+  const IdResult cauchy = identify_dynamics(nominal, samples, o);
+  // Largest error in units of the robust fit's own sigma (the scale of what the clean data say).
+  auto err = [&](const IdResult& r) {
+    double e = 0.0;
+    for (const auto& est : r.estimates)
+      e = std::max(e, std::abs(est.value - truth_value(truth.params(), est.name)) /
+                          cauchy.find(est.name)->sigma);
+    return e;
+  };
+  EXPECT_LT(err(cauchy), 4.5);  // within the statistical scatter: the outliers are rejected
+  EXPECT_LT(err(huber), 10.0);  // Huber still gives them a linear weight
+  EXPECT_GT(err(plain), 5.0 * err(cauchy));
+  EXPECT_GT(err(plain), 2.0 * err(huber));
+  EXPECT_GE(cauchy.num_outliers, corrupted * 9 / 10);
+}
+
 TEST(Identification, DegenerateExcitationsAreNamed) {
   const RobotModel truth(truth_params());
   const CableOptions cables{true, false};

@@ -291,8 +291,33 @@ Mat3 chol_to_inertia(const double* c, Eigen::Matrix<double, 6, 6>* dI) {
 
 }  // namespace
 
+namespace {
+IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<DynSample>& samples,
+                                const DynIdOptions& opt, const RobotParams& start,
+                                const Vec6& bias0);
+}  // namespace
+
 IdResult identify_dynamics(const RobotModel& nominal, const std::vector<DynSample>& samples,
                            const DynIdOptions& opt) {
+  if (opt.loss == RobustLoss::None)
+    return identify_dynamics_from(nominal, samples, opt, nominal.params(), Vec6::Zero());
+  // A robust loss started far from the solution sees every residual as an outlier; start it from
+  // the plain least-squares solution instead.
+  const auto t0 = std::chrono::steady_clock::now();
+  DynIdOptions plain = opt;
+  plain.loss = RobustLoss::None;
+  const IdResult first =
+      identify_dynamics_from(nominal, samples, plain, nominal.params(), Vec6::Zero());
+  // Only the inertia's Cholesky factor must exist to start from it (it does: SPD by construction).
+  IdResult r = identify_dynamics_from(nominal, samples, opt, first.params, first.bias);
+  r.time_s = detail::seconds_since(t0);
+  return r;
+}
+
+namespace {
+IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<DynSample>& samples,
+                                const DynIdOptions& opt, const RobotParams& start,
+                                const Vec6& bias0) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string why;
   if (!opt.validate(&why)) throw ConfigError("identify_dynamics: options: " + why);
@@ -307,12 +332,11 @@ IdResult identify_dynamics(const RobotModel& nominal, const std::vector<DynSampl
                       " parameters");
 
   // Parameters, initialised at the nominal model.
-  double mass[1] = {nominal.mass_kg()};
-  double com[3] = {nominal.com_platform_m().x(), nominal.com_platform_m().y(),
-                   nominal.com_platform_m().z()};
+  double mass[1] = {start.mass_kg};
+  double com[3] = {start.com_platform_m.x(), start.com_platform_m.y(), start.com_platform_m.z()};
   double chol[6];
   {
-    Eigen::LLT<Mat3> llt(nominal.inertia_kg_m2());
+    Eigen::LLT<Mat3> llt(start.inertia_kg_m2);
     Mat3 L = llt.matrixL();
     if (llt.info() != Eigen::Success) L = 0.1 * Mat3::Identity();
     chol[0] = std::log(L(0, 0));
@@ -322,8 +346,8 @@ IdResult identify_dynamics(const RobotModel& nominal, const std::vector<DynSampl
     chol[4] = L(2, 1);
     chol[5] = std::log(L(2, 2));
   }
-  double rho[1] = {nominal.cable_density_kg_per_m()};
-  double bias[6] = {0, 0, 0, 0, 0, 0};
+  double rho[1] = {start.cable_density_kg_per_m};
+  double bias[6] = {bias0[0], bias0[1], bias0[2], bias0[3], bias0[4], bias0[5]};
 
   RobotParams unit = nominal.params();
   unit.cable_density_kg_per_m = 1.0;
@@ -504,6 +528,7 @@ IdResult identify_dynamics(const RobotModel& nominal, const std::vector<DynSampl
   r.time_s = detail::seconds_since(t0);
   return r;
 }
+}  // namespace
 
 std::vector<DynSample> synthesize_dynamics(const RobotModel& truth, const CableOptions& cables,
                                            const Trajectory& traj, double rate_hz,

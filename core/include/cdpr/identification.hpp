@@ -26,6 +26,9 @@
 // is scaled by the reduced chi-square 2 cost / (N - p). Unidentifiable directions (singular
 // values of the column-normalised Jacobian below rank_tolerance times the largest) are reported
 // by the names of the parameters they involve, with sigma = +inf for those parameters.
+// Limitation: the Cholesky parameterisation keeps I_B SPD but not the rigid-body triangle
+// inequality I1 + I2 >= I3 that RobotModel checks; a fit on bad data can violate it (and then
+// the identified model is rejected when a RobotModel is built from it).
 //
 // Log CSV format (read_identification_log). A header row names the columns, any order, extra
 // columns ignored; blank lines and lines starting with '#' are skipped; rows are counted from 1
@@ -122,6 +125,7 @@ struct DynIdOptions {
   bool fit_inertia = true;
   bool fit_density = true;
   bool fit_bias = false;
+  /// With a robust loss the fit first runs without it and restarts from that solution.
   RobustLoss loss = RobustLoss::None;
   double loss_scale = 3.0;  ///< in whitened units (multiples of the residual sigma)
   /// Sigma of the tension measurements (N). > 0: residual i is whitened by chol(sigma^2 W W^T)

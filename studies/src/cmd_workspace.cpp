@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cdpr/robot_model.hpp"
+#include "cdpr/simulation.hpp"
 #include "cdpr/so3.hpp"
 #include "cdpr/workspace.hpp"
 #include "cli.hpp"
@@ -38,23 +39,12 @@ std::array<int, 3> parse_counts(const Args& args, const std::string& name) {
   return n;
 }
 
-// Writes next to the target then renames: a reader never sees a half-written file.
+// Through write_file_atomic (temp file in the same folder, then rename; creates the folder):
+// a reader never sees a half-written file.
 void write_atomically(const std::string& path, const ScanResult& scan) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream os(tmp);
-    if (!os) throw std::runtime_error(path + ": cannot open " + tmp + " for writing");
-    write_scan_csv(os, scan);
-    os.flush();
-    if (!os) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename " + tmp);
-  }
+  std::ostringstream os;
+  write_scan_csv(os, scan);
+  write_file_atomic(path, os.str());
 }
 
 int run_workspace(const Args& args) {

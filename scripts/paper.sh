@@ -25,7 +25,8 @@ if ((PAPER_ONLY == 0)); then
   build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --out results/workspace/position_scan.csv
   build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --mode orientation \
     --out results/workspace/orientation_scan.csv
-  "$PY" plots/study_plots.py results/workspace
+  "$PY" plots/study_plots.py results/workspace --workspace results/workspace/position_scan.csv \
+    --workspace results/workspace/orientation_scan.csv
   for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
            sensitivity_disturbance sensitivity_rate sensitivity_poses; do
     build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"

@@ -28,13 +28,6 @@ if(CDPR_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The git commit goes into every study manifest.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE CDPR_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CDPR_GIT_COMMIT)
-  set(CDPR_GIT_COMMIT "unknown")
-endif()
-
 add_subdirectory(core)
 add_subdirectory(studies)
 if(CDPR_BUILD_TESTS)

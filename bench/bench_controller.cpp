@@ -2,10 +2,10 @@
 // paper's whole helix run. Targets: integrated step <= 1 us, RK4 step <= 4 us, helix <= 1 s.
 #include <benchmark/benchmark.h>
 
-#include "cdpr/controller.hpp"
-#include "cdpr/plant.hpp"
-#include "cdpr/simulation.hpp"
-#include "cdpr/so3.hpp"
+#include "cdpr/control/controller.hpp"
+#include "cdpr/dynamics/plant.hpp"
+#include "cdpr/sim/simulation.hpp"
+#include "cdpr/model/so3.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <map>
 #include <random>
 
-#include "cdpr/identification.hpp"
+#include "cdpr/ident/identification.hpp"
 
 namespace cdpr {
 namespace {

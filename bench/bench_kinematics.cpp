@@ -12,9 +12,9 @@
 #include <random>
 #include <vector>
 
-#include "cdpr/forward_kinematics.hpp"
-#include "cdpr/kinematics.hpp"
-#include "cdpr/so3.hpp"
+#include "cdpr/kinematics/forward_kinematics.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/model/so3.hpp"
 
 namespace cdpr {
 namespace {

@@ -2,8 +2,8 @@
 // moving state, for each cable model. Target: <= 300 ns with the inertial cable model.
 #include <benchmark/benchmark.h>
 
-#include "cdpr/plant.hpp"
-#include "cdpr/so3.hpp"
+#include "cdpr/dynamics/plant.hpp"
+#include "cdpr/model/so3.hpp"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "../tests/test_util.hpp"
-#include "cdpr/kinematics.hpp"
-#include "cdpr/tension_distribution.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/tension/tension_distribution.hpp"
 
 namespace cdpr {
 namespace {

@@ -8,7 +8,7 @@ foreach(src ${CDPR_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE cdpr_studies GTest::gtest GTest::gtest_main)
   add_dependencies(${name} cdpr)
   target_compile_options(${name} PRIVATE ${CDPR_WARNINGS})
-  target_compile_definitions(${name} PRIVATE CDPR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  target_compile_definitions(${name} PRIVATE CDPR_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CDPR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                              CDPR_CLI="$<TARGET_FILE:cdpr>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()

@@ -9,9 +9,9 @@
 #include <limits>
 #include <random>
 
-#include "cdpr/forward_kinematics.hpp"
-#include "cdpr/kinematics.hpp"
-#include "cdpr/so3.hpp"
+#include "cdpr/kinematics/forward_kinematics.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/model/so3.hpp"
 #include "test_util.hpp"
 
 // Counting malloc for the no-allocation test. Every heap allocation in this process (operator

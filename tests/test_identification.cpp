@@ -9,11 +9,11 @@
 #include <fstream>
 #include <random>
 
-#include "cdpr/identification.hpp"
-#include "cdpr/json_view.hpp"
-#include "cdpr/kinematics.hpp"
-#include "cdpr/scenario.hpp"
-#include "cdpr/simulation.hpp"
+#include "cdpr/ident/identification.hpp"
+#include "cdpr/io/json_view.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/sim/scenario.hpp"
+#include "cdpr/sim/simulation.hpp"
 #include "test_util.hpp"
 
 namespace cdpr {

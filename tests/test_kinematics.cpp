@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "cdpr/kinematics.hpp"
-#include "cdpr/so3.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/model/so3.hpp"
 #include "test_util.hpp"
 
 namespace cdpr {

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <random>
 
-#include "cdpr/dynamics.hpp"
-#include "cdpr/plant.hpp"
-#include "cdpr/so3.hpp"
+#include "cdpr/dynamics/dynamics.hpp"
+#include "cdpr/dynamics/plant.hpp"
+#include "cdpr/model/so3.hpp"
 #include "test_util.hpp"
 
 namespace cdpr {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "cdpr/json_view.hpp"
-#include "cdpr/robot_model.hpp"
+#include "cdpr/io/json_view.hpp"
+#include "cdpr/model/robot_model.hpp"
 
 namespace cdpr {
 namespace {

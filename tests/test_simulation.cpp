@@ -4,11 +4,11 @@
 
 #include <cmath>
 
-#include "cdpr/controller.hpp"
-#include "cdpr/plant.hpp"
-#include "cdpr/scenario.hpp"
-#include "cdpr/simulation.hpp"
-#include "cdpr/so3.hpp"
+#include "cdpr/control/controller.hpp"
+#include "cdpr/dynamics/plant.hpp"
+#include "cdpr/sim/scenario.hpp"
+#include "cdpr/sim/simulation.hpp"
+#include "cdpr/model/so3.hpp"
 
 namespace cdpr {
 namespace {

@@ -10,8 +10,8 @@
 #include <random>
 #include <vector>
 
-#include "cdpr/kinematics.hpp"
-#include "cdpr/tension_distribution.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/tension/tension_distribution.hpp"
 #include "test_util.hpp"
 
 namespace cdpr {

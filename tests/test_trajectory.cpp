@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "cdpr/so3.hpp"
-#include "cdpr/trajectory.hpp"
+#include "cdpr/model/so3.hpp"
+#include "cdpr/trajectory/trajectory.hpp"
 #include "test_util.hpp"
 
 // Counts heap allocations while g_count_allocations is set (to show evaluate() never allocates).

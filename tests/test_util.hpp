@@ -3,8 +3,8 @@
 
 #include <random>
 
-#include "cdpr/so3.hpp"
-#include "cdpr/types.hpp"
+#include "cdpr/model/so3.hpp"
+#include "cdpr/model/types.hpp"
 
 namespace cdpr::test {
 

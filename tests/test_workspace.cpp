@@ -9,9 +9,9 @@
 #include <sstream>
 #include <string>
 
-#include "cdpr/kinematics.hpp"
-#include "cdpr/tension_distribution.hpp"
-#include "cdpr/workspace.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/tension/tension_distribution.hpp"
+#include "cdpr/workspace/workspace.hpp"
 #include "test_util.hpp"
 
 namespace cdpr {

@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cdpr/identification.hpp"
-#include "cdpr/json_view.hpp"
-#include "cdpr/robot_model.hpp"
-#include "cdpr/simulation.hpp"
+#include "cdpr/ident/identification.hpp"
+#include "cdpr/io/json_view.hpp"
+#include "cdpr/model/robot_model.hpp"
+#include "cdpr/sim/simulation.hpp"
 #include "cli.hpp"
 
 namespace cdpr::cli {

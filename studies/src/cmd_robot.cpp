@@ -2,8 +2,8 @@
 #include <cstdio>
 #include <iostream>
 
-#include "cdpr/kinematics.hpp"
-#include "cdpr/robot_model.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/model/robot_model.hpp"
 #include "cli.hpp"
 
 namespace cdpr::cli {

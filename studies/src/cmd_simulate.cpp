@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cdpr/scenario.hpp"
-#include "cdpr/simulation.hpp"
+#include "cdpr/sim/scenario.hpp"
+#include "cdpr/sim/simulation.hpp"
 #include "cli.hpp"
 
 namespace cdpr::cli {

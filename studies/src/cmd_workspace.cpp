@@ -9,10 +9,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "cdpr/robot_model.hpp"
-#include "cdpr/simulation.hpp"
-#include "cdpr/so3.hpp"
-#include "cdpr/workspace.hpp"
+#include "cdpr/model/robot_model.hpp"
+#include "cdpr/sim/simulation.hpp"
+#include "cdpr/model/so3.hpp"
+#include "cdpr/workspace/workspace.hpp"
 #include "cli.hpp"
 
 namespace cdpr::cli {

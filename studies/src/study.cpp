@@ -18,9 +18,10 @@
 #include <set>
 #include <sstream>
 
-#include "cdpr/json_view.hpp"
-#include "cdpr/scenario.hpp"
-#include "cdpr/simulation.hpp"
+#include "cdpr/build_info.hpp"
+#include "cdpr/io/json_view.hpp"
+#include "cdpr/sim/scenario.hpp"
+#include "cdpr/sim/simulation.hpp"
 #include "study_internal.hpp"
 #include "study_tables.hpp"
 
@@ -331,25 +332,13 @@ using detail::Journal;
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
 
-std::string git_commit() {
-  std::string out;
-  const std::string cmd = "git -C \"" CDPR_SOURCE_DIR "\" rev-parse HEAD 2>/dev/null";
-  if (FILE* f = ::popen(cmd.c_str(), "r")) {
-    char buf[128];
-    if (std::fgets(buf, sizeof buf, f)) out = buf;
-    ::pclose(f);
-  }
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out.empty() ? CDPR_GIT_COMMIT : out;
-}
-
 nlohmann::json provenance(const Spec& spec) {
   nlohmann::json manifest;
   manifest["study"] = spec.name;
   manifest["spec_file"] = spec.file;
   manifest["spec_hash"] = spec.hash;
   manifest["spec"] = spec.raw;
-  manifest["git_commit"] = git_commit();
+  manifest["git_commit"] = build_git_commit();
   manifest["libraries"] = {
       {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
                     "." + std::to_string(EIGEN_MINOR_VERSION)},

@@ -5,7 +5,7 @@
 #include <set>
 #include <sstream>
 
-#include "cdpr/simulation.hpp"
+#include "cdpr/sim/simulation.hpp"
 
 namespace cdpr::study {
 namespace {
@@ -361,10 +361,10 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
 
 #include <random>
 
-#include "cdpr/kinematics.hpp"
-#include "cdpr/scenario.hpp"
-#include "cdpr/so3.hpp"
-#include "cdpr/tension_distribution.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/sim/scenario.hpp"
+#include "cdpr/model/so3.hpp"
+#include "cdpr/tension/tension_distribution.hpp"
 
 namespace cdpr::study {
 

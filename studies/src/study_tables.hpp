@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "cdpr/json_view.hpp"
+#include "cdpr/io/json_view.hpp"
 #include "study.hpp"
 
 namespace cdpr::study {

@@ -1,0 +1,32 @@
+// Inverse kinematics, the Jacobian of paper eq. 5, and the structure matrix.
+#pragma once
+
+#include "cdpr/model/robot_model.hpp"
+#include "cdpr/model/types.hpp"
+
+namespace cdpr {
+
+/// Scratch and results of inverse kinematics at one pose. Sized from the model once; reuse it
+/// (one per thread), no allocation afterwards.
+struct KinematicsData {
+  explicit KinematicsData(const RobotModel& robot);
+  Mat3M E;  ///< 3 x m, E_i = R b_i (world)
+  Mat3M l;  ///< 3 x m, l_i = p + E_i - a_i
+  VecM L;   ///< m, cable lengths |l_i| (m)
+  Mat3M s;  ///< 3 x m, unit vectors s_i = l_i / L_i (A_i -> B_i)
+  MatM6 J;  ///< m x 6, row i = [s_i^T, (E_i x s_i)^T], so Ldot = J xdot
+};
+
+/// Fills E, l, L, s and J of `d` at `pose`.
+void inverse_kinematics(const RobotModel& robot, const Pose& pose, KinematicsData& d);
+
+/// Cable lengths only (m).
+VecM cable_lengths(const RobotModel& robot, const Pose& pose);
+
+/// Structure matrix W = -J^T (6 x m): the cables' wrench on the platform is W t.
+inline Mat6M structure_matrix(const KinematicsData& d) { return -d.J.transpose(); }
+
+/// Velocity of the platform anchors in the world, v_Bi = v + w x E_i (3 x m).
+Mat3M anchor_velocities(const KinematicsData& d, const Vec6& twist);
+
+}  // namespace cdpr

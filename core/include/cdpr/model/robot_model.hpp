@@ -1,0 +1,71 @@
+// The robot description: geometry, inertia and limits. Immutable once built.
+//
+// A RobotModel is shared read-only between threads (Pinocchio's Model/Data split): all
+// per-evaluation scratch lives in the *Data structs of the algorithms.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cdpr/model/types.hpp"
+
+namespace cdpr {
+
+/// Plain parameters of a robot. Edit a copy and build a new RobotModel from it to perturb a
+/// model (the controller's model and the plant's "true" model are separate instances).
+struct RobotParams {
+  std::string name = "robot";
+  Vec3 frame_half_extent_m = Vec3(1.0, 2.0, 0.5);  ///< x / y / z half sizes of the frame
+  double platform_half_size_m = 0.1;
+  double mass_kg = 5.0;
+  Mat3 inertia_kg_m2 = 0.033 * Mat3::Identity();  ///< about the centre of mass, in frame B
+  Vec3 com_platform_m = Vec3::Zero();             ///< centre of mass in B (G is the origin)
+  double cable_density_kg_per_m = 0.007;
+  double t_min_N = 10.0;
+  double t_max_N = 500.0;
+  Vec3 gravity_m_s2 = Vec3(0.0, 0.0, -kGravity_m_s2);
+  std::vector<Vec3> frame_anchors_m;     ///< a_i in A
+  std::vector<Vec3> platform_anchors_m;  ///< b_i in B
+};
+
+class RobotModel {
+ public:
+  /// Validates `params`; throws ConfigError "<source>: <field>: <problem>" on any failure.
+  explicit RobotModel(RobotParams params, const std::string& source = "robot");
+
+  int num_cables() const { return m_; }
+  const RobotParams& params() const { return params_; }
+  const std::string& name() const { return params_.name; }
+
+  const Mat3M& frame_anchors() const { return a_; }     ///< 3 x m, columns a_i (world)
+  const Mat3M& platform_anchors() const { return b_; }  ///< 3 x m, columns b_i (platform)
+  double mass_kg() const { return params_.mass_kg; }
+  const Mat3& inertia_kg_m2() const { return params_.inertia_kg_m2; }
+  const Vec3& com_platform_m() const { return params_.com_platform_m; }
+  double cable_density_kg_per_m() const { return params_.cable_density_kg_per_m; }
+  double t_min_N() const { return params_.t_min_N; }
+  double t_max_N() const { return params_.t_max_N; }
+  const Vec3& gravity_m_s2() const { return params_.gravity_m_s2; }
+
+  /// Gravity-holding wrench G = -[m g; c x m g] (so that M xddot + H + G = W t + w_d).
+  /// For the DESIGN.md robot (c = 0, g = -9.81 z) this is [0, 0, m g, 0, 0, 0].
+  Vec6 gravity_wrench(const Mat3& R_world_platform) const;
+
+ private:
+  RobotParams params_;
+  int m_ = 0;
+  Mat3M a_, b_;
+};
+
+/// Loads and validates a robot JSON file (see robots/kntu_cdrpm.json for the schema).
+RobotModel load_robot(const std::string& path);
+/// Same from an already-parsed document; `source` names it in error messages.
+RobotModel robot_from_json(const nlohmann::json& j, const std::string& source);
+nlohmann::json robot_to_json(const RobotModel& robot);
+
+/// The DESIGN.md default robot built in code (the same numbers as robots/kntu_cdrpm.json);
+/// for tests and benchmarks that must not depend on the working directory.
+RobotParams default_robot_params();
+
+}  // namespace cdpr

@@ -1,0 +1,109 @@
+// Redundancy resolution (paper III-B, DESIGN.md "Redundancy resolution"): the cable tensions t
+// (m) within [t_min, t_max] whose wrench W t equals a requested wrench F, minimising |t|_2.
+//
+// Every method except Reference is allocation-free (fixed-capacity Eigen types, no std::vector)
+// and never throws, so the controllers may call it inside the control loop. Bad input (rank-
+// deficient W, NaN/inf, t_min > t_max) is a status with defined tensions, never NaN.
+#pragma once
+
+#include <string>
+
+#include "cdpr/model/types.hpp"
+
+namespace cdpr {
+
+enum class TdMethod {
+  PseudoInverse,       ///< t = W^+ F (paper eq. 15); may violate the bounds (then Infeasible)
+  ClosedForm,          ///< Pott 2009: t = t_m + W^+ (F - W t_m), t_m = (t_min + t_max) / 2
+  ImprovedClosedForm,  ///< Pott 2013: fix the worst violated cable at its bound, recompute
+  ExactPolygon,        ///< exact min |t|_2 on the 2-D null-space polygon (m = 8); else ActiveSetQP
+  ActiveSetQP,         ///< Goldfarb-Idnani dual active set in the null space, any m >= 7
+  Reference,           ///< Ceres (allocates, slow): the independent check of the exact methods
+};
+
+enum class TdStatus {
+  Optimal,       ///< W t = F, bounds hold, |t|_2 minimal
+  Feasible,      ///< W t = F, bounds hold, not necessarily minimal (closed-form methods)
+  Infeasible,    ///< no t in the bounds gives W t = F; t is the method's best compromise
+  Degenerate,    ///< rank(W) < 6 or m < 6: t = t_min
+  InvalidInput,  ///< non-finite W, F or t, t_min > t_max, or m > kMaxCables: t = t_min (or 0)
+  NotConverged,  ///< iteration cap hit (should not happen); t = the last iterate, bounds clipped
+};
+
+struct TdResult {
+  TdStatus status = TdStatus::InvalidInput;
+  double residual_N = 0.0;         ///< |W t - F|_2 of the returned t
+  int iterations = 0;              ///< method-specific (active-set changes, Ceres iterations...)
+  double bound_violation_N = 0.0;  ///< max_i of (t_min - t_i, t_i - t_max, 0) of the returned t
+};
+
+/// True for Optimal and Feasible: the returned t satisfies W t = F within the bounds.
+inline bool td_success(TdStatus s) { return s == TdStatus::Optimal || s == TdStatus::Feasible; }
+
+/// W: 6 x m structure matrix (W = -J^T), F: requested wrench, t resized to m.
+/// Infeasible: the exact and active-set methods return a t with W t = F that violates the bounds
+/// as little as possible (ExactPolygon: minimum max-violation; ActiveSetQP: its last dual
+/// iterate, see tension_active_set.cpp); the closed forms return their unclipped t; Reference
+/// returns tensions within the bounds with W t != F (residual_N says how far).
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
+                             double t_max, VecM& t);
+
+/// Tension guard: replace t by t + dt with W dt = 0 and |dt|_2 minimal such that
+/// t_min <= t + dt <= t_max (m = 8: exact polygon; other m: active set). Infeasible: t + dt is
+/// the null-space shift of minimum max-violation (m <= 9) and bound_violation_N says by how much.
+/// residual_N is |W dt|, the change of the wrench (rounding only).
+TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t);
+
+/// Largest s such that W t = F has a solution with t_min + s <= t <= t_max - s (N); negative:
+/// the least possible max bound violation. The "minimum slack" margin of the workspace analysis.
+/// Exact (vertex enumeration in the (m-5)-D space of (null-space coordinates, s)); m <= 10.
+/// Returns -infinity for degenerate or invalid input. Allocation-free.
+double tension_slack(const Mat6M& W, const Vec6& F, double t_min, double t_max);
+
+const char* to_string(TdMethod method);
+const char* to_string(TdStatus status);
+/// Accepts "pseudo_inverse", "closed_form", "improved_closed_form", "exact", "active_set",
+/// "reference". Returns false (and leaves `method`) for anything else.
+bool parse_td_method(const std::string& name, TdMethod& method);
+
+namespace detail {
+
+/// Fixed-size factorisation of W^T = Q [R; 0] (Householder, m x 6), shared by all methods.
+/// Gives the minimum-norm solution t0 = W^+ F and an orthonormal null-space basis N (m x r).
+struct WFactor {
+  int m = 0;
+  int r = 0;  ///< m - 6
+  bool full_rank = false;
+  /// a[k] = column k of W^T (row k of W), overwritten by R (on and above the diagonal) and the
+  /// Householder vectors (below it); contiguous rows so the reflections are plain dot products.
+  double a[6][kMaxCables];
+  double tau[6];    ///< Householder coefficients
+  double rdiag[6];  ///< diagonal of R
+  MatMM N;          ///< m x r orthonormal basis of null(W)
+};
+
+/// Returns false (and f.full_rank = false) if W is not 6 x m with m in [6, kMaxCables] of
+/// rank 6. `want_null` also builds N; a non-null `F` also gives *t0 = W^+ F (same pass).
+bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F = nullptr,
+              VecM* t0 = nullptr);
+/// t0 = W^+ F (m).
+void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0);
+
+/// Point of {lambda : t_min <= base + N lambda <= t_max} nearest the origin, for r = 2 (exact,
+/// no iteration). Returns false if the polygon is empty (lambda untouched).
+bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t_max,
+                        Eigen::Vector2d& lambda);
+/// The same for any r in [1, 6] by the Goldfarb-Idnani dual active-set method. On failure
+/// (infeasible or iteration cap) lambda is the last iterate. `iterations` counts steps.
+enum class QpOutcome { Optimal, Infeasible, IterationLimit };
+QpOutcome nearest_active_set(const VecM& base, const MatMM& N, int r, double t_min, double t_max,
+                             Vec6& lambda, int& iterations);
+/// max over lambda of min_i min(base_i + N_i lambda - t_min, t_max - base_i - N_i lambda), exact
+/// for r in [1, 4] (enumerates the vertices of the (r+1)-D LP); lambda = the maximiser.
+double max_uniform_slack(const VecM& base, const MatMM& N, int r, double t_min, double t_max,
+                         Vec6& lambda);
+
+TdResult reference_solve(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t);
+
+}  // namespace detail
+}  // namespace cdpr

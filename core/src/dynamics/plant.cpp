@@ -1,0 +1,51 @@
+#include "cdpr/dynamics/plant.hpp"
+
+namespace cdpr {
+
+PlantState PlantState::at_rest(const Pose& pose) {
+  PlantState s;
+  s.p_world = pose.p_world;
+  s.q_world_platform = Quat(pose.R_world_platform).normalized();
+  return s;
+}
+
+StateVec pack(const PlantState& s) {
+  StateVec x;
+  x.segment<3>(0) = s.p_world;
+  x[3] = s.q_world_platform.w();
+  x.segment<3>(4) = s.q_world_platform.vec();
+  x.segment<3>(7) = s.v_world;
+  x.segment<3>(10) = s.w_world;
+  return x;
+}
+
+PlantState unpack(const StateVec& x) {
+  PlantState s;
+  s.p_world = x.segment<3>(0);
+  s.q_world_platform = Quat(x[3], x[4], x[5], x[6]).normalized();
+  s.v_world = x.segment<3>(7);
+  s.w_world = x.segment<3>(10);
+  return s;
+}
+
+void Plant::derivative(const StateVec& x, const VecM& tensions_N, const Vec6& w_d, DynamicsData& d,
+                       StateVec& dx, bool kinematics_ready) const {
+  const PlantState s = unpack(x);
+  const Vec6 xdot = s.twist();
+  if (kinematics_ready)
+    compute_dynamics_given_kinematics(*robot_, cables_, s.pose(), xdot, d);
+  else
+    compute_dynamics(*robot_, cables_, s.pose(), xdot, d);
+  const Vec6 xddot = forward_dynamics(d, tensions_N, w_d);
+  dx.segment<3>(0) = s.v_world;
+  // qdot = 1/2 [0; w] (x) q for a world-frame angular velocity w.
+  const double qw = x[3];
+  const Vec3 qv = x.segment<3>(4);
+  const Vec3& w = s.w_world;
+  dx[3] = -0.5 * w.dot(qv);
+  dx.segment<3>(4) = 0.5 * (qw * w + w.cross(qv));
+  dx.segment<3>(7) = xddot.head<3>();
+  dx.segment<3>(10) = xddot.tail<3>();
+}
+
+}  // namespace cdpr

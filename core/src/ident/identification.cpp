@@ -1,0 +1,557 @@
+// Dynamic identification (see identification.hpp) and the helpers shared with the kinematic
+// calibration.
+#include "cdpr/ident/identification.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "cdpr/io/json_view.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "identification_common.hpp"
+
+namespace cdpr {
+
+bool parse_robust_loss(const std::string& name, RobustLoss& out) {
+  if (name == "none") {
+    out = RobustLoss::None;
+  } else if (name == "huber") {
+    out = RobustLoss::Huber;
+  } else if (name == "cauchy") {
+    out = RobustLoss::Cauchy;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* to_string(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::None:
+      return "none";
+    case RobustLoss::Huber:
+      return "huber";
+    case RobustLoss::Cauchy:
+      return "cauchy";
+  }
+  return "unknown";
+}
+
+const Estimate* IdResult::find(const std::string& name) const {
+  for (const auto& e : estimates)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+namespace detail {
+
+double seconds_since(const std::chrono::steady_clock::time_point& t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::unique_ptr<ceres::LossFunction> make_loss(RobustLoss loss, double scale) {
+  switch (loss) {
+    case RobustLoss::Huber:
+      return std::make_unique<ceres::HuberLoss>(scale);
+    case RobustLoss::Cauchy:
+      return std::make_unique<ceres::CauchyLoss>(scale);
+    case RobustLoss::None:
+      break;
+  }
+  return nullptr;
+}
+
+namespace {
+VecX column_norms(const MatX& J) {
+  VecX n = J.colwise().norm().transpose();
+  for (Eigen::Index k = 0; k < n.size(); ++k)
+    if (!(n[k] > 0.0)) n[k] = 1.0;
+  return n;
+}
+}  // namespace
+
+Identifiability analyse_jacobian(const MatX& J, const std::vector<std::string>& names,
+                                 double rank_tolerance) {
+  Identifiability id;
+  const auto p = static_cast<int>(J.cols());
+  id.num_parameters = p;
+  if (p == 0) return id;
+  const VecX n = column_norms(J);
+  const VecX raw_norm = J.colwise().norm().transpose();
+  const MatX Jn = J * n.cwiseInverse().asDiagonal();
+  Eigen::JacobiSVD<MatX> svd(Jn, Eigen::ComputeFullV);
+  const VecX& s = svd.singularValues();
+  const double smax = s.size() > 0 ? s[0] : 0.0;
+  int rank = 0;
+  for (Eigen::Index k = 0; k < s.size(); ++k)
+    if (s[k] > rank_tolerance * smax) ++rank;
+  id.rank = rank;
+  id.condition_number =
+      (rank == p && s[p - 1] > 0.0) ? smax / s[p - 1] : std::numeric_limits<double>::infinity();
+  std::vector<bool> flagged(static_cast<std::size_t>(p), false);
+  // A parameter the data do not touch at all is a null direction by itself.
+  for (int k = 0; k < p; ++k)
+    if (!(raw_norm[k] > 0.0)) flagged[static_cast<std::size_t>(k)] = true;
+  const MatX& V = svd.matrixV();
+  for (int c = rank; c < p; ++c) {
+    const VecX v = V.col(c);
+    const double vmax = v.cwiseAbs().maxCoeff();
+    for (int k = 0; k < p; ++k)
+      if (std::abs(v[k]) > 0.1 * vmax) flagged[static_cast<std::size_t>(k)] = true;
+  }
+  for (int k = 0; k < p; ++k)
+    if (flagged[static_cast<std::size_t>(k)])
+      id.unidentifiable.push_back(names[static_cast<std::size_t>(k)]);
+  return id;
+}
+
+MatX pseudo_inverse_covariance(const MatX& J, double rank_tolerance) {
+  const VecX n = column_norms(J);
+  const MatX Jn = J * n.cwiseInverse().asDiagonal();
+  Eigen::JacobiSVD<MatX> svd(Jn, Eigen::ComputeThinV);
+  const VecX& s = svd.singularValues();
+  const double smax = s.size() > 0 ? s[0] : 0.0;
+  VecX inv = VecX::Zero(s.size());
+  for (Eigen::Index k = 0; k < s.size(); ++k)
+    if (s[k] > rank_tolerance * smax) inv[k] = 1.0 / (s[k] * s[k]);
+  const MatX& V = svd.matrixV();
+  const MatX Cn = V * inv.asDiagonal() * V.transpose();
+  return n.cwiseInverse().asDiagonal() * Cn * n.cwiseInverse().asDiagonal();
+}
+
+bool ceres_covariance(ceres::Problem& problem, const std::vector<const double*>& blocks,
+                      const std::vector<int>& tangent_sizes, int num_threads, bool dense,
+                      MatX& cov) {
+  ceres::Covariance::Options co;
+  co.num_threads = num_threads;
+  co.algorithm_type = dense ? ceres::DENSE_SVD : ceres::SPARSE_QR;
+  co.null_space_rank = 0;  // a rank-deficient problem fails here and is handled by the caller
+  co.min_reciprocal_condition_number = 1e-14;
+  co.apply_loss_function = true;
+  ceres::Covariance covariance(co);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (std::size_t i = 0; i < blocks.size(); ++i)
+    for (std::size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
+  if (!covariance.Compute(pairs, &problem)) return false;
+  int total = 0;
+  std::vector<int> offset;
+  for (int t : tangent_sizes) {
+    offset.push_back(total);
+    total += t;
+  }
+  cov.setZero(total, total);
+  for (std::size_t i = 0; i < blocks.size(); ++i)
+    for (std::size_t j = i; j < blocks.size(); ++j) {
+      MatX c(tangent_sizes[i], tangent_sizes[j]);
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cr(tangent_sizes[i],
+                                                                                tangent_sizes[j]);
+      if (!covariance.GetCovarianceBlockInTangentSpace(blocks[i], blocks[j], cr.data()))
+        return false;
+      c = cr;
+      cov.block(offset[i], offset[j], tangent_sizes[i], tangent_sizes[j]) = c;
+      cov.block(offset[j], offset[i], tangent_sizes[j], tangent_sizes[i]) = c.transpose();
+    }
+  return cov.allFinite();
+}
+
+void fill_estimates(IdResult& r, const std::vector<std::string>& names, const VecX& values,
+                    const MatX& cov) {
+  r.estimates.clear();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    Estimate e;
+    e.name = names[k];
+    const auto kk = static_cast<Eigen::Index>(k);
+    e.value = values[kk];
+    e.identifiable =
+        std::find(r.identifiability.unidentifiable.begin(), r.identifiability.unidentifiable.end(),
+                  names[k]) == r.identifiability.unidentifiable.end();
+    const double var = cov.rows() > kk ? cov(kk, kk) : std::numeric_limits<double>::quiet_NaN();
+    e.sigma =
+        e.identifiable ? std::sqrt(std::max(var, 0.0)) : std::numeric_limits<double>::infinity();
+    r.estimates.push_back(e);
+  }
+}
+
+}  // namespace detail
+
+// ---------------------------------------------------------------------------------------------
+// Dynamics
+
+bool DynIdOptions::validate(std::string* why) const {
+  auto no = [why](const char* msg) {
+    if (why != nullptr) *why = msg;
+    return false;
+  };
+  if (!(loss_scale > 0.0) || !std::isfinite(loss_scale)) return no("loss_scale: expected > 0");
+  if (!(tension_sigma_N >= 0.0) || !std::isfinite(tension_sigma_N))
+    return no("tension_sigma_N: expected a finite number >= 0");
+  if (!(torque_arm_m > 0.0) || !std::isfinite(torque_arm_m))
+    return no("torque_arm_m: expected > 0");
+  if (num_threads < 1) return no("num_threads: expected at least 1");
+  if (max_iterations < 1) return no("max_iterations: expected at least 1");
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return no("rank_tolerance: expected (0, 1)");
+  if (!(outlier_threshold > 0.0)) return no("outlier_threshold: expected > 0");
+  return true;
+}
+
+namespace {
+
+using detail::MatX;
+using detail::VecX;
+
+// Residual of one sample, r = P (M xddot + H + G - W t - w_b), P the whitening matrix.
+// Platform terms: the rigid-body equations of dynamics.cpp (platform_mass_matrix and the H, G of
+// compute_dynamics) with c = R c_B and I_c = R L L^T R^T:
+//   f = m (a + w_dot x c + w x (w x c) - g),   n_G = I_c w_dot + w x I_c w + c x f.
+// Cable terms: linear in rho; `cable_per_rho` is compute_dynamics' cable contribution at rho = 1.
+struct DynResidual {
+  Mat3 R;
+  Vec3 w, a, alpha, g;
+  Vec6 Wt;  // W t (measured tensions through the measured pose's structure matrix)
+  Vec6 cable_per_rho;
+  Mat6 P;
+
+  template <typename T>
+  bool operator()(const T* mass, const T* com, const T* chol, const T* rho, const T* bias,
+                  T* out) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    using M3 = Eigen::Matrix<T, 3, 3>;
+    M3 L = M3::Zero();
+    L(0, 0) = exp(chol[0]);
+    L(1, 0) = chol[1];
+    L(1, 1) = exp(chol[2]);
+    L(2, 0) = chol[3];
+    L(2, 1) = chol[4];
+    L(2, 2) = exp(chol[5]);
+    const M3 Rt = R.cast<T>();
+    const M3 Ic = Rt * (L * L.transpose()) * Rt.transpose();
+    const V3 cB(com[0], com[1], com[2]);
+    const V3 c = Rt * cB;
+    const V3 wt = w.cast<T>(), at = a.cast<T>(), alt = alpha.cast<T>(), gt = g.cast<T>();
+    const V3 f = mass[0] * (at + alt.cross(c) + wt.cross(wt.cross(c)) - gt);
+    const V3 n = Ic * alt + wt.cross(Ic * wt) + c.cross(f);
+    Eigen::Matrix<T, 6, 1> r;
+    r.template head<3>() = f;
+    r.template tail<3>() = n;
+    for (int k = 0; k < 6; ++k) r[k] += rho[0] * cable_per_rho[k] - Wt[k] - bias[k];
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> o(out);
+    o = P.cast<T>() * r;
+    return true;
+  }
+};
+
+using DynCost = ceres::AutoDiffCostFunction<DynResidual, 6, 1, 3, 6, 1, 6>;
+
+std::vector<std::string> dyn_names() {
+  return {"mass_kg",
+          "com_x_m",
+          "com_y_m",
+          "com_z_m",
+          "Ixx_kg_m2",
+          "Iyy_kg_m2",
+          "Izz_kg_m2",
+          "Ixy_kg_m2",
+          "Ixz_kg_m2",
+          "Iyz_kg_m2",
+          "cable_density_kg_per_m",
+          "bias_fx_N",
+          "bias_fy_N",
+          "bias_fz_N",
+          "bias_nx_Nm",
+          "bias_ny_Nm",
+          "bias_nz_Nm"};
+}
+
+// Inertia entries (xx, yy, zz, xy, xz, yz) and their Jacobian w.r.t. the 6 Cholesky parameters.
+Mat3 chol_to_inertia(const double* c, Eigen::Matrix<double, 6, 6>* dI) {
+  Mat3 L = Mat3::Zero();
+  L(0, 0) = std::exp(c[0]);
+  L(1, 0) = c[1];
+  L(1, 1) = std::exp(c[2]);
+  L(2, 0) = c[3];
+  L(2, 1) = c[4];
+  L(2, 2) = std::exp(c[5]);
+  if (dI != nullptr) {
+    const int rows[6] = {0, 1, 1, 2, 2, 2}, cols[6] = {0, 0, 1, 0, 1, 2};
+    for (int k = 0; k < 6; ++k) {
+      Mat3 E = Mat3::Zero();
+      E(rows[k], cols[k]) = rows[k] == cols[k] ? L(rows[k], cols[k]) : 1.0;
+      const Mat3 d = E * L.transpose() + L * E.transpose();
+      (*dI)(0, k) = d(0, 0);
+      (*dI)(1, k) = d(1, 1);
+      (*dI)(2, k) = d(2, 2);
+      (*dI)(3, k) = d(0, 1);
+      (*dI)(4, k) = d(0, 2);
+      (*dI)(5, k) = d(1, 2);
+    }
+  }
+  return L * L.transpose();
+}
+
+}  // namespace
+
+namespace {
+IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<DynSample>& samples,
+                                const DynIdOptions& opt, const RobotParams& start,
+                                const Vec6& bias0);
+}  // namespace
+
+IdResult identify_dynamics(const RobotModel& nominal, const std::vector<DynSample>& samples,
+                           const DynIdOptions& opt) {
+  if (opt.loss == RobustLoss::None)
+    return identify_dynamics_from(nominal, samples, opt, nominal.params(), Vec6::Zero());
+  // A robust loss started far from the solution sees every residual as an outlier; start it from
+  // the plain least-squares solution instead.
+  const auto t0 = std::chrono::steady_clock::now();
+  DynIdOptions plain = opt;
+  plain.loss = RobustLoss::None;
+  const IdResult first =
+      identify_dynamics_from(nominal, samples, plain, nominal.params(), Vec6::Zero());
+  // Only the inertia's Cholesky factor must exist to start from it (it does: SPD by construction).
+  IdResult r = identify_dynamics_from(nominal, samples, opt, first.params, first.bias);
+  r.time_s = detail::seconds_since(t0);
+  return r;
+}
+
+namespace {
+IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<DynSample>& samples,
+                                const DynIdOptions& opt, const RobotParams& start,
+                                const Vec6& bias0) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string why;
+  if (!opt.validate(&why)) throw ConfigError("identify_dynamics: options: " + why);
+  const int m = nominal.num_cables();
+  const bool use_rho = opt.fit_density && (opt.cables.inertia || opt.cables.weight);
+  const int p = 1 + (opt.fit_com ? 3 : 0) + (opt.fit_inertia ? 6 : 0) + (use_rho ? 1 : 0) +
+                (opt.fit_bias ? 6 : 0);
+  const auto n = static_cast<int>(samples.size());
+  if (6 * n < p + 1)
+    throw ConfigError("identify_dynamics: " + std::to_string(n) + " samples, expected at least " +
+                      std::to_string((p + 6) / 6 + 1) + " for " + std::to_string(p) +
+                      " parameters");
+
+  // Parameters, initialised at the nominal model.
+  double mass[1] = {start.mass_kg};
+  double com[3] = {start.com_platform_m.x(), start.com_platform_m.y(), start.com_platform_m.z()};
+  double chol[6];
+  {
+    Eigen::LLT<Mat3> llt(start.inertia_kg_m2);
+    Mat3 L = llt.matrixL();
+    if (llt.info() != Eigen::Success) L = 0.1 * Mat3::Identity();
+    chol[0] = std::log(L(0, 0));
+    chol[1] = L(1, 0);
+    chol[2] = std::log(L(1, 1));
+    chol[3] = L(2, 0);
+    chol[4] = L(2, 1);
+    chol[5] = std::log(L(2, 2));
+  }
+  double rho[1] = {start.cable_density_kg_per_m};
+  double bias[6] = {bias0[0], bias0[1], bias0[2], bias0[3], bias0[4], bias0[5]};
+
+  RobotParams unit = nominal.params();
+  unit.cable_density_kg_per_m = 1.0;
+  const RobotModel unit_robot(unit, "identification (rho = 1)");
+  DynamicsData dd(unit_robot);
+  const CableOptions massless{false, false};
+
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  std::unique_ptr<ceres::LossFunction> loss_owner = detail::make_loss(opt.loss, opt.loss_scale);
+  ceres::LossFunction* loss = loss_owner.get();
+  // Problem takes ownership of the loss once; reuse the raw pointer for every block.
+  std::vector<DynCost*> costs;
+  costs.reserve(static_cast<std::size_t>(n));
+  std::vector<Mat6> Ps;
+  for (int k = 0; k < n; ++k) {
+    const DynSample& s = samples[static_cast<std::size_t>(k)];
+    if (s.tensions_N.size() != m)
+      throw ConfigError("identify_dynamics: sample " + std::to_string(k) + ": expected " +
+                        std::to_string(m) + " tensions, got " +
+                        std::to_string(s.tensions_N.size()));
+  }
+  for (int k = 0; k < n; ++k) {
+    const DynSample& s = samples[static_cast<std::size_t>(k)];
+    auto* res = new DynResidual;
+    res->R = s.pose.R_world_platform;
+    res->w = s.twist.tail<3>();
+    res->a = s.accel.head<3>();
+    res->alpha = s.accel.tail<3>();
+    res->g = nominal.gravity_m_s2();
+    compute_dynamics(unit_robot, massless, s.pose, s.twist, dd);
+    const Vec6 rigid = inverse_dynamics(dd, s.accel);
+    res->Wt = -(dd.kin.J.transpose() * s.tensions_N);
+    if (opt.cables.inertia || opt.cables.weight) {
+      compute_dynamics(unit_robot, opt.cables, s.pose, s.twist, dd);
+      res->cable_per_rho = inverse_dynamics(dd, s.accel) - rigid;
+    } else {
+      res->cable_per_rho.setZero();
+    }
+    if (opt.tension_sigma_N > 0.0) {
+      const Mat6M W = -dd.kin.J.transpose();
+      const Mat6 S = opt.tension_sigma_N * opt.tension_sigma_N * (W * W.transpose());
+      Eigen::LLT<Mat6> llt(S);
+      res->P = llt.matrixL().solve(Mat6::Identity());
+    } else {
+      res->P.setIdentity();
+      res->P.bottomRightCorner<3, 3>() /= opt.torque_arm_m;
+    }
+    Ps.push_back(res->P);
+    auto* cost = new DynCost(res);
+    costs.push_back(cost);
+    problem.AddResidualBlock(cost, loss, mass, com, chol, rho, bias);
+  }
+  loss_owner.release();
+  problem.SetParameterLowerBound(mass, 0, 0.0);
+  problem.SetParameterLowerBound(rho, 0, 0.0);
+  if (!opt.fit_com) problem.SetParameterBlockConstant(com);
+  if (!opt.fit_inertia) problem.SetParameterBlockConstant(chol);
+  if (!use_rho) problem.SetParameterBlockConstant(rho);
+  if (!opt.fit_bias) problem.SetParameterBlockConstant(bias);
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.num_threads = opt.num_threads;
+  so.max_num_iterations = opt.max_iterations;
+  so.function_tolerance = 1e-15;
+  so.gradient_tolerance = 1e-15;
+  so.parameter_tolerance = 1e-14;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  IdResult r;
+  r.success = summary.IsSolutionUsable();
+  r.message = summary.message;
+  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  r.initial_cost = summary.initial_cost;
+  r.final_cost = summary.final_cost;
+  r.num_samples = n;
+  r.num_residuals = 6 * n;
+
+  // Raw residuals and Jacobian (no loss) at the solution, in the free parameters.
+  std::vector<std::string> all = dyn_names();
+  std::vector<int> keep;  // indices into the 17 reported parameters
+  keep.push_back(0);
+  if (opt.fit_com) keep.insert(keep.end(), {1, 2, 3});
+  if (opt.fit_inertia) keep.insert(keep.end(), {4, 5, 6, 7, 8, 9});
+  if (use_rho) keep.push_back(10);
+  if (opt.fit_bias) keep.insert(keep.end(), {11, 12, 13, 14, 15, 16});
+  // Full 17-column Jacobian in the internal coordinates, then mapped and sub-selected.
+  Eigen::Matrix<double, 17, 17> T = Eigen::Matrix<double, 17, 17>::Identity();
+  Eigen::Matrix<double, 6, 6> dI;
+  const Mat3 I = chol_to_inertia(chol, &dI);
+  T.block<6, 6>(4, 4) = dI;
+  MatX Jint(6 * n, 17);
+  VecX raw(6 * n);
+  const double* params[5] = {mass, com, chol, rho, bias};
+  Vec6 sumsq = Vec6::Zero();
+  for (int k = 0; k < n; ++k) {
+    double r6[6];
+    Eigen::Matrix<double, 6, 1, Eigen::ColMajor> jm;
+    Eigen::Matrix<double, 6, 3, Eigen::RowMajor> jc;
+    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> jl;
+    Eigen::Matrix<double, 6, 1, Eigen::ColMajor> jr;
+    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> jb;
+    double* jac[5] = {jm.data(), jc.data(), jl.data(), jr.data(), jb.data()};
+    costs[static_cast<std::size_t>(k)]->Evaluate(params, r6, jac);
+    const Eigen::Map<const Vec6> rv(r6);
+    raw.segment<6>(6 * k) = rv;
+    Jint.block<6, 1>(6 * k, 0) = jm;
+    Jint.block<6, 3>(6 * k, 1) = jc;
+    Jint.block<6, 6>(6 * k, 4) = jl;
+    Jint.block<6, 1>(6 * k, 10) = jr;
+    Jint.block<6, 6>(6 * k, 11) = jb;
+    const Vec6 unwhitened = Ps[static_cast<std::size_t>(k)].inverse() * rv;
+    sumsq += unwhitened.cwiseAbs2();
+    if (rv.norm() > opt.outlier_threshold) ++r.num_outliers;
+  }
+  for (int c = 0; c < 6; ++c) r.residual_rms.push_back(std::sqrt(sumsq[c] / n));
+  const MatX Tinv = T.inverse();
+  const MatX Jrep_full = Jint * Tinv;  // d r / d(reported)
+  MatX Jrep(6 * n, static_cast<Eigen::Index>(keep.size()));
+  std::vector<std::string> names;
+  for (std::size_t c = 0; c < keep.size(); ++c) {
+    Jrep.col(static_cast<Eigen::Index>(c)) = Jrep_full.col(keep[c]);
+    names.push_back(all[static_cast<std::size_t>(keep[c])]);
+  }
+  r.identifiability = detail::analyse_jacobian(Jrep, names, opt.rank_tolerance);
+  const int dof = 6 * n - p;
+  r.reduced_chi2 = dof > 0 ? raw.squaredNorm() / dof : 0.0;
+  r.sigma_from_residuals = !(opt.tension_sigma_N > 0.0);
+  const double scale = r.sigma_from_residuals ? r.reduced_chi2 : 1.0;
+
+  // Covariance: ceres::Covariance in internal coordinates, mapped through T.
+  std::vector<const double*> blocks;
+  std::vector<int> sizes;
+  std::vector<int> internal_cols;
+  auto add_block = [&](const double* b, int size, int first) {
+    blocks.push_back(b);
+    sizes.push_back(size);
+    for (int i = 0; i < size; ++i) internal_cols.push_back(first + i);
+  };
+  add_block(mass, 1, 0);
+  if (opt.fit_com) add_block(com, 3, 1);
+  if (opt.fit_inertia) add_block(chol, 6, 4);
+  if (use_rho) add_block(rho, 1, 10);
+  if (opt.fit_bias) add_block(bias, 6, 11);
+  MatX cov_int;
+  MatX cov_rep;
+  if (r.identifiability.rank == r.identifiability.num_parameters &&
+      detail::ceres_covariance(problem, blocks, sizes, opt.num_threads, true, cov_int)) {
+    MatX Tk(static_cast<Eigen::Index>(keep.size()), static_cast<Eigen::Index>(keep.size()));
+    for (std::size_t i = 0; i < keep.size(); ++i)
+      for (std::size_t j = 0; j < keep.size(); ++j)
+        Tk(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+            T(keep[i], internal_cols[j]);
+    cov_rep = scale * (Tk * cov_int * Tk.transpose());
+    r.covariance_ok = true;
+  } else {
+    cov_rep = scale * detail::pseudo_inverse_covariance(Jrep, opt.rank_tolerance);
+  }
+
+  VecX vals_full(17);
+  vals_full << mass[0], com[0], com[1], com[2], I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2),
+      I(1, 2), rho[0], bias[0], bias[1], bias[2], bias[3], bias[4], bias[5];
+  VecX vals(static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t c = 0; c < keep.size(); ++c)
+    vals[static_cast<Eigen::Index>(c)] = vals_full[keep[c]];
+  detail::fill_estimates(r, names, vals, cov_rep);
+
+  r.params = nominal.params();
+  r.params.mass_kg = mass[0];
+  r.params.com_platform_m = Vec3(com[0], com[1], com[2]);
+  r.params.inertia_kg_m2 = I;
+  r.params.cable_density_kg_per_m = rho[0];
+  r.bias = Eigen::Map<const Vec6>(bias);
+  r.time_s = detail::seconds_since(t0);
+  return r;
+}
+}  // namespace
+
+std::vector<DynSample> synthesize_dynamics(const RobotModel& truth, const CableOptions& cables,
+                                           const Trajectory& traj, double rate_hz,
+                                           const Vec6& bias) {
+  std::vector<DynSample> out;
+  DynamicsData d(truth);
+  const auto n = static_cast<long>(std::floor(traj.duration_s() * rate_hz)) + 1;
+  Reference ref;
+  for (long k = 0; k < n; ++k) {
+    DynSample s;
+    s.t_s = static_cast<double>(k) / rate_hz;
+    traj.evaluate(s.t_s, ref);
+    s.pose = ref.pose;
+    s.twist = ref.twist;
+    s.accel = ref.accel;
+    compute_dynamics(truth, cables, s.pose, s.twist, d);
+    const Vec6 F = inverse_dynamics(d, s.accel) - bias;  // W t + w_b = M a + H + G
+    const Mat6M W = -d.kin.J.transpose();
+    const Mat6 WWt = W * W.transpose();
+    s.tensions_N = W.transpose() * WWt.ldlt().solve(F);
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace cdpr

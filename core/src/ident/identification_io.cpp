@@ -1,0 +1,490 @@
+// Identification logs (CSV), result JSON, the identified-model substitution and the multi-sine
+// excitation (see identification.hpp).
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "cdpr/ident/identification.hpp"
+#include "cdpr/io/json_view.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/sim/simulation.hpp"
+#include "cdpr/model/so3.hpp"
+#include "cdpr/tension/tension_distribution.hpp"
+
+namespace cdpr {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::stringstream ss(line);
+  while (std::getline(ss, cell, ',')) out.push_back(trim(cell));
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+struct Table {
+  std::vector<std::string> header;
+  std::map<std::string, std::size_t> col;
+  std::vector<std::vector<double>> rows;
+  std::vector<long> line_of_row;
+};
+
+Table read_table(const std::string& path, const std::vector<std::string>& needed) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the log file");
+  Table t;
+  std::string line;
+  long lineno = 0;
+  bool have_header = false;
+  std::vector<std::size_t> used;  // columns we parse
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string s = trim(line);
+    if (s.empty() || s[0] == '#') continue;
+    if (!have_header) {
+      t.header = split(s);
+      for (std::size_t c = 0; c < t.header.size(); ++c) {
+        if (t.col.count(t.header[c]) != 0)
+          throw ConfigError(path + ": row " + std::to_string(lineno) + ": column \"" + t.header[c] +
+                            "\" appears twice");
+        t.col[t.header[c]] = c;
+      }
+      for (const auto& n : needed)
+        if (t.col.count(n) == 0)
+          throw ConfigError(path + ": missing column \"" + n + "\" (header row " +
+                            std::to_string(lineno) + "; see identification.hpp for the format)");
+      for (const auto& kv : t.col) used.push_back(kv.second);
+      have_header = true;
+      continue;
+    }
+    const auto cells = split(s);
+    if (cells.size() != t.header.size())
+      throw ConfigError(path + ": row " + std::to_string(lineno) + ": expected " +
+                        std::to_string(t.header.size()) + " values, got " +
+                        std::to_string(cells.size()));
+    std::vector<double> row(cells.size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t c : used) {
+      const std::string& cell = cells[c];
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      const bool numeric = !cell.empty() && end != nullptr && *end == '\0';
+      if (!numeric || !std::isfinite(v)) {
+        // Only the columns the fit reads must be finite; others may hold anything.
+        const bool wanted = std::find(needed.begin(), needed.end(), t.header[c]) != needed.end();
+        if (wanted)
+          throw ConfigError(path + ": row " + std::to_string(lineno) + ", column " + t.header[c] +
+                            ": expected a finite number, got \"" + cell + "\"");
+        continue;
+      }
+      row[c] = v;
+    }
+    t.rows.push_back(std::move(row));
+    t.line_of_row.push_back(lineno);
+  }
+  if (!have_header) throw ConfigError(path + ": empty log (no header row)");
+  return t;
+}
+
+// Local quadratic least-squares fit of y(t) around t[k] over [k - h, k + h]: (y', y'').
+void local_quadratic(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& y,
+                     std::size_t k, int h, Vec3& d1, Vec3& d2) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 3, 3> B = Eigen::Matrix3d::Zero();  // columns: the 3 components
+  for (long j = static_cast<long>(k) - h; j <= static_cast<long>(k) + h; ++j) {
+    const auto ju = static_cast<std::size_t>(j);
+    const double tau = t[ju] - t[k];
+    const Eigen::Vector3d phi(1.0, tau, tau * tau);
+    A += phi * phi.transpose();
+    B += phi * y[ju].transpose();
+  }
+  const Eigen::Matrix3d C = A.ldlt().solve(B);  // rows: c0, c1, c2
+  d1 = C.row(1).transpose();
+  d2 = 2.0 * C.row(2).transpose();
+}
+
+}  // namespace
+
+IdentificationLog read_identification_log(const std::string& path, int m, bool need_dynamics,
+                                          bool need_kinematics, int half_window) {
+  if (half_window < 1) throw ConfigError(path + ": differentiation half window must be >= 1");
+  std::vector<std::string> needed = {"t_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"};
+  if (need_dynamics)
+    for (int i = 1; i <= m; ++i) needed.push_back("t" + std::to_string(i) + "_N");
+  if (need_kinematics)
+    for (int i = 1; i <= m; ++i) needed.push_back("L" + std::to_string(i) + "_m");
+  // The optional derivative groups: all six or none, checked against the header first.
+  const std::vector<std::string> vel = {"vx_m_s",   "vy_m_s",   "vz_m_s",
+                                        "wx_rad_s", "wy_rad_s", "wz_rad_s"};
+  const std::vector<std::string> acc = {"ax_m_s2",       "ay_m_s2",       "az_m_s2",
+                                        "alphax_rad_s2", "alphay_rad_s2", "alphaz_rad_s2"};
+  Table probe = read_table(path, {});
+  auto group = [&](const std::vector<std::string>& g, const char* what) {
+    int present = 0;
+    for (const auto& c : g) present += probe.col.count(c) != 0 ? 1 : 0;
+    if (present != 0 && present != 6) {
+      for (const auto& c : g)
+        if (probe.col.count(c) == 0)
+          throw ConfigError(path + ": missing column \"" + c + "\" (the " + what +
+                            " columns must be all six or none)");
+    }
+    return present == 6;
+  };
+  const bool has_vel = group(vel, "twist"), has_acc = group(acc, "acceleration");
+  if (has_vel) needed.insert(needed.end(), vel.begin(), vel.end());
+  if (has_acc) needed.insert(needed.end(), acc.begin(), acc.end());
+  const Table t = read_table(path, needed);
+
+  const std::size_t n = t.rows.size();
+  const int min_rows = need_dynamics && !(has_vel && has_acc) ? 2 * half_window + 3 : 3;
+  if (static_cast<int>(n) < min_rows)
+    throw ConfigError(path + ": " + std::to_string(n) + " samples, expected at least " +
+                      std::to_string(min_rows) +
+                      (need_dynamics ? " (the fit differentiates the poses)" : ""));
+  auto get = [&](std::size_t r, const std::string& c) { return t.rows[r][t.col.at(c)]; };
+  std::vector<double> time(n);
+  std::vector<Pose> pose(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    time[r] = get(r, "t_s");
+    if (r > 0 && !(time[r] > time[r - 1]))
+      throw ConfigError(path + ": row " + std::to_string(t.line_of_row[r]) +
+                        ", column t_s: expected a time after the previous row's " +
+                        std::to_string(time[r - 1]) + " s, got " + std::to_string(time[r]));
+    Eigen::Quaterniond q(get(r, "qw"), get(r, "qx"), get(r, "qy"), get(r, "qz"));
+    if (std::abs(q.norm() - 1.0) > 1e-3)
+      throw ConfigError(
+          path + ": row " + std::to_string(t.line_of_row[r]) +
+          ", columns qw..qz: expected a unit quaternion, |q| = " + std::to_string(q.norm()));
+    q.normalize();
+    pose[r].p_world = Vec3(get(r, "x_m"), get(r, "y_m"), get(r, "z_m"));
+    pose[r].R_world_platform = q.toRotationMatrix();
+  }
+  IdentificationLog log;
+  log.had_derivatives = has_vel && has_acc;
+  if (need_kinematics)
+    for (std::size_t r = 0; r < n; ++r) {
+      KinSample s;
+      s.t_s = time[r];
+      s.pose = pose[r];
+      s.L_m.resize(m);
+      for (int i = 0; i < m; ++i) s.L_m[i] = get(r, "L" + std::to_string(i + 1) + "_m");
+      log.kinematics.push_back(s);
+    }
+  if (need_dynamics) {
+    const auto h = static_cast<std::size_t>(half_window);
+    const std::size_t first = log.had_derivatives ? 0 : h;
+    const std::size_t last = log.had_derivatives ? n : n - h;
+    std::vector<Eigen::Vector3d> pos(n), rot(n);
+    for (std::size_t r = 0; r < n; ++r) pos[r] = pose[r].p_world;
+    for (std::size_t k = first; k < last; ++k) {
+      DynSample s;
+      s.t_s = time[k];
+      s.pose = pose[k];
+      s.tensions_N.resize(m);
+      for (int i = 0; i < m; ++i) s.tensions_N[i] = get(k, "t" + std::to_string(i + 1) + "_N");
+      Vec3 v, a, w, al;
+      if (!has_vel || !has_acc) {
+        local_quadratic(time, pos, k, half_window, v, a);
+        for (std::size_t j = k - h; j <= k + h; ++j)
+          rot[j] = log_so3(pose[j].R_world_platform * pose[k].R_world_platform.transpose());
+        local_quadratic(time, rot, k, half_window, w, al);
+      }
+      if (has_vel) {
+        v = Vec3(get(k, vel[0]), get(k, vel[1]), get(k, vel[2]));
+        w = Vec3(get(k, vel[3]), get(k, vel[4]), get(k, vel[5]));
+      }
+      if (has_acc) {
+        a = Vec3(get(k, acc[0]), get(k, acc[1]), get(k, acc[2]));
+        al = Vec3(get(k, acc[3]), get(k, acc[4]), get(k, acc[5]));
+      }
+      s.twist << v, w;
+      s.accel << a, al;
+      log.dynamics.push_back(s);
+    }
+  }
+  return log;
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON
+
+nlohmann::json result_to_json(const IdResult& r, const std::string& kind) {
+  using nlohmann::json;
+  auto num = [](double x) -> json {
+    if (std::isfinite(x)) return x;
+    return nullptr;
+  };
+  json est = json::object();
+  for (const auto& e : r.estimates)
+    est[e.name] = {{"value", e.value}, {"sigma", num(e.sigma)}, {"identifiable", e.identifiable}};
+  json unid = r.identifiability.unidentifiable;
+  json res = json::array();
+  for (double x : r.residual_rms) res.push_back(x);
+  json model;
+  const RobotParams& p = r.params;
+  if (kind == "dynamics") {
+    model["mass_kg"] = p.mass_kg;
+    model["com_platform_m"] = {p.com_platform_m.x(), p.com_platform_m.y(), p.com_platform_m.z()};
+    json I = json::array();
+    for (int i = 0; i < 3; ++i)
+      I.push_back({p.inertia_kg_m2(i, 0), p.inertia_kg_m2(i, 1), p.inertia_kg_m2(i, 2)});
+    model["inertia_kg_m2"] = I;
+    model["cable_density_kg_per_m"] = p.cable_density_kg_per_m;
+  } else {
+    json A = json::array(), B = json::array();
+    for (const auto& a : p.frame_anchors_m) A.push_back({a.x(), a.y(), a.z()});
+    for (const auto& b : p.platform_anchors_m) B.push_back({b.x(), b.y(), b.z()});
+    model["frame_anchors_m"] = A;
+    model["platform_anchors_m"] = B;
+  }
+  json out = {{"kind", kind},
+              {"success", r.success},
+              {"message", r.message},
+              {"estimates", est},
+              {"identifiability",
+               {{"num_parameters", r.identifiability.num_parameters},
+                {"rank", r.identifiability.rank},
+                {"condition_number", num(r.identifiability.condition_number)},
+                {"unidentifiable", unid}}},
+              {"covariance", r.covariance_ok ? "ceres" : "pseudo_inverse"},
+              {"sigma_from_residuals", r.sigma_from_residuals},
+              {"reduced_chi2", r.reduced_chi2},
+              {"residual_rms", res},
+              {"num_samples", r.num_samples},
+              {"num_residuals", r.num_residuals},
+              {"num_outliers", r.num_outliers},
+              {"iterations", r.iterations},
+              {"initial_cost", r.initial_cost},
+              {"final_cost", r.final_cost},
+              {"time_s", r.time_s},
+              {"model", model}};
+  if (kind == "dynamics") {
+    json b = json::array();
+    for (int k = 0; k < 6; ++k) b.push_back(r.bias[k]);
+    out["bias_wrench"] = b;
+  }
+  return out;
+}
+
+RobotParams apply_identified(const RobotParams& base, const nlohmann::json& estimates,
+                             const std::string& source) {
+  RobotParams p = base;
+  auto apply_model = [&](const JsonView& v) {
+    v.require_object();
+    if (v.has("mass_kg")) p.mass_kg = v.positive("mass_kg");
+    if (v.has("com_platform_m")) p.com_platform_m = v.vec3("com_platform_m");
+    if (v.has("cable_density_kg_per_m")) {
+      p.cable_density_kg_per_m = v.number("cable_density_kg_per_m");
+      if (p.cable_density_kg_per_m < 0)
+        v.fail_field("cable_density_kg_per_m", "expected a density >= 0");
+    }
+    if (v.has("inertia_kg_m2")) {
+      const JsonView I = v.at("inertia_kg_m2");
+      I.require_array();
+      if (I.size() != 3) I.fail("expected 3 rows of 3 numbers, got " + describe_json(I.raw()));
+      for (std::size_t r = 0; r < 3; ++r) {
+        const Vec3 row = I.at(r).as_vec3();
+        for (int c = 0; c < 3; ++c) p.inertia_kg_m2(static_cast<int>(r), c) = row[c];
+      }
+    }
+    auto anchors = [&](const char* key, std::vector<Vec3>& out) {
+      if (!v.has(key)) return;
+      const JsonView A = v.at(key);
+      A.require_array();
+      if (A.size() != out.size())
+        A.fail("expected " + std::to_string(out.size()) + " anchors, got " +
+               std::to_string(A.size()));
+      for (std::size_t i = 0; i < out.size(); ++i) out[i] = A.at(i).as_vec3();
+    };
+    anchors("frame_anchors_m", p.frame_anchors_m);
+    anchors("platform_anchors_m", p.platform_anchors_m);
+  };
+  const JsonView root(estimates, source);
+  root.require_object();
+  bool any = false;
+  if (root.has("model")) {
+    apply_model(root.at("model"));
+    any = true;
+  }
+  for (const char* k : {"dynamics", "kinematics"})
+    if (root.has(k) && root.at(k).has("model")) {
+      apply_model(root.at(k).at("model"));
+      any = true;
+    }
+  if (!any) root.fail("expected a \"model\" object (or dynamics.model / kinematics.model)");
+  p.name += " (identified)";
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Excitation
+
+bool ExcitationOptions::validate(std::string* why) const {
+  auto no = [why](const char* msg) {
+    if (why != nullptr) *why = msg;
+    return false;
+  };
+  if (!center_m.allFinite()) return no("center_m: expected finite numbers");
+  if (!(amplitude_m.minCoeff() >= 0.0) || !amplitude_m.allFinite())
+    return no("amplitude_m: expected finite numbers >= 0");
+  if (!(amplitude_rad.minCoeff() >= 0.0) || !amplitude_rad.allFinite())
+    return no("amplitude_rad: expected finite numbers >= 0");
+  if (harmonics < 1) return no("harmonics: expected at least 1");
+  if (!(base_frequency_hz > 0.0)) return no("base_frequency_hz: expected > 0");
+  if (!(ramp_s > 0.0)) return no("ramp_s: expected > 0");
+  if (!(duration_s >= 2.0 * ramp_s)) return no("duration_s: expected >= 2 ramp_s");
+  return true;
+}
+
+namespace {
+
+class MultiSine final : public Trajectory {
+ public:
+  MultiSine(const ExcitationOptions& o, double scale) : o_(o), scale_(scale) {
+    std::mt19937_64 rng(o.seed);
+    std::uniform_real_distribution<double> u(0.0, 2.0 * M_PI);
+    phase_.resize(static_cast<std::size_t>(6 * o.harmonics));
+    for (auto& ph : phase_) ph = u(rng);
+    amp_ << o.amplitude_m, o.amplitude_rad;
+    if (o.translation_only) amp_.tail<3>().setZero();
+    amp_ *= scale;
+  }
+  double duration_s() const override { return o_.duration_s; }
+  std::string describe() const override { return "multi-sine excitation"; }
+
+  void evaluate(double t, Reference& out) const override {
+    const double T = o_.duration_s, r = o_.ramp_s;
+    const double tc = std::clamp(t, 0.0, T);
+    // Envelope: quintic up over [0, r], 1, quintic down over [T - r, T].
+    double e = 1, de = 0, dde = 0;
+    auto quintic = [](double u, double& s, double& ds, double& dds) {
+      s = u * u * u * (10 - 15 * u + 6 * u * u);
+      ds = 30 * u * u * (1 - u) * (1 - u);
+      dds = 60 * u * (1 - u) * (1 - 2 * u);
+    };
+    if (tc < r) {
+      quintic(tc / r, e, de, dde);
+      de /= r;
+      dde /= r * r;
+    } else if (tc > T - r) {
+      quintic((T - tc) / r, e, de, dde);
+      de = -de / r;
+      dde /= r * r;
+    }
+    const bool moving = t > 0.0 && t < T;
+    Vec6 q, dq, ddq;
+    for (int j = 0; j < 6; ++j) {
+      double s = 0, ds = 0, dds = 0;
+      for (int k = 1; k <= o_.harmonics; ++k) {
+        const double wk = 2.0 * M_PI * k * o_.base_frequency_hz;
+        const double ph = phase_[static_cast<std::size_t>(j * o_.harmonics + k - 1)];
+        const double a = amp_[j] / o_.harmonics;
+        s += a * std::sin(wk * tc + ph);
+        ds += a * wk * std::cos(wk * tc + ph);
+        dds -= a * wk * wk * std::sin(wk * tc + ph);
+      }
+      q[j] = e * s;
+      dq[j] = moving ? de * s + e * ds : 0.0;
+      ddq[j] = moving ? dde * s + 2 * de * ds + e * dds : 0.0;
+    }
+    out.pose.p_world = o_.center_m + q.head<3>();
+    // ZYX angles: yaw q[3] about z, pitch q[4] about y, roll q[5] about x: R = Rz Ry Rx.
+    const Mat3 Rz = Eigen::AngleAxisd(q[3], Vec3::UnitZ()).toRotationMatrix();
+    const Mat3 Ry = Eigen::AngleAxisd(q[4], Vec3::UnitY()).toRotationMatrix();
+    const Mat3 Rx = Eigen::AngleAxisd(q[5], Vec3::UnitX()).toRotationMatrix();
+    out.pose.R_world_platform = Rz * Ry * Rx;
+    const Vec3 u1 = Vec3::UnitZ(), u2 = Rz * Vec3::UnitY(), u3 = Rz * Ry * Vec3::UnitX();
+    const Vec3 w = dq[3] * u1 + dq[4] * u2 + dq[5] * u3;
+    const Vec3 du2 = (dq[3] * u1).cross(u2);
+    const Vec3 du3 = (dq[3] * u1 + dq[4] * u2).cross(u3);
+    out.twist << dq.head<3>(), w;
+    out.accel << ddq.head<3>(), ddq[3] * u1 + ddq[4] * u2 + ddq[5] * u3 + dq[4] * du2 + dq[5] * du3;
+  }
+
+ private:
+  ExcitationOptions o_;
+  double scale_;
+  std::vector<double> phase_;
+  Vec6 amp_;
+};
+
+bool feasible(const RobotModel& robot, const Trajectory& traj) {
+  DynamicsData d(robot);
+  Reference ref;
+  const CableOptions rigid{false, false};
+  for (double t = 0.0; t <= traj.duration_s(); t += 0.01) {
+    traj.evaluate(t, ref);
+    compute_dynamics(robot, rigid, ref.pose, ref.twist, d);
+    const Vec6 F = inverse_dynamics(d, ref.accel);
+    if (!(d.kin.L.minCoeff() > 0.05)) return false;
+    if (!(tension_slack(-d.kin.J.transpose(), F, robot.t_min_N(), robot.t_max_N()) > 0.0))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Excitation make_excitation(const RobotModel& robot, const ExcitationOptions& o,
+                           const DynIdOptions& id_options) {
+  std::string why;
+  if (!o.validate(&why)) throw ConfigError("excitation: " + why);
+  Excitation ex;
+  double scale = 1.0;
+  for (int tries = 0; tries < 30; ++tries) {
+    auto traj = std::make_shared<MultiSine>(o, scale);
+    if (feasible(robot, *traj)) {
+      ex.trajectory = traj;
+      break;
+    }
+    scale *= 0.8;
+  }
+  if (!ex.trajectory)
+    throw ConfigError("excitation: no feasible scaling of the requested amplitudes");
+  ex.amplitude_scale = scale;
+  const auto samples = synthesize_dynamics(robot, id_options.cables, *ex.trajectory, 100.0);
+  DynIdOptions io = id_options;
+  io.loss = RobustLoss::None;
+  io.max_iterations = 5;
+  const IdResult r = identify_dynamics(robot, samples, io);
+  ex.identifiability = r.identifiability;
+  ex.condition_number = r.identifiability.condition_number;
+  return ex;
+}
+
+void write_trajectory_csv(const Trajectory& traj, double rate_hz, const std::string& path) {
+  std::ostringstream os;
+  os << std::setprecision(17);
+  os << "t,x,y,z,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz,ax,ay,az,alphax,alphay,alphaz\n";
+  const auto n = static_cast<long>(std::floor(traj.duration_s() * rate_hz + 1e-9)) + 1;
+  Reference ref;
+  Eigen::Quaterniond prev = Eigen::Quaterniond::Identity();
+  for (long k = 0; k < n; ++k) {
+    const double t = std::min(static_cast<double>(k) / rate_hz, traj.duration_s());
+    traj.evaluate(t, ref);
+    Eigen::Quaterniond q(ref.pose.R_world_platform);
+    if (q.dot(prev) < 0) q.coeffs() = -q.coeffs();
+    prev = q;
+    os << t;
+    for (int a = 0; a < 3; ++a) os << ',' << ref.pose.p_world[a];
+    os << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z();
+    for (int a = 0; a < 6; ++a) os << ',' << ref.twist[a];
+    for (int a = 0; a < 6; ++a) os << ',' << ref.accel[a];
+    os << '\n';
+  }
+  write_file_atomic(path, os.str());
+}
+
+}  // namespace cdpr

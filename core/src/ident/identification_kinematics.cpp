@@ -1,0 +1,289 @@
+// Kinematic calibration (see identification.hpp): frame anchors, platform anchors and encoder
+// length offsets from measured cable lengths, with measured or unknown poses.
+#include <ceres/manifold.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "cdpr/kinematics/forward_kinematics.hpp"
+#include "cdpr/ident/identification.hpp"
+#include "cdpr/io/json_view.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
+#include "identification_common.hpp"
+
+namespace cdpr {
+
+bool KinCalOptions::validate(std::string* why) const {
+  auto no = [why](const char* msg) {
+    if (why != nullptr) *why = msg;
+    return false;
+  };
+  if (!(loss_scale > 0.0) || !std::isfinite(loss_scale)) return no("loss_scale: expected > 0");
+  if (!(length_sigma_m >= 0.0) || !std::isfinite(length_sigma_m))
+    return no("length_sigma_m: expected a finite number >= 0");
+  if (num_threads < 1) return no("num_threads: expected at least 1");
+  if (max_iterations < 1) return no("max_iterations: expected at least 1");
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return no("rank_tolerance: expected (0, 1)");
+  if (!(outlier_threshold > 0.0)) return no("outlier_threshold: expected > 0");
+  if (mode == KinCalMode::MeasuredPoses && !fit_frame_anchors && !fit_platform_anchors &&
+      !fit_offsets)
+    return no("nothing to fit: enable frame anchors, platform anchors or offsets");
+  return true;
+}
+
+namespace {
+
+using detail::MatX;
+using detail::VecX;
+
+// Cable length model (paper eqs. 1-2, kinematics.cpp): reading = |p + R b - a| + d.
+// Measured pose: p, R are data.
+struct LengthResidualKnownPose {
+  Vec3 p;
+  Mat3 R;
+  double L_meas, inv_sigma;
+  template <typename T>
+  bool operator()(const T* a, const T* b, const T* d, T* r) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    const V3 l = p.cast<T>() + R.cast<T>() * V3(b[0], b[1], b[2]) - V3(a[0], a[1], a[2]);
+    r[0] = (l.norm() + d[0] - L_meas) * inv_sigma;
+    return true;
+  }
+};
+
+// Unknown pose: position block (3) and Eigen-ordered unit quaternion block (x, y, z, w).
+struct LengthResidualFreePose {
+  double L_meas, inv_sigma;
+  template <typename T>
+  bool operator()(const T* p, const T* q, const T* a, const T* b, const T* d, T* r) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    const Eigen::Map<const Eigen::Quaternion<T>> qq(q);
+    const V3 l = V3(p[0], p[1], p[2]) + qq * V3(b[0], b[1], b[2]) - V3(a[0], a[1], a[2]);
+    r[0] = (l.norm() + d[0] - L_meas) * inv_sigma;
+    return true;
+  }
+};
+
+}  // namespace
+
+IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSample>& samples,
+                              const KinCalOptions& opt_in) {
+  const auto t0 = std::chrono::steady_clock::now();
+  KinCalOptions opt = opt_in;
+  if (opt.mode == KinCalMode::OffsetsOnly) opt.fit_offsets = true;
+  std::string why;
+  if (!opt.validate(&why)) throw ConfigError("calibrate_kinematics: options: " + why);
+  const int m = nominal.num_cables();
+  const auto n = static_cast<int>(samples.size());
+  const bool free_pose = opt.mode == KinCalMode::OffsetsOnly;
+  const int p = m * ((opt.fit_frame_anchors ? 3 : 0) + (opt.fit_platform_anchors ? 3 : 0) +
+                     (opt.fit_offsets ? 1 : 0));
+  const int needed = free_pose ? (p + 6 * n) : p;
+  if (n < 1 || m * n < needed + 1)
+    throw ConfigError("calibrate_kinematics: " + std::to_string(n) + " samples (" +
+                      std::to_string(m * n) + " lengths) for " + std::to_string(needed) +
+                      " unknowns: expected more samples");
+  for (int k = 0; k < n; ++k)
+    if (samples[static_cast<std::size_t>(k)].L_m.size() != m)
+      throw ConfigError("calibrate_kinematics: sample " + std::to_string(k) + ": expected " +
+                        std::to_string(m) + " lengths");
+
+  std::vector<std::array<double, 3>> a(static_cast<std::size_t>(m)), b(a.size());
+  std::vector<double> d(static_cast<std::size_t>(m), 0.0);
+  for (int i = 0; i < m; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      a[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)] = nominal.frame_anchors()(c, i);
+      b[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)] =
+          nominal.platform_anchors()(c, i);
+    }
+  }
+  // Pose blocks (OffsetsOnly): initial guesses by forward kinematics with zero offsets.
+  std::vector<std::array<double, 3>> pp;
+  std::vector<std::array<double, 4>> qq;
+  if (free_pose) {
+    Pose guess;
+    guess.p_world = Vec3::Zero();
+    for (const auto& s : samples) {
+      FkResult fk = forward_kinematics_lm(nominal, s.L_m, guess);
+      if (!(fk.pose.p_world.allFinite())) fk.pose = guess;
+      const Quat q(fk.pose.R_world_platform);
+      pp.push_back({fk.pose.p_world.x(), fk.pose.p_world.y(), fk.pose.p_world.z()});
+      qq.push_back({q.x(), q.y(), q.z(), q.w()});
+      guess = fk.pose;
+    }
+  }
+
+  const double inv_sigma = opt.length_sigma_m > 0.0 ? 1.0 / opt.length_sigma_m : 1.0;
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  ceres::LossFunction* loss = detail::make_loss(opt.loss, opt.loss_scale).release();
+  std::vector<ceres::CostFunction*> costs;
+  std::vector<std::vector<double*>> block_lists;
+  ceres::Manifold* qman = free_pose ? new ceres::EigenQuaternionManifold : nullptr;
+  for (int k = 0; k < n; ++k) {
+    const KinSample& s = samples[static_cast<std::size_t>(k)];
+    for (int i = 0; i < m; ++i) {
+      const auto iu = static_cast<std::size_t>(i);
+      std::vector<double*> blocks;
+      ceres::CostFunction* cost;
+      if (free_pose) {
+        auto* f = new LengthResidualFreePose{s.L_m[i], inv_sigma};
+        cost = new ceres::AutoDiffCostFunction<LengthResidualFreePose, 1, 3, 4, 3, 3, 1>(f);
+        const auto ku = static_cast<std::size_t>(k);
+        blocks = {pp[ku].data(), qq[ku].data(), a[iu].data(), b[iu].data(), &d[iu]};
+      } else {
+        auto* f = new LengthResidualKnownPose{s.pose.p_world, s.pose.R_world_platform, s.L_m[i],
+                                              inv_sigma};
+        cost = new ceres::AutoDiffCostFunction<LengthResidualKnownPose, 1, 3, 3, 1>(f);
+        blocks = {a[iu].data(), b[iu].data(), &d[iu]};
+      }
+      problem.AddResidualBlock(cost, loss, blocks);
+      costs.push_back(cost);
+      block_lists.push_back(blocks);
+    }
+  }
+  if (free_pose)
+    for (auto& q : qq) problem.SetManifold(q.data(), qman);
+  for (int i = 0; i < m; ++i) {
+    const auto iu = static_cast<std::size_t>(i);
+    if (!opt.fit_frame_anchors) problem.SetParameterBlockConstant(a[iu].data());
+    if (!opt.fit_platform_anchors) problem.SetParameterBlockConstant(b[iu].data());
+    if (!opt.fit_offsets) problem.SetParameterBlockConstant(&d[iu]);
+  }
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = free_pose ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
+  so.num_threads = opt.num_threads;
+  so.max_num_iterations = opt.max_iterations;
+  so.function_tolerance = 1e-15;
+  so.gradient_tolerance = 1e-15;
+  so.parameter_tolerance = 1e-14;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  IdResult r;
+  r.success = summary.IsSolutionUsable();
+  r.message = summary.message;
+  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  r.initial_cost = summary.initial_cost;
+  r.final_cost = summary.final_cost;
+  r.num_samples = n;
+  r.num_residuals = m * n;
+
+  // Reported parameters: [a (3m)] [b (3m)] [d (m)], those fitted. Column index of each.
+  std::vector<std::string> names;
+  std::vector<double> values;
+  std::vector<const double*> blocks;
+  std::vector<int> sizes;
+  auto col_a = [&](int i) { return 3 * i; };
+  const int base_b = opt.fit_frame_anchors ? 3 * m : 0;
+  const int base_d = base_b + (opt.fit_platform_anchors ? 3 * m : 0);
+  const char* axis[3] = {"x", "y", "z"};
+  if (opt.fit_frame_anchors)
+    for (int i = 0; i < m; ++i) {
+      blocks.push_back(a[static_cast<std::size_t>(i)].data());
+      sizes.push_back(3);
+      for (int c = 0; c < 3; ++c) {
+        names.push_back("a" + std::to_string(i + 1) + "_" + axis[c] + "_m");
+        values.push_back(a[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)]);
+      }
+    }
+  if (opt.fit_platform_anchors)
+    for (int i = 0; i < m; ++i) {
+      blocks.push_back(b[static_cast<std::size_t>(i)].data());
+      sizes.push_back(3);
+      for (int c = 0; c < 3; ++c) {
+        names.push_back("b" + std::to_string(i + 1) + "_" + axis[c] + "_m");
+        values.push_back(b[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)]);
+      }
+    }
+  if (opt.fit_offsets)
+    for (int i = 0; i < m; ++i) {
+      blocks.push_back(&d[static_cast<std::size_t>(i)]);
+      sizes.push_back(1);
+      names.push_back("offset" + std::to_string(i + 1) + "_m");
+      values.push_back(d[static_cast<std::size_t>(i)]);
+    }
+  const auto np = static_cast<Eigen::Index>(names.size());
+
+  // Raw Jacobian of the lengths w.r.t. the reported parameters; with free poses, each sample's
+  // rows are projected onto the orthogonal complement of its pose columns (the poses are
+  // eliminated exactly: the result spans what the data say about the parameters).
+  MatX Jrep = MatX::Zero(m * n, np);
+  VecX raw(m * n);
+  std::vector<double> sumsq(static_cast<std::size_t>(m), 0.0);
+  ceres::EigenQuaternionManifold qm;
+  for (int k = 0; k < n; ++k) {
+    Eigen::Matrix<double, Eigen::Dynamic, 6> Jpose(m, 6);
+    for (int i = 0; i < m; ++i) {
+      const std::size_t idx = static_cast<std::size_t>(k * m + i);
+      const std::vector<double*>& bl = block_lists[idx];
+      double res;
+      double jp[3], jq[4], ja[3], jb[3], jd[1];
+      std::vector<double*> jac =
+          free_pose ? std::vector<double*>{jp, jq, ja, jb, jd} : std::vector<double*>{ja, jb, jd};
+      costs[idx]->Evaluate(bl.data(), &res, jac.data());
+      const int row = k * m + i;
+      raw[row] = res;
+      sumsq[static_cast<std::size_t>(i)] += (res / inv_sigma) * (res / inv_sigma);
+      if (std::abs(res) > opt.outlier_threshold) ++r.num_outliers;
+      if (opt.fit_frame_anchors)
+        for (int c = 0; c < 3; ++c) Jrep(row, col_a(i) + c) = ja[c];
+      if (opt.fit_platform_anchors)
+        for (int c = 0; c < 3; ++c) Jrep(row, base_b + 3 * i + c) = jb[c];
+      if (opt.fit_offsets) Jrep(row, base_d + i) = jd[0];
+      if (free_pose) {
+        double plus[12];
+        qm.PlusJacobian(qq[static_cast<std::size_t>(k)].data(), plus);
+        const Eigen::Map<const Eigen::Matrix<double, 4, 3, Eigen::RowMajor>> P(plus);
+        const Eigen::Map<const Eigen::Matrix<double, 1, 4>> Jq(jq);
+        for (int c = 0; c < 3; ++c) Jpose(i, c) = jp[c];
+        Jpose.block<1, 3>(i, 3) = Jq * P;
+      }
+    }
+    if (free_pose) {
+      // Projector onto the complement of range(Jpose).
+      const Eigen::ColPivHouseholderQR<MatX> qr(Jpose);
+      const MatX Q = qr.householderQ() * MatX::Identity(m, m);
+      const auto rk = static_cast<Eigen::Index>(qr.rank());
+      const MatX U = Q.leftCols(rk);
+      MatX block = Jrep.middleRows(k * m, m);
+      block -= U * (U.transpose() * block);
+      Jrep.middleRows(k * m, m) = block;
+    }
+  }
+  for (int i = 0; i < m; ++i)
+    r.residual_rms.push_back(std::sqrt(sumsq[static_cast<std::size_t>(i)] / n));
+  r.identifiability = detail::analyse_jacobian(Jrep, names, opt.rank_tolerance);
+  const int dof = m * n - needed;
+  r.reduced_chi2 = dof > 0 ? raw.squaredNorm() / dof : 0.0;
+  r.sigma_from_residuals = !(opt.length_sigma_m > 0.0);
+  const double scale = r.sigma_from_residuals ? r.reduced_chi2 : 1.0;
+
+  MatX cov;
+  const bool full_rank = r.identifiability.rank == r.identifiability.num_parameters;
+  const long tangent = np + (free_pose ? 6L * n : 0L);
+  if (full_rank &&
+      detail::ceres_covariance(problem, blocks, sizes, opt.num_threads, tangent <= 1500, cov)) {
+    r.covariance_ok = true;
+    cov *= scale;
+  } else {
+    cov = scale * detail::pseudo_inverse_covariance(Jrep, opt.rank_tolerance);
+  }
+  detail::fill_estimates(r, names, Eigen::Map<const VecX>(values.data(), np), cov);
+
+  r.params = nominal.params();
+  for (int i = 0; i < m; ++i) {
+    const auto iu = static_cast<std::size_t>(i);
+    r.params.frame_anchors_m[iu] = Vec3(a[iu][0], a[iu][1], a[iu][2]);
+    r.params.platform_anchors_m[iu] = Vec3(b[iu][0], b[iu][1], b[iu][2]);
+  }
+  r.time_s = detail::seconds_since(t0);
+  return r;
+}
+
+}  // namespace cdpr

@@ -1,0 +1,187 @@
+#include "cdpr/sim/scenario.hpp"
+
+#include <filesystem>
+#include <random>
+
+#include "cdpr/ident/identification.hpp"
+#include "cdpr/io/json_view.hpp"
+
+namespace cdpr {
+namespace {
+
+std::string resolve(const std::string& base_dir, const std::string& p) {
+  const std::filesystem::path path(p);
+  if (path.is_absolute() || base_dir.empty()) return p;
+  return (std::filesystem::path(base_dir) / path).string();
+}
+
+RobotModel robot_from_field(const JsonView& v, const std::string& base_dir) {
+  if (v.raw().is_string()) return load_robot(resolve(base_dir, v.raw().get<std::string>()));
+  if (v.raw().is_object()) return robot_from_json(v.raw(), v.file() + ": " + v.path());
+  v.fail("expected a robot file name or a robot object, got " + describe_json(v.raw()));
+}
+
+Vec6 six(const JsonView& v, const std::string& key, const Vec6& fallback) {
+  if (!v.has(key)) return fallback;
+  if (v.at(key).raw().is_number()) return Vec6::Constant(v.number(key));
+  const auto n = v.numbers(key, 6);
+  return Eigen::Map<const Vec6>(n.data());
+}
+
+std::uint64_t seed_of(const JsonView& v, const std::string& key, std::uint64_t fallback) {
+  const long s = v.integer_or(key, static_cast<long>(fallback));
+  if (s < 0) v.fail_field(key, "expected a seed >= 0");
+  return static_cast<std::uint64_t>(s);
+}
+
+}  // namespace
+
+RobotParams perturb_params(const RobotParams& truth, double mass_scale, double inertia_scale,
+                           double density_scale, double anchor_error_m, std::uint64_t seed) {
+  RobotParams p = truth;
+  p.mass_kg *= mass_scale;
+  p.inertia_kg_m2 *= inertia_scale;
+  p.cable_density_kg_per_m *= density_scale;
+  if (anchor_error_m > 0.0) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> n(0.0, anchor_error_m);
+    for (auto& a : p.frame_anchors_m) a += Vec3(n(rng), n(rng), n(rng));
+  }
+  p.name += " (controller model)";
+  return p;
+}
+
+Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
+                            const std::string& base_dir) {
+  const JsonView root(j, source);
+  root.require_object();
+  root.only_keys(
+      {"name", "description", "robot", "controller", "trajectory", "plant", "simulator"});
+  Scenario sc;
+  sc.plant_robot = std::make_shared<const RobotModel>(robot_from_field(root.at("robot"), base_dir));
+
+  // Controller and its model.
+  static const nlohmann::json kEmpty = nlohmann::json::object();
+  const JsonView cv =
+      root.has("controller") ? root.at("controller") : JsonView(kEmpty, source, "controller");
+  sc.controller = controller_config_from_json(cv, {"model"});
+  {
+    const JsonView mv =
+        cv.has("model") ? cv.at("model") : JsonView(kEmpty, source, "controller.model");
+    mv.require_object();
+    mv.only_keys({"robot", "mass_scale", "inertia_scale", "cable_density_scale", "anchor_error_m",
+                  "anchor_seed", "identified"});
+    const RobotModel base =
+        mv.has("robot") ? robot_from_field(mv.at("robot"), base_dir) : *sc.plant_robot;
+    const double ms = mv.number_or("mass_scale", 1.0), is = mv.number_or("inertia_scale", 1.0);
+    const double ds = mv.number_or("cable_density_scale", 1.0);
+    const double ae = mv.number_or("anchor_error_m", 0.0);
+    if (!(ms > 0)) mv.fail_field("mass_scale", "expected a positive scale");
+    if (!(is > 0)) mv.fail_field("inertia_scale", "expected a positive scale");
+    if (!(ds >= 0)) mv.fail_field("cable_density_scale", "expected a scale >= 0");
+    if (!(ae >= 0)) mv.fail_field("anchor_error_m", "expected a standard deviation >= 0");
+    if (mv.has("identified")) {
+      // The plant's robot (or model.robot) with the estimates of `cdpr identify` substituted.
+      const JsonView iv = mv.at("identified");
+      if (!iv.raw().is_string())
+        iv.fail("expected the path of an estimates JSON file, got " + describe_json(iv.raw()));
+      const std::string est = resolve(base_dir, iv.raw().get<std::string>());
+      const RobotParams ident = apply_identified(base.params(), read_json_file(est), est);
+      sc.controller_robot = std::make_shared<const RobotModel>(
+          perturb_params(ident, ms, is, ds, ae, seed_of(mv, "anchor_seed", 1)),
+          source + ": controller.model.identified");
+    } else if (ms == 1.0 && is == 1.0 && ds == 1.0 && ae == 0.0 && !mv.has("robot")) {
+      sc.controller_robot = sc.plant_robot;
+    } else {
+      sc.controller_robot = std::make_shared<const RobotModel>(
+          perturb_params(base.params(), ms, is, ds, ae, seed_of(mv, "anchor_seed", 1)),
+          source + ": controller.model");
+    }
+  }
+
+  // Trajectory (default: the paper's helix).
+  static const nlohmann::json kHelix = {{"type", "helix"}};
+  sc.trajectory = trajectory_from_json(
+      root.has("trajectory") ? root.at("trajectory") : JsonView(kHelix, source, "trajectory"),
+      base_dir);
+
+  // Plant.
+  if (root.has("plant")) {
+    const JsonView pv = root.at("plant");
+    pv.require_object();
+    pv.only_keys({"cable_model", "slack_cables", "disturbance"});
+    if (pv.has("cable_model"))
+      parse_cable_model(
+          pv.choice("cable_model", {"massless", "inertial", "inertial_with_weight", "weight_only"}),
+          sc.plant.cables);
+    sc.plant.slack_cables = pv.boolean_or("slack_cables", true);
+    if (pv.has("disturbance")) {
+      const JsonView dv = pv.at("disturbance");
+      dv.require_object();
+      dv.only_keys({"type", "amplitude", "frequency_hz", "start_s", "bandwidth_hz", "seed"});
+      DisturbanceConfig& d = sc.plant.disturbance;
+      const std::string type =
+          dv.choice_or("type", {"none", "constant", "sine", "step", "random"}, "none");
+      using T = DisturbanceConfig::Type;
+      d.type = type == "none"       ? T::None
+               : type == "constant" ? T::Constant
+               : type == "sine"     ? T::Sine
+               : type == "step"     ? T::Step
+                                    : T::Random;
+      d.amplitude = six(dv, "amplitude", Vec6::Zero());
+      d.frequency_hz = dv.number_or("frequency_hz", d.frequency_hz);
+      d.start_s = dv.number_or("start_s", d.start_s);
+      d.bandwidth_hz = dv.number_or("bandwidth_hz", d.bandwidth_hz);
+      d.seed = seed_of(dv, "seed", d.seed);
+      if (d.type == T::Random && !(d.bandwidth_hz > 0))
+        dv.fail_field("bandwidth_hz", "expected a positive bandwidth");
+    }
+  }
+
+  // Simulator.
+  if (root.has("simulator")) {
+    const JsonView sv = root.at("simulator");
+    sv.require_object();
+    sv.only_keys({"dt_s", "t_end_s", "control", "initial_offset", "divergence", "log_rate_hz"});
+    SimOptions& o = sc.sim;
+    o.dt_s = sv.number_or("dt_s", o.dt_s);
+    o.t_end_s = sv.number_or("t_end_s", o.t_end_s);
+    o.log_rate_hz = sv.number_or("log_rate_hz", o.log_rate_hz);
+    if (sv.has("control")) {
+      const JsonView c = sv.at("control");
+      c.require_object();
+      c.only_keys({"mode", "rate_hz", "noise_length_m", "noise_position_m", "noise_rotation_rad",
+                   "encoder_resolution_m", "seed"});
+      o.sampled = c.choice_or("mode", {"continuous", "sampled"}, "continuous") == "sampled";
+      o.rate_hz = c.number_or("rate_hz", o.rate_hz);
+      o.noise_length_m = c.number_or("noise_length_m", 0.0);
+      o.noise_position_m = c.number_or("noise_position_m", 0.0);
+      o.noise_rotation_rad = c.number_or("noise_rotation_rad", 0.0);
+      o.encoder_resolution_m = c.number_or("encoder_resolution_m", 0.0);
+      o.seed = seed_of(c, "seed", 1);
+    }
+    if (sv.has("initial_offset")) {
+      const JsonView c = sv.at("initial_offset");
+      c.only_keys({"position_m", "rotation_rad"});
+      o.offset_position_m = c.vec3_or("position_m", Vec3::Zero());
+      o.offset_rotation_rad = c.vec3_or("rotation_rad", Vec3::Zero());
+    }
+    if (sv.has("divergence")) {
+      const JsonView c = sv.at("divergence");
+      c.only_keys({"position_m", "rotation_rad"});
+      o.diverge_position_m = c.number_or("position_m", o.diverge_position_m);
+      o.diverge_rotation_rad = c.number_or("rotation_rad", o.diverge_rotation_rad);
+    }
+    std::string why;
+    if (!o.validate(&why)) sv.fail(why);
+  }
+  return sc;
+}
+
+Scenario load_scenario(const std::string& path) {
+  const std::filesystem::path p(path);
+  return scenario_from_json(read_json_file(path), path,
+                            p.has_parent_path() ? p.parent_path().string() : std::string("."));
+}
+
+}  // namespace cdpr

@@ -1,0 +1,435 @@
+// Redundancy resolution: input checks, the shared factorisation of W, the closed-form baselines
+// and the dispatcher. The exact polygon method is in tension_polygon.cpp, the active-set QP in
+// tension_active_set.cpp, the Ceres reference in tension_reference.cpp.
+#include "cdpr/tension/tension_distribution.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cdpr {
+namespace {
+
+// Bounds are checked with a tolerance of kRelTol * max(1, |t_min|, |t_max|): well above the
+// rounding of t0 + N lambda (~1e-13 N for 500 N tensions), far below anything physical.
+constexpr double kRelTol = 1e-11;
+
+double bound_tol(double t_min, double t_max) {
+  return kRelTol * std::max({1.0, std::abs(t_min), std::abs(t_max)});
+}
+
+double max_violation(const VecM& t, double t_min, double t_max) {
+  double v = 0.0;
+  for (int i = 0; i < t.size(); ++i) v = std::max({v, t_min - t[i], t[i] - t_max});
+  return v;
+}
+
+bool all_finite(const VecM& v) {
+  for (int i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+bool inputs_finite(const Mat6M& W, const Vec6& F) {
+  // 0 * x is NaN exactly for x = +-inf or NaN: one branch-free sum instead of 6 (m + 1) tests.
+  return std::isfinite((W.array() * 0.0).sum() + (F.array() * 0.0).sum());
+}
+
+// Common checks. Fills t with the fallback and returns false (with `res` set) on bad input.
+bool check_inputs(const Mat6M& W, double t_min, double t_max, VecM& t, TdResult& res) {
+  const int m = static_cast<int>(W.cols());
+  const bool bounds_ok = std::isfinite(t_min) && std::isfinite(t_max) && t_min <= t_max;
+  t.setConstant(m, std::isfinite(t_min) ? t_min : 0.0);
+  if (!bounds_ok || m == 0) {
+    res.status = TdStatus::InvalidInput;
+    return false;
+  }
+  return true;
+}
+
+// t_i + (F - W t) spread by W^+: the closed form of Pott 2009 on the cables in `free_idx`, with
+// the others fixed at t[i]. Returns false if W restricted to the free cables is rank-deficient.
+bool closed_form_on(const Mat6M& W, const Vec6& F, double t_mid, const int* free_idx, int nfree,
+                    VecM& t) {
+  Mat6M Wf(6, nfree);
+  VecM tf(nfree);
+  for (int k = 0; k < nfree; ++k) {
+    Wf.col(k) = W.col(free_idx[k]);
+    t[free_idx[k]] = t_mid;
+  }
+  const Vec6 rhs = F - W * t;  // t holds t_mid on the free cables, the fixed bounds elsewhere
+  detail::WFactor f;
+  if (!detail::factor_w(Wf, f, false)) return false;
+  detail::min_norm_solution(f, rhs, tf);
+  for (int k = 0; k < nfree; ++k) t[free_idx[k]] += tf[k];
+  return true;
+}
+
+TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, double t_min, double t_max, double tol,
+                              VecM& t, int& iterations) {
+  const int m = static_cast<int>(W.cols());
+  const double t_mid = 0.5 * (t_min + t_max);
+  int free_idx[kMaxCables];
+  int nfree = m;
+  for (int i = 0; i < m; ++i) free_idx[i] = i;
+  t.setConstant(m, t_mid);
+  iterations = 0;
+  while (true) {
+    ++iterations;
+    if (!closed_form_on(W, F, t_mid, free_idx, nfree, t)) return TdStatus::Infeasible;
+    // Pott 2013: the free cable that violates its bound most is fixed at that bound and the
+    // closed form is applied again to the others, as long as they still span the wrench space.
+    int worst = -1;
+    double worst_v = tol;
+    for (int k = 0; k < nfree; ++k) {
+      const double v = std::max(t_min - t[free_idx[k]], t[free_idx[k]] - t_max);
+      if (v > worst_v) {
+        worst_v = v;
+        worst = k;
+      }
+    }
+    if (worst < 0) return TdStatus::Feasible;
+    if (nfree <= 6) return TdStatus::Infeasible;  // no redundancy left to shift tension with
+    const int i = free_idx[worst];
+    t[i] = t[i] < t_min ? t_min : t_max;
+    for (int k = worst; k + 1 < nfree; ++k) free_idx[k] = free_idx[k + 1];
+    --nfree;
+  }
+}
+
+// Solves the null-space problem min |lambda| s.t. t_min <= base + N lambda <= t_max. On success
+// `t` = base + N lambda. On failure `t` = the compromise (documented in the header).
+TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, double t_min, double t_max,
+                          const VecM& base, VecM& t, int& iterations) {
+  const int r = f.r;
+  t = base;
+  iterations = 0;
+  if (r == 0) {
+    return max_violation(base, t_min, t_max) <= bound_tol(t_min, t_max) ? TdStatus::Optimal
+                                                                        : TdStatus::Infeasible;
+  }
+  if (method == TdMethod::ExactPolygon && r == 2) {
+    Eigen::Vector2d lam;
+    if (detail::nearest_in_polygon(base, f.N, t_min, t_max, lam)) {
+      t.noalias() += f.N.leftCols<2>() * lam;
+      // Defensive check, O(m): a degenerate polygon must never yield out-of-bound tensions
+      // reported as optimal; if it does, the active-set method below decides.
+      if (max_violation(t, t_min, t_max) <= bound_tol(t_min, t_max)) return TdStatus::Optimal;
+      t = base;
+    } else {
+      Vec6 l6;
+      detail::max_uniform_slack(base, f.N, r, t_min, t_max, l6);
+      t.noalias() += f.N.leftCols<2>() * l6.head<2>();
+      return TdStatus::Infeasible;
+    }
+  }
+  Vec6 lam;
+  const detail::QpOutcome out =
+      detail::nearest_active_set(base, f.N, r, t_min, t_max, lam, iterations);
+  if (out == detail::QpOutcome::Infeasible && r <= 3)
+    detail::max_uniform_slack(base, f.N, r, t_min, t_max, lam);
+  t.noalias() += f.N.leftCols(r) * lam.head(r);
+  switch (out) {
+    case detail::QpOutcome::Optimal:
+      return TdStatus::Optimal;
+    case detail::QpOutcome::Infeasible:
+      return TdStatus::Infeasible;
+    default:
+      return TdStatus::NotConverged;
+  }
+}
+
+void finish(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t, TdResult& res) {
+  if (!all_finite(t)) {  // safety net: never hand NaN to a controller
+    t.setConstant(W.cols(), t_min);
+    res.status = TdStatus::Degenerate;
+  }
+  res.residual_N = (W * t - F).norm();
+  res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+}
+
+}  // namespace
+
+namespace detail {
+namespace {
+
+// Householder QR of A = W^T (m x 6). M > 0 fixes m at compile time so the loops unroll; M = 0
+// takes m from f.m.
+template <int M>
+bool factor_impl(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM* t0) {
+  const int m = M > 0 ? M : f.m;
+  for (int k = 0; k < 6; ++k)
+    for (int i = 0; i < m; ++i) f.a[k][i] = W(k, i);
+  for (int k = 0; k < 6; ++k) {
+    double* v = f.a[k];
+    double xn2 = 0.0;
+    for (int i = k + 1; i < m; ++i) xn2 += v[i] * v[i];
+    const double alpha = v[k];
+    if (xn2 == 0.0) {
+      f.tau[k] = 0.0;
+      f.rdiag[k] = alpha;
+      continue;
+    }
+    const double beta = -std::copysign(std::sqrt(alpha * alpha + xn2), alpha);
+    f.tau[k] = (beta - alpha) / beta;
+    const double scale = 1.0 / (alpha - beta);
+    for (int i = k + 1; i < m; ++i) v[i] *= scale;
+    v[k] = beta;
+    f.rdiag[k] = beta;
+    for (int j = k + 1; j < 6; ++j) {
+      double* c = f.a[j];
+      double w = c[k];
+      for (int i = k + 1; i < m; ++i) w += v[i] * c[i];
+      w *= f.tau[k];
+      c[k] -= w;
+      for (int i = k + 1; i < m; ++i) c[i] -= w * v[i];
+    }
+  }
+  double dmax = 0.0, dmin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 6; ++k) {
+    dmax = std::max(dmax, std::abs(f.rdiag[k]));
+    dmin = std::min(dmin, std::abs(f.rdiag[k]));
+  }
+  // Without pivoting, |R_kk| still bounds the conditioning from below: a rank-deficient W
+  // always shows a (numerically) zero diagonal entry.
+  f.full_rank = dmax > 0.0 && std::isfinite(dmax) && dmin > 1e-9 * dmax;
+  if (!f.full_rank) return false;
+  if (F == nullptr) t0 = nullptr;
+  const int nv = (want_null ? f.r : 0) + (t0 != nullptr ? 1 : 0);
+  if (nv == 0) return true;
+  // Columns of Q [y; 0] (t0, with y = R^-T F) and Q [0; I_r] (N), reflected together so the
+  // independent dot products overlap (this step is latency-bound at this size).
+  constexpr int kCap = (M > 0 ? M - 6 : kMaxCables - 6) + 1;
+  double x[kCap][kMaxCables] = {};
+  int c0 = 0;
+  if (t0 != nullptr) {
+    for (int k = 0; k < 6; ++k) {  // forward substitution with R^T (lower triangular)
+      double s = (*F)[k];
+      for (int j = 0; j < k; ++j) s -= f.a[k][j] * x[0][j];
+      x[0][k] = s / f.a[k][k];
+    }
+    c0 = 1;
+  }
+  for (int j = 0; j + c0 < nv; ++j) x[j + c0][6 + j] = 1.0;
+  for (int k = 5; k >= 0; --k) {
+    const double* v = f.a[k];
+    const double tk = f.tau[k];
+    for (int c = 0; c < nv; ++c) {
+      double w = x[c][k];
+      for (int i = k + 1; i < m; ++i) w += v[i] * x[c][i];
+      w *= tk;
+      x[c][k] -= w;
+      for (int i = k + 1; i < m; ++i) x[c][i] -= w * v[i];
+    }
+  }
+  if (t0 != nullptr) {
+    t0->resize(m);
+    for (int i = 0; i < m; ++i) (*t0)[i] = x[0][i];
+  }
+  if (want_null) {
+    f.N.resize(m, f.r);
+    for (int j = 0; j < f.r; ++j)
+      for (int i = 0; i < m; ++i) f.N(i, j) = x[j + c0][i];
+  }
+  return true;
+}
+
+template <int M>
+void min_norm_impl(const WFactor& f, const Vec6& F, VecM& t0) {
+  // W = [R^T 0] Q^T, so W t = F with minimum |t| is t = Q [R^-T F; 0].
+  const int m = M > 0 ? M : f.m;
+  double x[kMaxCables] = {};
+  for (int k = 0; k < 6; ++k) {  // forward substitution with R^T (lower triangular)
+    double s = F[k];
+    for (int j = 0; j < k; ++j) s -= f.a[k][j] * x[j];
+    x[k] = s / f.a[k][k];
+  }
+  for (int k = 5; k >= 0; --k) {
+    const double* v = f.a[k];
+    double w = x[k];
+    for (int i = k + 1; i < m; ++i) w += v[i] * x[i];
+    w *= f.tau[k];
+    x[k] -= w;
+    for (int i = k + 1; i < m; ++i) x[i] -= w * v[i];
+  }
+  t0.resize(m);
+  for (int i = 0; i < m; ++i) t0[i] = x[i];
+}
+
+}  // namespace
+
+bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM* t0) {
+  const int m = static_cast<int>(W.cols());
+  f.m = m;
+  f.r = m - 6;
+  f.full_rank = false;
+  if (m < 6) return false;
+  switch (m) {
+    case 6:
+      return factor_impl<6>(W, f, want_null, F, t0);
+    case 7:
+      return factor_impl<7>(W, f, want_null, F, t0);
+    case 8:
+      return factor_impl<8>(W, f, want_null, F, t0);
+    default:
+      return factor_impl<0>(W, f, want_null, F, t0);
+  }
+}
+
+void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0) {
+  switch (f.m) {
+    case 6:
+      return min_norm_impl<6>(f, F, t0);
+    case 7:
+      return min_norm_impl<7>(f, F, t0);
+    case 8:
+      return min_norm_impl<8>(f, F, t0);
+    default:
+      return min_norm_impl<0>(f, F, t0);
+  }
+}
+
+}  // namespace detail
+
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
+                             double t_max, VecM& t) {
+  TdResult res;
+  if (!check_inputs(W, t_min, t_max, t, res)) return res;
+  if (!inputs_finite(W, F)) {
+    res.status = TdStatus::InvalidInput;
+    return res;
+  }
+  if (method == TdMethod::Reference) {
+    res = detail::reference_solve(W, F, t_min, t_max, t);
+    finish(W, F, t_min, t_max, t, res);
+    return res;
+  }
+  const bool need_null = method == TdMethod::ExactPolygon || method == TdMethod::ActiveSetQP;
+  detail::WFactor f;
+  VecM t0;  // W^+ F, computed with N in one pass for the null-space methods
+  if (!detail::factor_w(W, f, need_null, &F, need_null ? &t0 : nullptr)) {
+    res.status = TdStatus::Degenerate;
+    finish(W, F, t_min, t_max, t, res);
+    return res;
+  }
+  const double tol = bound_tol(t_min, t_max);
+  switch (method) {
+    case TdMethod::PseudoInverse:
+      detail::min_norm_solution(f, F, t);
+      // The unconstrained minimum-norm solution is the constrained optimum when it is feasible.
+      res.status = max_violation(t, t_min, t_max) <= tol ? TdStatus::Optimal : TdStatus::Infeasible;
+      res.iterations = 1;
+      break;
+    case TdMethod::ClosedForm: {
+      const double t_mid = 0.5 * (t_min + t_max);
+      VecM tp;
+      detail::min_norm_solution(f, F - W * VecM::Constant(f.m, t_mid), tp);
+      t = VecM::Constant(f.m, t_mid) + tp;
+      res.status =
+          max_violation(t, t_min, t_max) <= tol ? TdStatus::Feasible : TdStatus::Infeasible;
+      res.iterations = 1;
+      break;
+    }
+    case TdMethod::ImprovedClosedForm:
+      res.status = improved_closed_form(W, F, t_min, t_max, tol, t, res.iterations);
+      break;
+    default: {  // ExactPolygon, ActiveSetQP
+      // t0 is orthogonal to null(W) and N orthonormal: |t0 + N lambda|^2 = |t0|^2 + |lambda|^2,
+      // so the minimum-norm tensions are the feasible lambda nearest the origin.
+      res.status = solve_null_space(method, f, t_min, t_max, t0, t, res.iterations);
+      break;
+    }
+  }
+  finish(W, F, t_min, t_max, t, res);
+  return res;
+}
+
+TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t) {
+  TdResult res;
+  const int m = static_cast<int>(W.cols());
+  const bool t_ok = t.size() == m && all_finite(t);
+  const VecM t_in = t;
+  if (!check_inputs(W, t_min, t_max, t, res)) return res;
+  if (!t_ok || !inputs_finite(W, Vec6::Zero())) {
+    res.status = TdStatus::InvalidInput;
+    return res;
+  }
+  detail::WFactor f;
+  if (!detail::factor_w(W, f, true)) {
+    t = t_in;  // nothing can be shifted; leave the controller's tensions as they were
+    res.status = TdStatus::Degenerate;
+    res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+    return res;
+  }
+  // Same geometry as the exact method with the base point t_in instead of W^+ F: the shift
+  // dt = N lambda has |dt| = |lambda|, so the answer is the feasible lambda nearest the origin.
+  res.status = solve_null_space(TdMethod::ExactPolygon, f, t_min, t_max, t_in, t, res.iterations);
+  if (!all_finite(t)) {
+    t = t_in;
+    res.status = TdStatus::Degenerate;
+  }
+  res.residual_N = (W * (t - t_in)).norm();
+  res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+  return res;
+}
+
+double tension_slack(const Mat6M& W, const Vec6& F, double t_min, double t_max) {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  if (!std::isfinite(t_min) || !std::isfinite(t_max) || t_min > t_max || !inputs_finite(W, F))
+    return kNone;
+  detail::WFactor f;
+  VecM t0;
+  if (!detail::factor_w(W, f, true, &F, &t0) || f.r > 4) return kNone;
+  Vec6 lam;
+  return detail::max_uniform_slack(t0, f.N, f.r, t_min, t_max, lam);
+}
+
+const char* to_string(TdMethod method) {
+  switch (method) {
+    case TdMethod::PseudoInverse:
+      return "pseudo_inverse";
+    case TdMethod::ClosedForm:
+      return "closed_form";
+    case TdMethod::ImprovedClosedForm:
+      return "improved_closed_form";
+    case TdMethod::ExactPolygon:
+      return "exact";
+    case TdMethod::ActiveSetQP:
+      return "active_set";
+    case TdMethod::Reference:
+      return "reference";
+  }
+  return "unknown";
+}
+
+const char* to_string(TdStatus status) {
+  switch (status) {
+    case TdStatus::Optimal:
+      return "optimal";
+    case TdStatus::Feasible:
+      return "feasible";
+    case TdStatus::Infeasible:
+      return "infeasible";
+    case TdStatus::Degenerate:
+      return "degenerate";
+    case TdStatus::InvalidInput:
+      return "invalid_input";
+    case TdStatus::NotConverged:
+      return "not_converged";
+  }
+  return "unknown";
+}
+
+bool parse_td_method(const std::string& name, TdMethod& method) {
+  static constexpr TdMethod kAll[] = {TdMethod::PseudoInverse,      TdMethod::ClosedForm,
+                                      TdMethod::ImprovedClosedForm, TdMethod::ExactPolygon,
+                                      TdMethod::ActiveSetQP,        TdMethod::Reference};
+  for (TdMethod mth : kAll)
+    if (name == to_string(mth)) {
+      method = mth;
+      return true;
+    }
+  return false;
+}
+
+}  // namespace cdpr

@@ -1,0 +1,187 @@
+// The exact minimum-2-norm tension distribution for m = n + 2 cables (Gouttefarde, Lamaury,
+// Reichert, Bruckmann, IEEE T-RO 2015), and the exact minimum-violation compromise / uniform
+// slack used when the polygon is empty and by the workspace analysis.
+//
+// Geometry. t = base + N lambda with N (m x 2) an orthonormal basis of null(W). Each cable gives
+// a strip t_min <= base_i + n_i . lambda <= t_max (n_i = row i of N), i.e. two half-planes; their
+// intersection is a convex polygon P in the lambda-plane. When base = W^+ F (orthogonal to
+// null(W)), |t|^2 = |base|^2 + |lambda|^2, so the optimum is the point of P nearest the origin;
+// for the tension guard base is the controller's t and |dt| = |lambda|: the same question.
+// The nearest point is either the origin (if it is in P) or lies on a line a . lambda = b that
+// the origin violates (b > 0): at the optimum lambda* = sum mu_k a_k over the active lines with
+// mu_k >= 0, so |lambda*|^2 = sum mu_k b_k > 0 needs some active line with b_k > 0. On such a
+// line, lambda = p + s d (p the projection of the origin, d along the line, p . d = 0) has
+// |lambda|^2 = |p|^2 + s^2 |d|^2, and the other strips cut it to an interval [s_lo, s_hi] (the
+// polygon's edge on that line). Its point nearest the origin is s = clamp(0, s_lo, s_hi): the
+// projection itself if it lies on the edge (then it is the optimum: one active constraint with
+// a positive multiplier), else the edge's end vertex. The optimum is the best of these points
+// over the violated lines; if every such edge is empty, so is P. Cost O(m) per violated line,
+// no iteration, no tolerance other than the feasibility test.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cdpr/tension/tension_distribution.hpp"
+
+namespace cdpr::detail {
+namespace {
+
+// Shared with tension_distribution.cpp's bound check (same formula).
+double feas_tol(double t_min, double t_max) {
+  return 1e-11 * std::max({1.0, std::abs(t_min), std::abs(t_max)});
+}
+
+}  // namespace
+
+bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t_max,
+                        Eigen::Vector2d& lambda) {
+  const int m = static_cast<int>(base.size());
+  const double tol = feas_tol(t_min, t_max);
+  double nx[kMaxCables], ny[kMaxCables], lo[kMaxCables], hi[kMaxCables];
+  bool inside = true;
+  for (int i = 0; i < m; ++i) {
+    nx[i] = N(i, 0);
+    ny[i] = N(i, 1);
+    lo[i] = t_min - base[i] - tol;  // tolerance folded in once
+    hi[i] = t_max - base[i] + tol;
+    inside = inside && lo[i] <= 0.0 && hi[i] >= 0.0;
+  }
+  if (inside) {  // the unconstrained optimum
+    lambda.setZero();
+    return true;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < m; ++i) {
+    // Lines of cable i violated at the origin: lower (n . lambda >= lo) or upper (<= hi).
+    double b;
+    if (lo[i] + tol > 0.0)
+      b = lo[i] + tol;
+    else if (hi[i] - tol < 0.0)
+      b = hi[i] - tol;
+    else
+      continue;
+    const double nn = nx[i] * nx[i] + ny[i] * ny[i];
+    if (nn < 1e-24) return false;  // a cable the null space cannot move, out of bounds
+    const double px = nx[i] * b / nn, py = ny[i] * b / nn;  // projection of the origin
+    const double dx = -ny[i], dy = nx[i];                   // along the line
+    // Edge on this line: [s_lo, s_hi] with the tolerance (decides emptiness) and [e_lo, e_hi]
+    // without it (places the vertex exactly on the true line, even for near-parallel strips).
+    double s_lo = -std::numeric_limits<double>::infinity(), s_hi = -s_lo;
+    double e_lo = s_lo, e_hi = s_hi;
+    for (int h = 0; h < m && s_lo <= s_hi; ++h) {
+      if (h == i) continue;
+      const double c = nx[h] * px + ny[h] * py;
+      const double g = nx[h] * dx + ny[h] * dy;
+      // Parallel (or within 1e-9 rad of it) strip: all or nothing. Symmetric poses give cables
+      // with equal null-space rows; there the intersection s = (lo - c) / g is rounding noise
+      // divided by a tiny g, and taking it would move the point far along the line.
+      if (std::abs(g) <= 1e-9 * std::sqrt(nn * (nx[h] * nx[h] + ny[h] * ny[h]))) {
+        if (c < lo[h] || c > hi[h]) s_lo = s_hi + 1.0;
+        continue;
+      }
+      const double ig = 1.0 / g;
+      const double s1 = (lo[h] - c) * ig, s2 = (hi[h] - c) * ig;
+      const double e1 = (lo[h] + tol - c) * ig, e2 = (hi[h] - tol - c) * ig;
+      if (g > 0.0) {
+        s_lo = std::max(s_lo, s1);
+        s_hi = std::min(s_hi, s2);
+        e_lo = std::max(e_lo, e1);
+        e_hi = std::min(e_hi, e2);
+      } else {
+        s_lo = std::max(s_lo, s2);
+        s_hi = std::min(s_hi, s1);
+        e_lo = std::max(e_lo, e2);
+        e_hi = std::min(e_hi, e1);
+      }
+    }
+    if (s_lo > s_hi) continue;  // the line misses the polygon
+    // Empty only within the tolerance: a sliver, take its middle.
+    const double s = e_lo <= e_hi ? std::clamp(0.0, e_lo, e_hi) : 0.5 * (e_lo + e_hi);
+    const double d2 = (px * px + py * py) + s * s * nn;
+    if (d2 < best) {
+      best = d2;
+      lambda = Eigen::Vector2d(px + s * dx, py + s * dy);
+      if (s == 0.0) return true;  // projection on the edge: the KKT optimum
+    }
+  }
+  return best < std::numeric_limits<double>::infinity();
+}
+
+namespace {
+
+// Gaussian elimination with partial pivoting on an n x (n+1) augmented system, n <= 7.
+bool solve_small(double (&a)[7][8], int n, double (&x)[7]) {
+  for (int c = 0; c < n; ++c) {
+    int p = c;
+    for (int r = c + 1; r < n; ++r)
+      if (std::abs(a[r][c]) > std::abs(a[p][c])) p = r;
+    if (std::abs(a[p][c]) < 1e-12) return false;
+    if (p != c)
+      for (int k = 0; k <= n; ++k) std::swap(a[p][k], a[c][k]);
+    for (int r = c + 1; r < n; ++r) {
+      const double f = a[r][c] / a[c][c];
+      for (int k = c; k <= n; ++k) a[r][k] -= f * a[c][k];
+    }
+  }
+  for (int c = n - 1; c >= 0; --c) {
+    double s = a[c][n];
+    for (int k = c + 1; k < n; ++k) s -= a[c][k] * x[k];
+    x[c] = s / a[c][c];
+  }
+  return true;
+}
+
+}  // namespace
+
+// max_{lambda, sigma} sigma  s.t.  sigma <= c_k + d_k . lambda for the 2m slack functions
+// (c = base_i - t_min, d = n_i; c = t_max - base_i, d = -n_i). sigma is bounded (the two slacks
+// of a cable sum to t_max - t_min) and the feasible set holds no line (N has full column rank),
+// so the optimum is a vertex: r + 1 independent constraints tight. Every (r+1)-subset is tried
+// and each candidate scored by its true min slack, so the best score is the exact optimum.
+// Cost C(2m, r+1) small solves: 560 for m = 8.
+double max_uniform_slack(const VecM& base, const MatMM& N, int r, double t_min, double t_max,
+                         Vec6& lambda) {
+  const int m = static_cast<int>(base.size());
+  const int K = 2 * m, n = r + 1;
+  lambda.setZero();
+  double best = -std::numeric_limits<double>::infinity();
+  if (r < 1 || r > 6 || n > K) return best;
+  auto slack_at = [&](const double* lam) {
+    double s = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < m; ++i) {
+      double ti = base[i];
+      for (int j = 0; j < r; ++j) ti += N(i, j) * lam[j];
+      s = std::min({s, ti - t_min, t_max - ti});
+    }
+    return s;
+  };
+  int idx[7];
+  for (int k = 0; k < n; ++k) idx[k] = k;
+  while (true) {
+    double a[7][8], x[7];
+    for (int row = 0; row < n; ++row) {
+      const int k = idx[row], i = k / 2;
+      const double sign = k % 2 == 0 ? 1.0 : -1.0;
+      // d . lambda - sigma = -c
+      for (int j = 0; j < r; ++j) a[row][j] = sign * N(i, j);
+      a[row][r] = -1.0;
+      a[row][n] = k % 2 == 0 ? t_min - base[i] : base[i] - t_max;
+    }
+    if (solve_small(a, n, x)) {
+      const double s = slack_at(x);
+      if (s > best) {
+        best = s;
+        for (int j = 0; j < r; ++j) lambda[j] = x[j];
+      }
+    }
+    // Next combination in lexicographic order.
+    int p = n - 1;
+    while (p >= 0 && idx[p] == K - n + p) --p;
+    if (p < 0) break;
+    ++idx[p];
+    for (int q = p + 1; q < n; ++q) idx[q] = idx[q - 1] + 1;
+  }
+  return best;
+}
+
+}  // namespace cdpr::detail

@@ -4,8 +4,8 @@
 
 #include "cdpr/control/controller.hpp"
 #include "cdpr/dynamics/plant.hpp"
-#include "cdpr/sim/simulation.hpp"
 #include "cdpr/model/so3.hpp"
+#include "cdpr/sim/simulation.hpp"
 
 namespace {
 

@@ -6,9 +6,9 @@
 
 #include "cdpr/control/controller.hpp"
 #include "cdpr/dynamics/plant.hpp"
+#include "cdpr/model/so3.hpp"
 #include "cdpr/sim/scenario.hpp"
 #include "cdpr/sim/simulation.hpp"
-#include "cdpr/model/so3.hpp"
 
 namespace cdpr {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "cdpr/model/robot_model.hpp"
-#include "cdpr/sim/simulation.hpp"
 #include "cdpr/model/so3.hpp"
+#include "cdpr/sim/simulation.hpp"
 #include "cdpr/workspace/workspace.hpp"
 #include "cli.hpp"
 

@@ -362,8 +362,8 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
 #include <random>
 
 #include "cdpr/kinematics/kinematics.hpp"
-#include "cdpr/sim/scenario.hpp"
 #include "cdpr/model/so3.hpp"
+#include "cdpr/sim/scenario.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 
 namespace cdpr::study {

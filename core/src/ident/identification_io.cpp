@@ -12,8 +12,8 @@
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
-#include "cdpr/sim/simulation.hpp"
 #include "cdpr/model/so3.hpp"
+#include "cdpr/sim/simulation.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 
 namespace cdpr {

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <limits>
 
-#include "cdpr/kinematics/forward_kinematics.hpp"
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/kinematics/forward_kinematics.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "identification_common.hpp"
 

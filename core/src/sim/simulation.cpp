@@ -11,8 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cdpr/io/json_view.hpp"
 #include "cdpr/dynamics/plant.hpp"
+#include "cdpr/io/json_view.hpp"
 #include "cdpr/model/so3.hpp"
 
 namespace cdpr {

@@ -14,9 +14,9 @@
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
+#include "cdpr/model/types.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
-#include "cdpr/model/types.hpp"
 
 namespace cdpr {
 

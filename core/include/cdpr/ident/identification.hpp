@@ -54,8 +54,8 @@
 
 #include "cdpr/dynamics/dynamics.hpp"
 #include "cdpr/model/robot_model.hpp"
-#include "cdpr/trajectory/trajectory.hpp"
 #include "cdpr/model/types.hpp"
+#include "cdpr/trajectory/trajectory.hpp"
 
 namespace cdpr {
 

@@ -30,28 +30,29 @@ void setup(Measurement& y, Reference& ref) {
   y.Ldot = kin.J * y.twist;
 }
 
-void BM_ControlStep(benchmark::State& st, ControllerType type) {
+void BM_ControlStep(benchmark::State& st, const std::string& type) {
   ControllerConfig cfg;
   cfg.type = type;
-  Controller ctrl(robot(), cfg);
+  const std::unique_ptr<Controller> ctrl = make_controller(robot(), cfg);
   Measurement y;
   Reference ref;
   setup(y, ref);
   for (auto _ : st) {
-    const ControlOutput& out = ctrl.compute(y, ref);
+    const ControlOutput& out = ctrl->compute(y, ref);
     benchmark::DoNotOptimize(out.tensions_N.data());
     benchmark::ClobberMemory();
   }
 }
-BENCHMARK_CAPTURE(BM_ControlStep, joint, ControllerType::JointOnly);
-BENCHMARK_CAPTURE(BM_ControlStep, workspace, ControllerType::WorkspaceOnly);
-BENCHMARK_CAPTURE(BM_ControlStep, idc, ControllerType::IDC);
-BENCHMARK_CAPTURE(BM_ControlStep, integrated, ControllerType::Integrated);
+// One benchmark per registered controller: a new controller is measured without an edit here.
+const bool kControlStepRegistered = [] {
+  for (const std::string& name : controller_registry().names())
+    benchmark::RegisterBenchmark(("BM_ControlStep/" + name).c_str(), BM_ControlStep, name);
+  return true;
+}();
 
 // One RK4 step: four (measure + integrated control + inertial plant derivative) evaluations.
 void BM_Rk4StepIntegrated(benchmark::State& st) {
-  ControllerConfig cfg;
-  Controller ctrl(robot(), cfg);
+  const std::unique_ptr<Controller> ctrl = make_controller(robot(), ControllerConfig{});
   const Plant plant(robot(), CableOptions{true, false});
   DynamicsData dyn(robot());
   const auto helix = make_helix(HelixParams{});
@@ -73,7 +74,7 @@ void BM_Rk4StepIntegrated(benchmark::State& st) {
     y.L = dyn.kin.L;
     y.Ldot.noalias() = dyn.kin.J * y.twist;
     helix->evaluate(t, ref);
-    plant.derivative(xs, ctrl.compute(y, ref).tensions_N, Vec6::Zero(), dyn, dx, true);
+    plant.derivative(xs, ctrl->compute(y, ref).tensions_N, Vec6::Zero(), dyn, dx, true);
   };
   for (auto _ : st) {
     StateVec x = x0;

@@ -10,9 +10,11 @@
 #include <random>
 
 #include "cdpr/ident/identification.hpp"
+#include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/io/scenario_json.hpp"
+#include "cdpr/io/sim_output.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
-#include "cdpr/sim/scenario.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "test_util.hpp"
 
@@ -465,7 +467,7 @@ TEST(IdentificationLog, SimulatorLogIsReadable) {
   Scenario sc;
   sc.plant_robot = std::make_shared<const RobotModel>(default_robot_params());
   sc.controller_robot = sc.plant_robot;
-  sc.controller.type = ControllerType::Integrated;
+  sc.controller.type = "integrated";
   HelixParams hp;
   hp.duration_s = 0.3;
   sc.trajectory = make_helix(hp);

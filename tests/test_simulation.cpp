@@ -6,8 +6,8 @@
 
 #include "cdpr/control/controller.hpp"
 #include "cdpr/dynamics/plant.hpp"
+#include "cdpr/io/scenario_json.hpp"
 #include "cdpr/model/so3.hpp"
-#include "cdpr/sim/scenario.hpp"
 #include "cdpr/sim/simulation.hpp"
 
 namespace cdpr {
@@ -15,7 +15,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-Scenario base_scenario(ControllerType type) {
+Scenario base_scenario(const std::string& type) {
   Scenario sc;
   sc.plant_robot = std::make_shared<const RobotModel>(default_robot_params());
   sc.controller_robot = sc.plant_robot;
@@ -29,15 +29,14 @@ Scenario base_scenario(ControllerType type) {
 TEST(Simulation, ExactModelTracksTheHelixExactly) {
   // With M^ = M, G^ = G and no cable dynamics, F_IDC produces xddot_d exactly and the error
   // stays at integration rounding (started on the path at rest).
-  for (ControllerType type : {ControllerType::IDC, ControllerType::Integrated}) {
+  for (const std::string type : {"idc", "integrated"}) {
     const SimResult r = simulate(base_scenario(type));
-    ASSERT_EQ(r.status, RunStatus::Ok) << to_string(type);
-    EXPECT_LT(r.metrics.max_position_m, 1e-9) << to_string(type);
-    EXPECT_LT(r.metrics.max_rotation_deg, 1e-7) << to_string(type);
+    ASSERT_EQ(r.status, RunStatus::Ok) << type;
+    EXPECT_LT(r.metrics.max_position_m, 1e-9) << type;
+    EXPECT_LT(r.metrics.max_rotation_deg, 1e-7) << type;
     // TD keeps t >= t_min; the integrated controller's t_j (K_pj times a ~1e-9 m error) may
     // add a rounding-sized dip below it.
-    EXPECT_GT(r.metrics.min_tension_N, 10.0 - (type == ControllerType::IDC ? 1e-6 : 1e-3))
-        << to_string(type);
+    EXPECT_GT(r.metrics.min_tension_N, 10.0 - (type == "idc" ? 1e-6 : 1e-3)) << type;
     EXPECT_NEAR(r.metrics.simulated_s, 4.5, 1e-9);
   }
 }
@@ -45,7 +44,7 @@ TEST(Simulation, ExactModelTracksTheHelixExactly) {
 TEST(Simulation, ModelMismatchIsVisible) {
   // The same run with a 10 % heavier controller model must show a real error: the tracking
   // test above is not passing for want of a plant.
-  Scenario sc = base_scenario(ControllerType::IDC);
+  Scenario sc = base_scenario("idc");
   RobotParams p = default_robot_params();
   p.mass_kg *= 1.1;
   sc.controller_robot = std::make_shared<const RobotModel>(p);
@@ -53,7 +52,7 @@ TEST(Simulation, ModelMismatchIsVisible) {
   EXPECT_GT(r.metrics.max_position_m, 1e-6);
 }
 
-Scenario regulation(ControllerType type) {
+Scenario regulation(const std::string& type) {
   Scenario sc = base_scenario(type);
   Pose home;
   home.p_world = Vec3(0.0, 0.0, -0.1);
@@ -66,13 +65,12 @@ Scenario regulation(ControllerType type) {
 }
 
 TEST(Simulation, RegulationConvergesForAllFourControllers) {
-  for (ControllerType type : {ControllerType::JointOnly, ControllerType::WorkspaceOnly,
-                              ControllerType::IDC, ControllerType::Integrated}) {
+  for (const std::string type : {"joint", "workspace", "idc", "integrated"}) {
     const SimResult r = simulate(regulation(type));
-    ASSERT_EQ(r.status, RunStatus::Ok) << to_string(type);
+    ASSERT_EQ(r.status, RunStatus::Ok) << type;
     const Vec6 e_end = r.log.back().error;
-    EXPECT_LT(e_end.head<3>().norm(), 1e-5) << to_string(type);         // from 1 cm
-    EXPECT_LT(e_end.tail<3>().norm(), 1e-3 * kDeg) << to_string(type);  // from 1 deg
+    EXPECT_LT(e_end.head<3>().norm(), 1e-5) << type;         // from 1 cm
+    EXPECT_LT(e_end.tail<3>().norm(), 1e-3 * kDeg) << type;  // from 1 deg
   }
 }
 
@@ -83,8 +81,9 @@ TEST(Simulation, RegulationConvergesForAllFourControllers) {
 TEST(Simulation, LyapunovFunctionOfEq21NeverIncreases) {
   const RobotModel robot(default_robot_params());
   ControllerConfig cfg;
-  cfg.type = ControllerType::Integrated;
-  Controller ctrl(robot, cfg);
+  cfg.type = "integrated";
+  const auto ctrl_ptr = make_controller(robot, cfg);
+  Controller& ctrl = *ctrl_ptr;
   const Plant plant(robot, CableOptions{});
   DynamicsData dyn(robot);
   KinematicsData kin(robot), kin_d(robot);
@@ -150,8 +149,9 @@ Measurement exact_measurement(const RobotModel& robot, const Pose& pose) {
 TEST(Controller, LongerCableGetsMoreTension) {
   const RobotModel robot(default_robot_params());
   ControllerConfig cfg;
-  cfg.type = ControllerType::JointOnly;
-  Controller ctrl(robot, cfg);
+  cfg.type = "joint";
+  const auto ctrl_ptr = make_controller(robot, cfg);
+  Controller& ctrl = *ctrl_ptr;
   Reference ref;
   ref.pose.p_world = Vec3(0.05, -0.1, 0.0);
   Measurement y = exact_measurement(robot, ref.pose);
@@ -170,8 +170,9 @@ TEST(Controller, LongerCableGetsMoreTension) {
 TEST(Controller, WorkspacePdPushesTowardTheDesiredPose) {
   const RobotModel robot(default_robot_params());
   ControllerConfig cfg;
-  cfg.type = ControllerType::WorkspaceOnly;
-  Controller ctrl(robot, cfg);
+  cfg.type = "workspace";
+  const auto ctrl_ptr = make_controller(robot, cfg);
+  Controller& ctrl = *ctrl_ptr;
   Reference ref;
   for (int k = 0; k < 6; ++k) {
     Pose actual;
@@ -194,9 +195,10 @@ TEST(Controller, WorkspacePdPushesTowardTheDesiredPose) {
 TEST(Controller, TensionGuardRestoresTMinWithoutChangingTheWrench) {
   const RobotModel robot(default_robot_params());
   ControllerConfig plain, guarded;
-  plain.type = guarded.type = ControllerType::Integrated;
+  plain.type = guarded.type = "integrated";
   guarded.guard = TensionGuard::NullSpaceShift;
-  Controller c0(robot, plain), c1(robot, guarded);
+  const auto p0 = make_controller(robot, plain), p1 = make_controller(robot, guarded);
+  Controller &c0 = *p0, &c1 = *p1;
   Reference ref;
   ref.pose.p_world = Vec3(0.0, 0.0, -0.1);
   Pose actual = ref.pose;
@@ -216,7 +218,7 @@ TEST(Controller, TensionGuardRestoresTMinWithoutChangingTheWrench) {
 TEST(Simulation, DivergenceIsReported) {
   // Sampled control at the paper's gains: whatever the outcome, the report must be consistent.
   for (double rate : {200.0, 1000.0}) {
-    Scenario sc = base_scenario(ControllerType::Integrated);
+    Scenario sc = base_scenario("integrated");
     sc.sim.sampled = true;
     sc.sim.rate_hz = rate;
     sc.sim.t_end_s = 1.0;
@@ -232,7 +234,7 @@ TEST(Simulation, DivergenceIsReported) {
     }
   }
   // A bound below the initial offset must stop the run at once.
-  Scenario sc = regulation(ControllerType::Integrated);
+  Scenario sc = regulation("integrated");
   sc.sim.diverge_position_m = 1e-3;
   const SimResult r = simulate(sc);
   EXPECT_EQ(r.status, RunStatus::Diverged);

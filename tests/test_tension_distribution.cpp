@@ -59,33 +59,33 @@ const std::vector<Case>& cases10k() {
 }
 
 TEST(TensionDistribution, SuccessMeansWrenchAndBoundsHold) {
-  const TdMethod methods[] = {TdMethod::PseudoInverse, TdMethod::ClosedForm,
-                              TdMethod::ImprovedClosedForm, TdMethod::ExactPolygon,
-                              TdMethod::ActiveSetQP};
-  for (TdMethod mth : methods) {
+  // Every registered real-time method, so a new one is held to the same contract unedited.
+  for (const TensionMethodEntry* e : tension_method_registry().entries()) {
+    if (!e->realtime) continue;
+    const char* mth = e->name.c_str();
     int ok = 0;
     for (const Case& c : cases10k()) {
       VecM t;
-      const TdResult r = distribute_tensions(mth, c.W, c.F, kTmin, kTmax, t);
+      const TdResult r = e->solve(c.W, c.F, kTmin, kTmax, t);
       ASSERT_EQ(t.size(), 8);
-      ASSERT_TRUE(finite(t)) << to_string(mth);
+      ASSERT_TRUE(finite(t)) << mth;
       const double res = (c.W * t - c.F).norm();
       EXPECT_NEAR(r.residual_N, res, 1e-12);
       EXPECT_NEAR(r.bound_violation_N, violation(t), 1e-12);
       if (td_success(r.status)) {
         ++ok;
-        EXPECT_LT(res, kWrenchTol) << to_string(mth);
-        EXPECT_LT(violation(t), kBoundTol) << to_string(mth);
+        EXPECT_LT(res, kWrenchTol) << mth;
+        EXPECT_LT(violation(t), kBoundTol) << mth;
       } else {
-        EXPECT_EQ(r.status, TdStatus::Infeasible) << to_string(mth);
-        if (mth != TdMethod::ImprovedClosedForm) {  // its rank-loss exit is no compromise
+        EXPECT_EQ(r.status, TdStatus::Infeasible) << mth;
+        if (e->name != "improved_closed_form") {  // its rank-loss exit is no compromise
           // Every non-reference compromise keeps the wrench and reports its bound violation.
-          EXPECT_LT(res, kWrenchTol) << to_string(mth);
-          EXPECT_GT(r.bound_violation_N, 0.0) << to_string(mth);
+          EXPECT_LT(res, kWrenchTol) << mth;
+          EXPECT_GT(r.bound_violation_N, 0.0) << mth;
         }
       }
     }
-    std::printf("%-22s success on %5d / %zu cases\n", to_string(mth), ok, cases10k().size());
+    std::printf("%-22s success on %5d / %zu cases\n", mth, ok, cases10k().size());
   }
 }
 
@@ -310,16 +310,35 @@ TEST(TensionSlack, IsTheLargestFeasibleShrinkOfTheBounds) {
   EXPECT_GT(neg, 200);
 }
 
-TEST(TensionDistribution, MethodNamesRoundTrip) {
-  for (const char* name : {"pseudo_inverse", "closed_form", "improved_closed_form", "exact",
-                           "active_set", "reference"}) {
-    TdMethod m = TdMethod::PseudoInverse;
-    ASSERT_TRUE(parse_td_method(name, m)) << name;
-    EXPECT_STREQ(to_string(m), name);
+TEST(TensionDistribution, RegistryEntriesAreTheBuiltInMethods) {
+  // Each built-in name must dispatch to the method of the same name: same tensions, bit for bit.
+  const std::pair<const char*, TdMethod> kBuiltIns[] = {
+      {"pseudo_inverse", TdMethod::PseudoInverse},
+      {"closed_form", TdMethod::ClosedForm},
+      {"improved_closed_form", TdMethod::ImprovedClosedForm},
+      {"exact", TdMethod::ExactPolygon},
+      {"active_set", TdMethod::ActiveSetQP},
+      {"reference", TdMethod::Reference}};
+  const RobotModel robot(default_robot_params());
+  KinematicsData kin(robot);
+  Pose pose;
+  pose.p_world = Vec3(0.1, -0.2, 0.05);
+  inverse_kinematics(robot, pose, kin);
+  const Mat6M W = structure_matrix(kin);
+  const Vec6 F = robot.gravity_wrench(pose.R_world_platform) + Vec6::Constant(3.0);
+  for (const auto& [name, method] : kBuiltIns) {
+    const TensionMethodEntry* e = tension_method_registry().find(name);
+    ASSERT_NE(e, nullptr) << name;
+    EXPECT_EQ(e->realtime, method != TdMethod::Reference) << name;
+    VecM t_reg, t_enum;
+    const TdResult r_reg = e->solve(W, F, robot.t_min_N(), robot.t_max_N(), t_reg);
+    const TdResult r_enum =
+        distribute_tensions(method, W, F, robot.t_min_N(), robot.t_max_N(), t_enum);
+    EXPECT_EQ(r_reg.status, r_enum.status) << name;
+    EXPECT_EQ(t_reg, t_enum) << name;
   }
-  TdMethod m = TdMethod::ActiveSetQP;
-  EXPECT_FALSE(parse_td_method("Exact", m));
-  EXPECT_EQ(m, TdMethod::ActiveSetQP);
+  EXPECT_EQ(tension_method_registry().find("Exact"), nullptr);
+  EXPECT_THROW(tension_method_registry().at("Exact"), ConfigError);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/io/trajectory_json.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
 #include "test_util.hpp"

@@ -6,7 +6,9 @@
 #include <iostream>
 
 #include "cdpr/ident/identification.hpp"
+#include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/io/sim_output.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "cli.hpp"

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/sim_output.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/simulation.hpp"

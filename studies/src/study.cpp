@@ -19,8 +19,10 @@
 #include <sstream>
 
 #include "cdpr/build_info.hpp"
+#include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/json_view.hpp"
-#include "cdpr/sim/scenario.hpp"
+#include "cdpr/io/scenario_json.hpp"
+#include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "study_internal.hpp"
 #include "study_tables.hpp"

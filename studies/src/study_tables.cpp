@@ -5,6 +5,8 @@
 #include <set>
 #include <sstream>
 
+#include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
 
 namespace cdpr::study {
@@ -361,9 +363,9 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
 
 #include <random>
 
+#include "cdpr/io/scenario_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/so3.hpp"
-#include "cdpr/sim/scenario.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 
 namespace cdpr::study {

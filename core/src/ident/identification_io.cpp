@@ -10,7 +10,9 @@
 #include <sstream>
 
 #include "cdpr/ident/identification.hpp"
+#include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/io/sim_output.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/simulation.hpp"

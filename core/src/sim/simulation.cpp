@@ -21,91 +21,6 @@ namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 }
 
-const char* to_string(RunStatus s) { return s == RunStatus::Ok ? "ok" : "diverged"; }
-
-Disturbance::Disturbance(const DisturbanceConfig& c) : c_(c) {
-  if (c_.type != DisturbanceConfig::Type::Random) return;
-  std::mt19937_64 rng(c_.seed);
-  std::uniform_real_distribution<double> uf(0.0, 1.0);
-  for (int k = 0; k < 6; ++k)
-    for (int j = 0; j < kComponents; ++j) {
-      freq_[k][j] = c_.bandwidth_hz * (1.0 - uf(rng));  // (0, bandwidth]
-      phase_[k][j] = 2.0 * M_PI * uf(rng);
-    }
-}
-
-Vec6 Disturbance::at(double t) const {
-  switch (c_.type) {
-    case DisturbanceConfig::Type::None:
-      return Vec6::Zero();
-    case DisturbanceConfig::Type::Constant:
-      return c_.amplitude;
-    case DisturbanceConfig::Type::Sine:
-      return c_.amplitude * std::sin(2.0 * M_PI * c_.frequency_hz * t);
-    case DisturbanceConfig::Type::Step:
-      return t >= c_.start_s ? c_.amplitude : Vec6::Zero();
-    case DisturbanceConfig::Type::Random: {
-      // Each sinusoid has RMS 1/sqrt(2); sqrt(2 / K) scales the sum to RMS 1.
-      const double scale = std::sqrt(2.0 / kComponents);
-      Vec6 w;
-      for (int k = 0; k < 6; ++k) {
-        double s = 0.0;
-        for (int j = 0; j < kComponents; ++j)
-          s += std::sin(2.0 * M_PI * freq_[k][j] * t + phase_[k][j]);
-        w[k] = c_.amplitude[k] * scale * s;
-      }
-      return w;
-    }
-  }
-  return Vec6::Zero();
-}
-
-bool SimOptions::validate(std::string* why) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return fail("dt_s: expected a positive step");
-  if (!std::isfinite(t_end_s)) return fail("t_end_s: expected a finite time");
-  if (sampled && !(rate_hz > 0.0 && std::isfinite(rate_hz)))
-    return fail("control.rate_hz: expected a positive rate");
-  for (double v : {noise_length_m, noise_position_m, noise_rotation_rad, encoder_resolution_m})
-    if (!(v >= 0.0) || !std::isfinite(v)) return fail("control: noise and resolution must be >= 0");
-  if (!sampled && (noise_length_m > 0 || noise_position_m > 0 || noise_rotation_rad > 0 ||
-                   encoder_resolution_m > 0))
-    return fail(
-        "control: measurement noise and quantisation need \"mode\": \"sampled\" (a continuous "
-        "controller evaluated at every RK4 stage cannot see a fresh noise sample per stage)");
-  if (!(diverge_position_m > 0.0) || !(diverge_rotation_rad > 0.0))
-    return fail("divergence: expected positive bounds");
-  if (!offset_position_m.allFinite() || !offset_rotation_rad.allFinite())
-    return fail("initial_offset: expected finite numbers");
-  return true;
-}
-
-void write_file_atomic(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
-    out << content;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(tmp + ": write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot replace: " + ec.message());
-  }
-}
-
 namespace {
 
 // What the encoders and the pose sensor report from the true state.
@@ -151,8 +66,8 @@ SimResult simulate(const Scenario& sc) {
                         : 0;
 
   Plant plant(truth, sc.plant.cables);
-  Controller ctrl(*sc.controller_robot, sc.controller);
-  const Disturbance dist(sc.plant.disturbance);
+  const std::unique_ptr<Controller> ctrl = make_controller(*sc.controller_robot, sc.controller);
+  const std::unique_ptr<Disturbance> dist = make_disturbance(sc.plant.disturbance);
   DynamicsData dyn(truth);
   KinematicsData kin_meas(truth);
   Measurement y;
@@ -179,7 +94,7 @@ SimResult simulate(const Scenario& sc) {
     const PlantState s = unpack(xs);
     measure_exact(truth, s, dyn.kin, y);
     traj.evaluate(t, ref);
-    return ctrl.compute(y, ref);
+    return ctrl->compute(y, ref);
   };
   auto apply = [&](const VecM& cmd) {
     applied = cmd;
@@ -195,7 +110,7 @@ SimResult simulate(const Scenario& sc) {
       }
       apply(out.tensions_N);
     }
-    plant.derivative(xs, applied, dist.at(t), dyn, dx, /*kinematics_ready=*/!o.sampled);
+    plant.derivative(xs, applied, dist->at(t), dyn, dx, /*kinematics_ready=*/!o.sampled);
   };
 
   SimResult r;
@@ -263,7 +178,7 @@ SimResult simulate(const Scenario& sc) {
             y.L[i] = o.encoder_resolution_m * std::round(y.L[i] / o.encoder_resolution_m);
         }
         traj.evaluate(t, ref);
-        first = ctrl.compute(y, ref);
+        first = ctrl->compute(y, ref);
         held = first.tensions_N;
         apply(held);
       }
@@ -301,59 +216,6 @@ SimResult simulate(const Scenario& sc) {
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
-}
-
-void write_log_csv(const SimResult& r, int m, const std::string& path) {
-  std::ostringstream os;
-  os.precision(10);
-  os << "t_s,xd_m,yd_m,zd_m,qwd,qxd,qyd,qzd,x_m,y_m,z_m,qw,qx,qy,qz,"
-        "ex_m,ey_m,ez_m,erx_deg,ery_deg,erz_deg";
-  for (int i = 1; i <= m; ++i) os << ",L" << i << "_m";
-  for (int i = 1; i <= m; ++i) os << ",t" << i << "_N";
-  os << ",flags\n";
-  for (const LogRow& row : r.log) {
-    const Quat qd(row.desired.R_world_platform), qa(row.actual.R_world_platform);
-    os << row.t_s;
-    for (int a = 0; a < 3; ++a) os << ',' << row.desired.p_world[a];
-    os << ',' << qd.w() << ',' << qd.x() << ',' << qd.y() << ',' << qd.z();
-    for (int a = 0; a < 3; ++a) os << ',' << row.actual.p_world[a];
-    os << ',' << qa.w() << ',' << qa.x() << ',' << qa.y() << ',' << qa.z();
-    for (int a = 0; a < 6; ++a) os << ',' << (a < 3 ? row.error[a] : row.error[a] * kRadToDeg);
-    for (int i = 0; i < m; ++i) os << ',' << row.L_m[i];
-    for (int i = 0; i < m; ++i) os << ',' << row.tensions_N[i];
-    os << ',' << row.flags << '\n';
-  }
-  write_file_atomic(path, os.str());
-}
-
-nlohmann::json metrics_to_json(const SimResult& r) {
-  const Metrics& M = r.metrics;
-  auto v6 = [](const Vec6& v) {
-    nlohmann::json j;
-    const char* names[6] = {"x_m", "y_m", "z_m", "theta_x_deg", "theta_y_deg", "theta_z_deg"};
-    for (int k = 0; k < 6; ++k) j[names[k]] = v[k];
-    return j;
-  };
-  nlohmann::json j;
-  j["status"] = to_string(r.status);
-  if (r.status == RunStatus::Diverged) {
-    j["t_diverged_s"] = r.t_diverged_s;
-    j["diverged_reason"] = r.diverged_reason;
-  }
-  j["rms"] = v6(M.rms);
-  j["max"] = v6(M.max);
-  j["rms"]["position_m"] = M.rms_position_m;
-  j["rms"]["rotation_deg"] = M.rms_rotation_deg;
-  j["max"]["position_m"] = M.max_position_m;
-  j["max"]["rotation_deg"] = M.max_rotation_deg;
-  j["min_tension_N"] = M.min_tension_N;
-  j["max_tension_N"] = M.max_tension_N;
-  j["time_below_min_s"] = M.time_below_min_s;
-  j["td_infeasible_steps"] = M.td_infeasible_steps;
-  j["simulated_s"] = M.simulated_s;
-  j["steps"] = r.steps;
-  j["wall_s"] = r.wall_s;
-  return j;
 }
 
 }  // namespace cdpr

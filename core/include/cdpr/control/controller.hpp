@@ -1,53 +1,51 @@
-// The four controllers of paper section III (DESIGN.md, "The four controllers"):
-//   joint-only      t = TD(G^) + t_j
-//   workspace-only  t = TD(K_pw e + K_vw edot + G^)
-//   IDC             t = TD(F_w + F_IDC),        F_w = K_pw e + K_vw edot, F_IDC = M^ xddot_d + G^
-//   integrated      t = TD(F_w + F_IDC) + t_j
+// Controllers (docs/MODEL.md §Controllers). The four of paper section III are built-in entries
+// of the controller registry, one file each in core/src/control/controllers/:
+//   joint       t = TD(G^) + t_j
+//   workspace   t = TD(K_pw e + K_vw edot + G^)
+//   idc         t = TD(F_w + F_IDC),        F_w = K_pw e + K_vw edot, F_IDC = M^ xddot_d + G^
+//   integrated  t = TD(F_w + F_IDC) + t_j   (paper eqs. 12-14)
 // with t_j = K_pj (L - L_d) + K_vj (Ldot - Ldot_d): a cable longer than desired pulls harder.
 //
 // A Controller owns its scratch, uses only its own (hatted) model, never allocates or throws in
-// compute(), and is never shared between threads.
+// compute(), and is never shared between threads. No JSON here: cdpr/io/controller_json.hpp
+// reads a ControllerConfig from a scenario.
 #pragma once
 
+#include <memory>
 #include <string>
 
-#include "cdpr/io/json_view.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/model/types.hpp"
+#include "cdpr/registry/registry.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
 
 namespace cdpr {
 
-enum class ControllerType { JointOnly, WorkspaceOnly, IDC, Integrated };
 enum class TensionGuard { None, NullSpaceShift };
-
-const char* to_string(ControllerType type);
-bool parse_controller_type(const std::string& name, ControllerType& out);  ///< "joint", ...
 const char* to_string(TensionGuard guard);
 
+/// What every controller is built from. The gains and the distribution are common to the
+/// family (each controller uses the ones its law needs); `options` holds the values of the
+/// controller's own options (its registry entry's schema).
 struct ControllerConfig {
-  ControllerType type = ControllerType::Integrated;
-  Vec6 Kpw = Vec6::Constant(1e4);  ///< workspace stiffness (diagonal), N/m and N m/rad
-  Vec6 Kvw = Vec6::Constant(1e3);  ///< workspace damping (diagonal)
-  double Kpj = 2e5;                ///< joint stiffness, N/m, the same for every cable
-  double Kvj = 2e4;                ///< joint damping, N s/m
-  TdMethod td = TdMethod::ExactPolygon;
+  std::string type = "integrated";             ///< a controller registry name
+  Vec6 Kpw = Vec6::Constant(1e4);              ///< workspace stiffness (diagonal), N/m and N m/rad
+  Vec6 Kvw = Vec6::Constant(1e3);              ///< workspace damping (diagonal)
+  double Kpj = 2e5;                            ///< joint stiffness, N/m, the same for every cable
+  double Kvj = 2e4;                            ///< joint damping, N s/m
+  std::string tension_distribution = "exact";  ///< a tension-method registry name
   TensionGuard guard = TensionGuard::None;
   /// Adds H^(x_d, xdot_d) = w_d x I^ w_d to F_IDC. Off in the paper; it matters only for an
   /// anisotropic inertia or an offset centre of mass.
   bool coriolis_feedforward = false;
+  OptionValues options;  ///< the type's own options; empty: the entry's defaults
 
-  /// True if usable; otherwise `why` says which field is wrong.
+  /// True if usable; otherwise `why` says which field is wrong. Checks the names against the
+  /// registries and the options against the entry's schema.
   bool validate(std::string* why) const;
 };
-
-/// From {"type": "integrated", "Kpw": 1e4 or [6], "Kvw": ..., "Kpj": 2e5, "Kvj": 2e4,
-///  "tension_distribution": "exact", "tension_guard": "none"|"null_space_shift",
-///  "coriolis_feedforward": false}. Fields not listed in `extra_keys` or above are errors.
-ControllerConfig controller_config_from_json(const JsonView& v,
-                                             const std::vector<std::string>& extra_keys = {});
 
 /// What the controller measures. Joint-only uses only L and Ldot (and the reference).
 struct Measurement {
@@ -60,7 +58,7 @@ struct Measurement {
 /// Tolerance for "below t_min" / "above t_max" in flags and metrics (N).
 inline constexpr double kTensionTolerance_N = 1e-6;
 
-/// Bit flags in ControlOutput::flags.
+/// Bit flags in ControlOutput::flags (they are logged per sample, so a bit set is kept).
 enum ControlFlag : unsigned {
   kTdInfeasible = 1u << 0,     ///< the requested wrench is outside the feasible set
   kTdDegenerate = 1u << 1,     ///< W rank-deficient or input not finite
@@ -76,25 +74,67 @@ struct ControlOutput {
   unsigned flags = 0;   ///< ControlFlag bits
 };
 
+/// Base of every controller: the law is compute(); the protected members are the building
+/// blocks the laws share, so a new controller composes them instead of copying them.
 class Controller {
  public:
-  /// `model` is the controller's own model (may differ from the plant's); it must outlive this.
-  Controller(const RobotModel& model, const ControllerConfig& config);
+  virtual ~Controller() = default;
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
 
   /// One control step. No allocation, no throw; problems are flags in the output.
-  const ControlOutput& compute(const Measurement& y, const Reference& ref);
+  virtual const ControlOutput& compute(const Measurement& y, const Reference& ref) = 0;
+  /// Clears any internal state (integrators, filters) before a new run.
+  virtual void reset() {}
 
   const ControllerConfig& config() const { return config_; }
   const RobotModel& model() const { return *model_; }
   /// Cable lengths and Jacobian at the last desired pose (from the controller's model).
   const KinematicsData& desired_kinematics() const { return kin_d_; }
 
- private:
+ protected:
+  /// `model` is the controller's own model (may differ from the plant's); it must outlive this.
+  /// Throws ConfigError if the configuration is invalid.
+  Controller(const RobotModel& model, const ControllerConfig& config);
+
+  /// Inverse kinematics at the reference and, if `uses_pose`, at the measured pose; W at the
+  /// measured pose (or at the desired one for a controller that measures no pose). Clears the
+  /// flags.
+  void begin_step(const Measurement& y, const Reference& ref, bool uses_pose);
+  /// G^ at the measured (or desired) orientation.
+  Vec6 gravity_wrench(const Measurement& y, const Reference& ref, bool uses_pose) const;
+  /// F += K_pw e + K_vw edot (the workspace PD, F_w of paper eq. 12).
+  void add_workspace_pd(const Measurement& y, const Reference& ref, Vec6& F) const;
+  /// F += M^ xddot_d (+ the Coriolis feedforward if configured): F_IDC - G^ of paper eq. 13.
+  void add_idc_feedforward(const Measurement& y, const Reference& ref, Vec6& F) const;
+  /// t = TD(F) with the configured method, at the W of begin_step.
+  void distribute(const Vec6& F);
+  /// t += t_j (paper eq. 14's joint term), then the tension guard if configured.
+  void add_joint_pd(const Measurement& y, const Reference& ref);
+  /// Sets the bound flags and returns the output.
+  const ControlOutput& finish();
+
   const RobotModel* model_;
   ControllerConfig config_;
+  TdSolveFn td_;          ///< the configured tension distribution
   KinematicsData kin_d_;  ///< at the reference pose
   KinematicsData kin_x_;  ///< at the measured pose
+  Mat6M W_;               ///< structure matrix of the current step
   ControlOutput out_;
 };
+
+/// Controller registry entry: makes a controller from its model and configuration.
+struct ControllerEntry : EntryInfo {
+  std::unique_ptr<Controller> (*make)(const RobotModel& model,
+                                      const ControllerConfig& config) = nullptr;
+};
+using ControllerRegistry = Registry<ControllerEntry>;
+/// The registry (built-ins registered on first use). Options common to every controller: the
+/// gains, tension_distribution, tension_guard, coriolis_feedforward.
+ControllerRegistry& controller_registry();
+
+/// Builds the controller config.type names. Throws ConfigError (unknown type, bad options).
+std::unique_ptr<Controller> make_controller(const RobotModel& model,
+                                            const ControllerConfig& config);
 
 }  // namespace cdpr

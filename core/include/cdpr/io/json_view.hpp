@@ -10,15 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/model/errors.hpp"
 #include "cdpr/model/types.hpp"
 
 namespace cdpr {
-
-/// A bad input file or field. The message is complete and meant for the user.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Reads a JSON file; throws ConfigError naming the file on I/O or parse failure.
 nlohmann::json read_json_file(const std::string& path);

@@ -1,44 +1,27 @@
-// A simulation scenario from JSON: robot, controller (and its model), trajectory, plant and
-// simulator options. This is the unit the study runner sweeps over. Schema (all optional
-// except "robot"; unknown fields are errors):
-// {
-//   "robot": "kntu_cdrpm.json" | {robot object},          // path relative to the file
-//   "controller": {"type": "integrated", "Kpw": 1e4, "Kvw": 1e3, "Kpj": 2e5, "Kvj": 2e4,
-//                  "tension_distribution": "exact", "tension_guard": "none",
-//                  "coriolis_feedforward": false,
-//                  "model": {"robot": path | object (default: the plant's robot),
-//                            "mass_scale": 1, "inertia_scale": 1, "cable_density_scale": 1,
-//                            "anchor_error_m": 0, "anchor_seed": 1,
-//                            "identified": "estimates.json"}},  // optional: the robot with the
-//                            // estimates of `cdpr identify` substituted (identification.hpp,
-//                            // apply_identified), path relative to the file; scales apply on top
-//   "trajectory": {"type": "helix", ...},                  // see trajectory.hpp
-//   "plant": {"cable_model": "massless" | "inertial" | "inertial_with_weight",
-//             "slack_cables": true,
-//             "disturbance": {"type": "none" | "constant" | "sine" | "step" | "random",
-//                             "amplitude": number or [6], "frequency_hz": 1, "start_s": 0,
-//                             "bandwidth_hz": 5, "seed": 1}},
-//   "simulator": {"dt_s": 5e-5, "t_end_s": (trajectory end + 0.5 s),
-//                 "control": {"mode": "continuous" | "sampled", "rate_hz": 1000,
-//                             "noise_length_m": 0, "noise_position_m": 0,
-//                             "noise_rotation_rad": 0, "encoder_resolution_m": 0, "seed": 1},
-//                 "initial_offset": {"position_m": [0, 0, 0], "rotation_rad": [0, 0, 0]},
-//                 "divergence": {"position_m": 0.05, "rotation_rad": 0.5},
-//                 "log_rate_hz": 1000}
-// }
+// A complete simulation set-up: plant robot, controller and its model, trajectory, plant and
+// simulator options. The unit the study runner sweeps over. Read from JSON by
+// cdpr/io/scenario_json.hpp.
 #pragma once
 
-#include <nlohmann/json.hpp>
-#include <string>
+#include <cstdint>
+#include <memory>
 
-#include "cdpr/sim/simulation.hpp"
+#include "cdpr/control/controller.hpp"
+#include "cdpr/model/robot_model.hpp"
+#include "cdpr/sim/options.hpp"
+#include "cdpr/trajectory/trajectory.hpp"
 
 namespace cdpr {
 
-/// `source` names the document in errors; relative paths resolve against `base_dir`.
-Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
-                            const std::string& base_dir);
-Scenario load_scenario(const std::string& path);
+/// A complete, validated simulation set-up. The models and trajectory are shared read-only.
+struct Scenario {
+  std::shared_ptr<const RobotModel> plant_robot;       ///< the "true" robot
+  std::shared_ptr<const RobotModel> controller_robot;  ///< the controller's model
+  ControllerConfig controller;
+  std::shared_ptr<const Trajectory> trajectory;
+  PlantOptions plant;
+  SimOptions sim;
+};
 
 /// The controller's model: `truth` with the mismatch of controller.model applied. Anchor
 /// errors are seeded Gaussian offsets (sigma anchor_error_m per axis) of the frame anchors.

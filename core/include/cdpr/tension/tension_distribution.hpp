@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cdpr/model/types.hpp"
+#include "cdpr/registry/registry.hpp"
 
 namespace cdpr {
 
@@ -60,11 +61,19 @@ TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t);
 /// Returns -infinity for degenerate or invalid input. Allocation-free.
 double tension_slack(const Mat6M& W, const Vec6& F, double t_min, double t_max);
 
-const char* to_string(TdMethod method);
 const char* to_string(TdStatus status);
-/// Accepts "pseudo_inverse", "closed_form", "improved_closed_form", "exact", "active_set",
-/// "reference". Returns false (and leaves `method`) for anything else.
-bool parse_td_method(const std::string& name, TdMethod& method);
+
+/// One tension-distribution method as the controllers call it: W (6 x m), F, bounds, t (m).
+using TdSolveFn = TdResult (*)(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t);
+
+/// Tension-method registry entry. The built-ins (core/src/tension/methods/, one file each) wrap
+/// distribute_tensions(TdMethod, ...); a new method is a new file with its own solve function.
+struct TensionMethodEntry : EntryInfo {
+  TdSolveFn solve = nullptr;
+  bool realtime = true;  ///< allocation-free and bounded: usable inside a control step
+};
+using TensionMethodRegistry = Registry<TensionMethodEntry>;
+TensionMethodRegistry& tension_method_registry();
 
 namespace detail {
 

@@ -5,22 +5,17 @@
 // evaluate() neither allocates nor throws: it runs at every RK4 stage of the control loop.
 // All bad input is rejected when the trajectory is built, with a ConfigError.
 //
-// JSON schema (trajectory_from_json). Every field except "type" (and the few marked
-// required) is optional; unknown fields are errors. Orientations are unit quaternions
-// [w, x, y, z] (|q| within 1e-6 of 1, as in the CSV files), never Euler angles.
-//   {"type": "helix", "p0_m": [0, 0, -0.1], "q0_wxyz": [1, 0, 0, 0], "radius_m": 0.2,
-//    "height_m": 0.2, "turns": 1, "duration_s": 4, "axis": [1, 1, 1], "amplitude_rad": 0.1}
-//   {"type": "hold", "p_m": [x, y, z] (required), "q_wxyz": [1, 0, 0, 0], "duration_s": 0}
-//   {"type": "point_to_point", "p0_m": [..] (required), "q0_wxyz": [1, 0, 0, 0],
-//    "p1_m": [..] (required), "q1_wxyz": [1, 0, 0, 0], "duration_s": T (required, > 0)}
-//   {"type": "csv", "path": "file.csv" (required; relative to base_dir), "smoothing_s3": 0}
+// The JSON form ({"type": <a trajectory registry name>, <its options>}) is read by
+// cdpr/io/trajectory_json.hpp; `cdpr list trajectories` prints every type with its options.
+// Orientations are unit quaternions [w, x, y, z] (|q| within 1e-6 of 1), never Euler angles.
 #pragma once
 
 #include <memory>
 #include <string>
 
-#include "cdpr/io/json_view.hpp"
+#include "cdpr/model/errors.hpp"
 #include "cdpr/model/types.hpp"
+#include "cdpr/registry/registry.hpp"
 
 namespace cdpr {
 
@@ -90,10 +85,14 @@ std::unique_ptr<Trajectory> make_point_to_point(const Pose& from, const Pose& to
 /// duration_s() is the last sample time. Throws ConfigError on any bad input.
 std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double smoothing_s3 = 0.0);
 
-/// From a JSON object {"type": "helix"|"hold"|"point_to_point"|"csv", ...} (schema at the top of
-/// this file). Unknown fields and bad values throw ConfigError via JsonView. csv paths that are
-/// not absolute are relative to `base_dir`.
-std::unique_ptr<Trajectory> trajectory_from_json(const JsonView& v, const std::string& base_dir);
+/// Trajectory registry entry: builds a trajectory from its options (paths already resolved).
+/// Throws OptionError naming the option for a bad value.
+struct TrajectoryEntry : EntryInfo {
+  std::unique_ptr<Trajectory> (*make)(const OptionValues& options) = nullptr;
+};
+using TrajectoryRegistry = Registry<TrajectoryEntry>;
+/// Built-ins: helix, hold, point_to_point, csv (core/src/trajectory/types/, one file each).
+TrajectoryRegistry& trajectory_registry();
 
 /// Recommended simulation end time: duration_s() + kSettleTime_s (helix: T + 0.5 s).
 inline double recommended_end_time_s(const Trajectory& traj) {

@@ -1,10 +1,13 @@
-#include "cdpr/sim/scenario.hpp"
+#include "cdpr/io/scenario_json.hpp"
 
 #include <filesystem>
 #include <random>
 
 #include "cdpr/ident/identification.hpp"
+#include "cdpr/io/controller_json.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/io/options_json.hpp"
+#include "cdpr/io/trajectory_json.hpp"
 
 namespace cdpr {
 namespace {
@@ -19,13 +22,6 @@ RobotModel robot_from_field(const JsonView& v, const std::string& base_dir) {
   if (v.raw().is_string()) return load_robot(resolve(base_dir, v.raw().get<std::string>()));
   if (v.raw().is_object()) return robot_from_json(v.raw(), v.file() + ": " + v.path());
   v.fail("expected a robot file name or a robot object, got " + describe_json(v.raw()));
-}
-
-Vec6 six(const JsonView& v, const std::string& key, const Vec6& fallback) {
-  if (!v.has(key)) return fallback;
-  if (v.at(key).raw().is_number()) return Vec6::Constant(v.number(key));
-  const auto n = v.numbers(key, 6);
-  return Eigen::Map<const Vec6>(n.data());
 }
 
 std::uint64_t seed_of(const JsonView& v, const std::string& key, std::uint64_t fallback) {
@@ -118,23 +114,15 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
     if (pv.has("disturbance")) {
       const JsonView dv = pv.at("disturbance");
       dv.require_object();
-      dv.only_keys({"type", "amplitude", "frequency_hz", "start_s", "bandwidth_hz", "seed"});
-      DisturbanceConfig& d = sc.plant.disturbance;
-      const std::string type =
-          dv.choice_or("type", {"none", "constant", "sine", "step", "random"}, "none");
-      using T = DisturbanceConfig::Type;
-      d.type = type == "none"       ? T::None
-               : type == "constant" ? T::Constant
-               : type == "sine"     ? T::Sine
-               : type == "step"     ? T::Step
-                                    : T::Random;
-      d.amplitude = six(dv, "amplitude", Vec6::Zero());
-      d.frequency_hz = dv.number_or("frequency_hz", d.frequency_hz);
-      d.start_s = dv.number_or("start_s", d.start_s);
-      d.bandwidth_hz = dv.number_or("bandwidth_hz", d.bandwidth_hz);
-      d.seed = seed_of(dv, "seed", d.seed);
-      if (d.type == T::Random && !(d.bandwidth_hz > 0))
-        dv.fail_field("bandwidth_hz", "expected a positive bandwidth");
+      const DisturbanceRegistry& reg = disturbance_registry();
+      DisturbanceSpec& d = sc.plant.disturbance;
+      if (dv.has("type")) {
+        d.type = dv.string("type");
+        if (!reg.find(d.type))
+          dv.fail_field("type", "expected one of " + reg.choices() + ", got \"" + d.type + "\"");
+      }
+      d.options = read_options(dv, reg.schema_of(reg.at(d.type)), {"type"}, base_dir);
+      with_option_errors(dv, [&] { return make_disturbance(d); });  // bad values fail here
     }
   }
 

@@ -1,0 +1,39 @@
+// Options of the plant and of the simulator loop (the scenario's "plant" and "simulator").
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "cdpr/dynamics/disturbance.hpp"
+#include "cdpr/dynamics/dynamics.hpp"
+#include "cdpr/model/types.hpp"
+
+namespace cdpr {
+
+struct PlantOptions {
+  CableOptions cables{true, false};  ///< the paper simulates the cable dynamics of eq. 6
+  bool slack_cables = true;          ///< a cable cannot push: negative commands act as 0
+  DisturbanceSpec disturbance;       ///< registry name and options (cdpr/dynamics/disturbance.hpp)
+};
+
+struct SimOptions {
+  double dt_s = 5e-5;    ///< RK4 step (continuous control); upper bound when sampled
+  double t_end_s = -1;   ///< < 0: the trajectory's recommended end (helix: T + 0.5 s)
+  bool sampled = false;  ///< false: controller at every RK4 stage
+  double rate_hz = 1000.0;
+  double noise_length_m = 0.0;        ///< Gaussian sigma on measured lengths (sampled only)
+  double noise_position_m = 0.0;      ///< sigma per axis on measured position (sampled only)
+  double noise_rotation_rad = 0.0;    ///< sigma per axis of a world-frame rotation (sampled only)
+  double encoder_resolution_m = 0.0;  ///< length quantum (sampled only), 0: none
+  std::uint64_t seed = 1;
+  Vec3 offset_position_m = Vec3::Zero();  ///< initial pose = reference(0) offset by these
+  Vec3 offset_rotation_rad = Vec3::Zero();
+  double diverge_position_m = 0.05;  ///< a position error above this stops the run
+  double diverge_rotation_rad = 0.5;
+  double log_rate_hz = 1000.0;  ///< <= 0: no log rows
+  bool progress = false;        ///< progress on stderr
+
+  bool validate(std::string* why) const;
+};
+
+}  // namespace cdpr

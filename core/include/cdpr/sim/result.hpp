@@ -1,0 +1,45 @@
+// What a simulation returns: status, metrics (paper Figs. 5 and 7) and the decimated log.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cdpr/model/types.hpp"
+
+namespace cdpr {
+
+/// Per docs/MODEL.md §Metrics: per DOF [x, y, z (m), theta_x, theta_y, theta_z (deg)].
+struct Metrics {
+  Vec6 rms = Vec6::Zero();                            ///< sqrt((1/T) int e^2 dt)
+  Vec6 max = Vec6::Zero();                            ///< max |e|
+  double rms_position_m = 0, max_position_m = 0;      ///< Euclidean norm of the position error
+  double rms_rotation_deg = 0, max_rotation_deg = 0;  ///< norm of the rotation-vector error
+  double min_tension_N = 0, max_tension_N = 0;        ///< commanded, over every step
+  double time_below_min_s = 0;                        ///< time with some command below t_min
+  long td_infeasible_steps = 0;                       ///< steps whose wrench request was infeasible
+  double simulated_s = 0;                             ///< time actually simulated
+};
+
+enum class RunStatus { Ok, Diverged };
+const char* to_string(RunStatus s);
+
+struct LogRow {
+  double t_s;
+  Pose desired, actual;
+  Vec6 error;  ///< pose error (m, rad)
+  VecM L_m;
+  VecM tensions_N;
+  unsigned flags;
+};
+
+struct SimResult {
+  RunStatus status = RunStatus::Ok;
+  double t_diverged_s = -1.0;
+  std::string diverged_reason;
+  Metrics metrics;
+  std::vector<LogRow> log;
+  long steps = 0;
+  double wall_s = 0.0;
+};
+
+}  // namespace cdpr

@@ -1,0 +1,31 @@
+// Joint-space PD (Kawamura et al.; paper section III): t = TD(G^) + t_j. It measures only the
+// cable lengths and rates, so the distribution runs at the desired pose.
+#include "cdpr/control/controller.hpp"
+
+namespace cdpr {
+namespace {
+
+class JointController final : public Controller {
+ public:
+  JointController(const RobotModel& m, const ControllerConfig& c) : Controller(m, c) {}
+  const ControlOutput& compute(const Measurement& y, const Reference& ref) override {
+    begin_step(y, ref, /*uses_pose=*/false);
+    distribute(gravity_wrench(y, ref, false));
+    add_joint_pd(y, ref);
+    return finish();
+  }
+};
+
+}  // namespace
+}  // namespace cdpr
+
+CDPR_REGISTER_BUILTIN(cdpr::ControllerRegistry, registry) {
+  cdpr::ControllerEntry e;
+  e.name = "joint";
+  e.description = "joint-space PD: t = TD(G^) + K_pj (L - L_d) + K_vj (Ldot - Ldot_d)";
+  e.rank = 1;
+  e.make = [](const cdpr::RobotModel& m, const cdpr::ControllerConfig& c) {
+    return std::unique_ptr<cdpr::Controller>(new cdpr::JointController(m, c));
+  };
+  registry.add(e);
+}

@@ -1,0 +1,66 @@
+#include "cdpr/io/sim_output.hpp"
+
+#include <sstream>
+
+#include "cdpr/io/atomic_file.hpp"
+
+namespace cdpr {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / M_PI;
+}
+
+void write_log_csv(const SimResult& r, int m, const std::string& path) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "t_s,xd_m,yd_m,zd_m,qwd,qxd,qyd,qzd,x_m,y_m,z_m,qw,qx,qy,qz,"
+        "ex_m,ey_m,ez_m,erx_deg,ery_deg,erz_deg";
+  for (int i = 1; i <= m; ++i) os << ",L" << i << "_m";
+  for (int i = 1; i <= m; ++i) os << ",t" << i << "_N";
+  os << ",flags\n";
+  for (const LogRow& row : r.log) {
+    const Quat qd(row.desired.R_world_platform), qa(row.actual.R_world_platform);
+    os << row.t_s;
+    for (int a = 0; a < 3; ++a) os << ',' << row.desired.p_world[a];
+    os << ',' << qd.w() << ',' << qd.x() << ',' << qd.y() << ',' << qd.z();
+    for (int a = 0; a < 3; ++a) os << ',' << row.actual.p_world[a];
+    os << ',' << qa.w() << ',' << qa.x() << ',' << qa.y() << ',' << qa.z();
+    for (int a = 0; a < 6; ++a) os << ',' << (a < 3 ? row.error[a] : row.error[a] * kRadToDeg);
+    for (int i = 0; i < m; ++i) os << ',' << row.L_m[i];
+    for (int i = 0; i < m; ++i) os << ',' << row.tensions_N[i];
+    os << ',' << row.flags << '\n';
+  }
+  write_file_atomic(path, os.str());
+}
+
+nlohmann::json metrics_to_json(const SimResult& r) {
+  const Metrics& M = r.metrics;
+  auto v6 = [](const Vec6& v) {
+    nlohmann::json j;
+    const char* names[6] = {"x_m", "y_m", "z_m", "theta_x_deg", "theta_y_deg", "theta_z_deg"};
+    for (int k = 0; k < 6; ++k) j[names[k]] = v[k];
+    return j;
+  };
+  nlohmann::json j;
+  j["status"] = to_string(r.status);
+  if (r.status == RunStatus::Diverged) {
+    j["t_diverged_s"] = r.t_diverged_s;
+    j["diverged_reason"] = r.diverged_reason;
+  }
+  j["rms"] = v6(M.rms);
+  j["max"] = v6(M.max);
+  j["rms"]["position_m"] = M.rms_position_m;
+  j["rms"]["rotation_deg"] = M.rms_rotation_deg;
+  j["max"]["position_m"] = M.max_position_m;
+  j["max"]["rotation_deg"] = M.max_rotation_deg;
+  j["min_tension_N"] = M.min_tension_N;
+  j["max_tension_N"] = M.max_tension_N;
+  j["time_below_min_s"] = M.time_below_min_s;
+  j["td_infeasible_steps"] = M.td_infeasible_steps;
+  j["simulated_s"] = M.simulated_s;
+  j["steps"] = r.steps;
+  j["wall_s"] = r.wall_s;
+  return j;
+}
+
+}  // namespace cdpr

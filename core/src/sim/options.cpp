@@ -1,0 +1,30 @@
+#include "cdpr/sim/options.hpp"
+
+#include <cmath>
+
+namespace cdpr {
+
+bool SimOptions::validate(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return fail("dt_s: expected a positive step");
+  if (!std::isfinite(t_end_s)) return fail("t_end_s: expected a finite time");
+  if (sampled && !(rate_hz > 0.0 && std::isfinite(rate_hz)))
+    return fail("control.rate_hz: expected a positive rate");
+  for (double v : {noise_length_m, noise_position_m, noise_rotation_rad, encoder_resolution_m})
+    if (!(v >= 0.0) || !std::isfinite(v)) return fail("control: noise and resolution must be >= 0");
+  if (!sampled && (noise_length_m > 0 || noise_position_m > 0 || noise_rotation_rad > 0 ||
+                   encoder_resolution_m > 0))
+    return fail(
+        "control: measurement noise and quantisation need \"mode\": \"sampled\" (a continuous "
+        "controller evaluated at every RK4 stage cannot see a fresh noise sample per stage)");
+  if (!(diverge_position_m > 0.0) || !(diverge_rotation_rad > 0.0))
+    return fail("divergence: expected positive bounds");
+  if (!offset_position_m.allFinite() || !offset_rotation_rad.allFinite())
+    return fail("initial_offset: expected finite numbers");
+  return true;
+}
+
+}  // namespace cdpr

@@ -1,0 +1,15 @@
+// Built-in tension-distribution method "active_set" (docs/MODEL.md §Tension distribution).
+#include "cdpr/tension/tension_distribution.hpp"
+
+CDPR_REGISTER_BUILTIN(cdpr::TensionMethodRegistry, registry) {
+  cdpr::TensionMethodEntry e;
+  e.name = "active_set";
+  e.description = "Goldfarb-Idnani dual active set in the null space, any m >= 7";
+  e.rank = 5;
+  e.realtime = true;
+  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, double t_min, double t_max,
+               cdpr::VecM& t) {
+    return cdpr::distribute_tensions(cdpr::TdMethod::ActiveSetQP, W, F, t_min, t_max, t);
+  };
+  registry.add(e);
+}

@@ -22,8 +22,10 @@ endif()
 
 file(GLOB CDPR_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/src/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
+# Command-line parsing: CLI11 (header-only, Debian libcli11-dev).
+find_package(CLI11 CONFIG REQUIRED)
 add_executable(cdpr ${CDPR_APP_SOURCES})
-target_link_libraries(cdpr PRIVATE cdpr_studies)
+target_link_libraries(cdpr PRIVATE cdpr_studies CLI11::CLI11)
 target_compile_options(cdpr PRIVATE ${CDPR_WARNINGS})
 
 # The MPI cases of tests/test_shards.cpp exist only when MPI was found and mpirun exists. The

@@ -1,9 +1,11 @@
 #include "cli.hpp"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <sstream>
-#include <stdexcept>
 
 namespace cdpr::cli {
 namespace {
@@ -12,6 +14,33 @@ std::map<std::string, Command>& registry() {
   static std::map<std::string, Command> r;
   return r;
 }
+
+// Usage lines by subcommand, for the formatter (CLI11 2.1 has no per-App usage string).
+std::map<const CLI::App*, std::string>& usages() {
+  static std::map<const CLI::App*, std::string> u;
+  return u;
+}
+
+// As the help read before CLI11: usage, the one-line summary, the options, the details.
+class Formatter : public CLI::Formatter {
+ public:
+  std::string make_help(const CLI::App* app, std::string name,
+                        CLI::AppFormatMode mode) const override {
+    if (mode == CLI::AppFormatMode::Sub || !usages().count(app))
+      return CLI::Formatter::make_help(app, name, mode);
+    std::ostringstream out;
+    out << make_usage(app, name) << "\n" << app->get_description() << "\n";
+    out << make_positionals(app) << make_groups(app, mode) << make_subcommands(app, mode);
+    const std::string footer = make_footer(app);
+    if (!footer.empty()) out << "\n" << footer;
+    return out.str();
+  }
+  std::string make_usage(const CLI::App* app, std::string name) const override {
+    auto it = usages().find(app);
+    if (it == usages().end()) return CLI::Formatter::make_usage(app, name);
+    return "usage: " + it->second + "\n";
+  }
+};
 
 std::string top_help() {
   std::ostringstream os;
@@ -26,87 +55,79 @@ std::string top_help() {
   return os.str();
 }
 
+// "cdpr study merge": the chain of parsed subcommands.
+std::string command_path(const CLI::App& root) {
+  std::string path = root.get_name();
+  for (const CLI::App* a = &root; !a->get_subcommands().empty();) {
+    a = a->get_subcommands().front();
+    path += " " + a->get_name();
+  }
+  return path;
+}
+
+int usage_error(const CLI::App& root, const std::string& what) {
+  const std::string path = command_path(root);
+  std::fprintf(stderr, "%s: error: %s (see %s --help)\n", path.c_str(), what.c_str(), path.c_str());
+  return 2;
+}
+
+bool parse_double(const std::string& s, double& x) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  x = std::strtod(s.c_str(), &end);
+  return *end == '\0' && errno != ERANGE;
+}
+
 }  // namespace
 
 CommandRegistrar::CommandRegistrar(Command c) { registry()[c.name] = std::move(c); }
 
-std::string Args::get(const std::string& name) const {
-  auto it = values_.find(name);
-  if (it != values_.end()) return it->second;
-  auto d = defaults_.find(name);
-  return d == defaults_.end() ? std::string() : d->second;
+void describe(CLI::App& app, const std::string& usage, const std::string& details) {
+  usages()[&app] = usage;
+  if (!details.empty()) app.footer(details);
 }
 
-double Args::get_double(const std::string& name) const {
-  const std::string v = get(name);
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0')
-    throw std::runtime_error("--" + name + ": expected a number, got \"" + v + "\"");
-  return x;
+CLI::Validator number(Bound bound) {
+  return CLI::Validator(
+      [bound](std::string& s) -> std::string {
+        double x = 0;
+        const bool ok = parse_double(s, x);
+        if (ok && bound == Bound::None) return "";
+        if (ok && bound == Bound::Positive && x > 0) return "";
+        if (ok && bound == Bound::NonNegative && x >= 0) return "";
+        const char* what = bound == Bound::Positive      ? "a number > 0"
+                           : bound == Bound::NonNegative ? "a number >= 0"
+                                                         : "a number";
+        return std::string("expected ") + what + ", got \"" + s + "\"";
+      },
+      "");
 }
 
-long Args::get_long(const std::string& name) const {
-  const std::string v = get(name);
-  char* end = nullptr;
-  const long x = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0')
-    throw std::runtime_error("--" + name + ": expected an integer, got \"" + v + "\"");
-  return x;
+CLI::Validator integer(long at_least) {
+  return CLI::Validator(
+      [at_least](std::string& s) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long v = std::strtol(s.c_str(), &end, 10);
+        if (s.empty() || *end != '\0' || errno == ERANGE || v < at_least)
+          return "expected an integer >= " + std::to_string(at_least) + ", got \"" + s + "\"";
+        return "";
+      },
+      "");
 }
 
-Args Command::parse(const std::vector<std::string>& argv) const {
-  Args a;
-  for (const auto& o : options)
-    if (!o.value_name.empty()) a.defaults_[o.name] = o.default_value;
-  for (std::size_t k = 0; k < argv.size(); ++k) {
-    const std::string& s = argv[k];
-    if (s.rfind("--", 0) != 0 || s == "--") {
-      a.positional_.push_back(s);
-      continue;
-    }
-    std::string key = s.substr(2), value;
-    bool has_value = false;
-    if (auto eq = key.find('='); eq != std::string::npos) {
-      value = key.substr(eq + 1);
-      key = key.substr(0, eq);
-      has_value = true;
-    }
-    const Option* opt = nullptr;
-    for (const auto& o : options)
-      if (o.name == key) opt = &o;
-    if (!opt)
-      throw std::runtime_error("cdpr " + name + ": unknown option --" + key + " (see cdpr " + name +
-                               " --help)");
-    if (opt->value_name.empty()) {
-      if (has_value) throw std::runtime_error("--" + key + " takes no value");
-      a.flags_[key] = true;
-    } else {
-      if (!has_value) {
-        if (k + 1 >= argv.size()) throw std::runtime_error("--" + key + " needs a value");
-        value = argv[++k];
-      }
-      a.values_[key] = value;
-    }
-  }
-  return a;
-}
-
-std::string Command::help_text() const {
-  std::ostringstream os;
-  os << "usage: " << usage << "\n\n" << summary << "\n";
-  if (!details.empty()) os << "\n" << details << "\n";
-  os << "\noptions:\n";
-  for (const auto& o : options) {
-    std::string lhs = "--" + o.name + (o.value_name.empty() ? "" : " " + o.value_name);
-    os << "  " << lhs;
-    for (std::size_t k = lhs.size(); k < 24; ++k) os << ' ';
-    os << o.help;
-    if (!o.default_value.empty()) os << " (default: " << o.default_value << ")";
-    os << "\n";
-  }
-  os << "  --help                  show this help\n";
-  return os.str();
+CLI::Validator one_of(std::vector<std::string> names) {
+  std::string expected;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    expected += (k == 0 ? "" : k + 1 == names.size() ? " or " : ", ") + names[k];
+  return CLI::Validator(
+      [names, expected](std::string& s) -> std::string {
+        for (const auto& n : names)
+          if (s == n) return "";
+        return "expected " + expected + ", got \"" + s + "\"";
+      },
+      "");
 }
 
 int dispatch(int argc, char** argv) {
@@ -124,13 +145,28 @@ int dispatch(int argc, char** argv) {
     std::fprintf(stderr, "cdpr: unknown command \"%s\"\n\n%s", cmd.c_str(), top_help().c_str());
     return 2;
   }
-  std::vector<std::string> rest(argv + 2, argv + argc);
-  for (const auto& s : rest)
-    if (s == "--help" || s == "-h") {
-      std::fputs(it->second.help_text().c_str(), stdout);
-      return 0;
-    }
-  return it->second.run(it->second.parse(rest));
+  CLI::App app("", "cdpr");
+  // Set before the subcommand is added: a subcommand copies both from its parent.
+  app.formatter(std::make_shared<Formatter>());
+  app.option_defaults()->always_capture_default()->multi_option_policy(
+      CLI::MultiOptionPolicy::TakeLast);  // a repeated option: the last one counts
+  app.require_subcommand(1);
+  CLI::App* sub = app.add_subcommand(it->first, it->second.summary);
+  describe(*sub, it->second.usage, it->second.details);
+  const Action action = it->second.configure(*sub);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);  // the help of the innermost parsed subcommand
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    return usage_error(app, e.what());
+  }
+  try {
+    return action();
+  } catch (const UsageError& e) {
+    return usage_error(app, e.what());
+  }
 }
 
 }  // namespace cdpr::cli

@@ -1,56 +1,69 @@
-// A minimal subcommand framework: each subcommand registers itself from its own file with a
-// static CommandRegistrar, declares its options, and gets --help for free.
+// The `cdpr` subcommand registry on CLI11: each studies/src/cmd_*.cpp registers its subcommand
+// from its own file with a static CommandRegistrar whose `configure` declares the options on
+// a CLI::App and returns the action to run after a successful parse. Typed options, `--`,
+// --help and the error messages come from CLI11; the validators below word the errors as
+// "--name: expected ..., got "value"".
+//
+// Exit statuses: 0 ok; 2 a command-line error (bad option value, unknown option, missing
+// argument: a one-line message naming it); 1 bad input found later (a file's content, a
+// spec); commands may add their own (simulate: 3 diverged, study: 130 interrupted).
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
-#include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace cdpr::cli {
 
-struct Option {
-  std::string name;        ///< without the leading "--"
-  std::string value_name;  ///< empty for a flag
-  std::string help;
-  std::string default_value;
+/// A command-line error found in an action (e.g. a positional CLI11 cannot require because
+/// another form of the command has none): reported like a parse error, exit status 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
-/// Parsed arguments of one subcommand.
-class Args {
- public:
-  bool flag(const std::string& name) const { return flags_.count(name) > 0; }
-  bool has(const std::string& name) const { return values_.count(name) > 0; }
-  std::string get(const std::string& name) const;  ///< value or the option's default
-  double get_double(const std::string& name) const;
-  long get_long(const std::string& name) const;
-  const std::vector<std::string>& positional() const { return positional_; }
-
- private:
-  friend struct Command;
-  std::map<std::string, std::string> values_;
-  std::map<std::string, bool> flags_;
-  std::map<std::string, std::string> defaults_;
-  std::vector<std::string> positional_;
-};
+using Action = std::function<int()>;
 
 struct Command {
   std::string name;
-  std::string summary;  ///< one line
-  std::string usage;    ///< e.g. "cdpr simulate CONFIG.json [options]"
-  std::string details;  ///< paragraphs after the usage line
-  std::vector<Option> options;
-  std::function<int(const Args&)> run;
-
-  /// Parses argv for this command; throws std::runtime_error on an unknown option.
-  Args parse(const std::vector<std::string>& argv) const;
-  std::string help_text() const;
+  std::string summary;  ///< one line, for the `cdpr --help` listing
+  std::string usage;    ///< e.g. "cdpr simulate SCENARIO.json [options]"; lines after the first
+                        ///< start with "       "
+  std::string details;  ///< paragraphs after the options in --help
+  /// Declares the options on `app`, bound to storage the returned action owns.
+  std::function<Action(CLI::App& app)> configure;
 };
 
 struct CommandRegistrar {
   explicit CommandRegistrar(Command c);
 };
 
+/// Usage line(s) and details of a nested subcommand (e.g. `study merge`) for its --help.
+void describe(CLI::App& app, const std::string& usage, const std::string& details);
+
+/// Bounds for number(): none, > 0, >= 0.
+enum class Bound { None, Positive, NonNegative };
+/// A floating-point number (the whole text), within `bound`.
+CLI::Validator number(Bound bound = Bound::None);
+/// An integer (the whole text) >= at_least.
+CLI::Validator integer(long at_least);
+/// A name accepted by `parse` (a core `bool parse_X(const std::string&, X&)` function), so the
+/// list of names stays in core; `expected` lists them for the message.
+template <class T>
+CLI::Validator parsed_by(bool (*parse)(const std::string&, T&), std::string expected) {
+  return CLI::Validator(
+      [parse, expected](std::string& s) -> std::string {
+        T unused{};
+        return parse(s, unused) ? std::string() : "expected " + expected + ", got \"" + s + "\"";
+      },
+      "");
+}
+/// One of `names`.
+CLI::Validator one_of(std::vector<std::string> names);
+
+/// Parses argv[1..] and runs the selected command; returns the exit status. Exceptions from
+/// an action other than UsageError propagate (main reports them with status 1).
 int dispatch(int argc, char** argv);
 
 }  // namespace cdpr::cli

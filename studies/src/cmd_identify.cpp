@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/json_view.hpp"
@@ -31,73 +34,69 @@ void print_result(const IdResult& r, const char* what) {
               r.sigma_from_residuals ? "sigma scaled by it" : "given sigma", r.num_outliers);
 }
 
-int run_identify(const Args& args) {
-  if (!args.has("robot"))
-    throw std::runtime_error("cdpr identify: --robot ROBOT.json is required (see --help)");
-  const RobotModel robot = load_robot(args.get("robot"));
-  const long threads = args.get_long("threads");
-  if (threads < 1) throw std::runtime_error("--threads: expected at least 1");
-  RobustLoss loss;
-  if (!parse_robust_loss(args.get("loss"), loss))
-    throw std::runtime_error("--loss: expected none, huber or cauchy, got \"" + args.get("loss") +
-                             "\"");
-  CableOptions cables;
-  if (!parse_cable_model(args.get("cable-model"), cables))
-    throw std::runtime_error(
-        "--cable-model: expected massless, inertial, inertial_with_weight or weight_only, got \"" +
-        args.get("cable-model") + "\"");
+struct IdentifyArgs {
+  std::vector<std::string> logs;  ///< one, or none with --excite
+  std::string robot, fit = "dynamics", cable_model = "inertial", loss = "none";
+  std::string out = "results/identification/estimates.json", excite;
+  bool bias = false, no_density = false, platform_anchors = false, offsets = false;
+  double loss_scale = 3, tension_sigma = 0, length_sigma = 0;
+  int window = 2, stride = 1, threads = 1;
+  double duration = 12, base_frequency = 0.25, rate = 1000;
+  int harmonics = 4;
+  long seed = 1;
+};
 
-  if (args.has("excite")) {
-    if (!args.positional().empty())
-      throw std::runtime_error("cdpr identify --excite: no log file expected");
+int run_identify(const IdentifyArgs& a) {
+  const RobotModel robot = load_robot(a.robot);
+  // The validators accepted the names, so these parses succeed.
+  RobustLoss loss;
+  parse_robust_loss(a.loss, loss);
+  CableOptions cables;
+  parse_cable_model(a.cable_model, cables);
+
+  if (!a.excite.empty()) {
+    if (!a.logs.empty()) throw UsageError("--excite: no log file expected");
     ExcitationOptions eo;
-    eo.duration_s = args.get_double("duration");
-    eo.seed = static_cast<unsigned long>(args.get_long("seed"));
-    eo.base_frequency_hz = args.get_double("base-frequency");
-    eo.harmonics = static_cast<int>(args.get_long("harmonics"));
+    eo.duration_s = a.duration;
+    eo.seed = static_cast<unsigned long>(a.seed);
+    eo.base_frequency_hz = a.base_frequency;
+    eo.harmonics = a.harmonics;
     DynIdOptions io;
     io.cables = cables;
-    io.fit_bias = args.flag("bias");
+    io.fit_bias = a.bias;
     const Excitation ex = make_excitation(robot, eo, io);
-    write_trajectory_csv(*ex.trajectory, args.get_double("rate"), args.get("excite"));
+    write_trajectory_csv(*ex.trajectory, a.rate, a.excite);
     std::printf(
         "wrote %s: multi-sine excitation, %.1f s, amplitude scale %.3f, condition number of the "
         "dynamic identification %.4g (rank %d/%d)\n",
-        args.get("excite").c_str(), eo.duration_s, ex.amplitude_scale, ex.condition_number,
+        a.excite.c_str(), eo.duration_s, ex.amplitude_scale, ex.condition_number,
         ex.identifiability.rank, ex.identifiability.num_parameters);
     return 0;
   }
 
-  if (args.positional().size() != 1)
-    throw std::runtime_error("cdpr identify: expected one log CSV file (see --help)");
-  const std::string log_path = args.positional()[0];
-  const std::string fit = args.get("fit");
-  if (fit != "dynamics" && fit != "calibration" && fit != "offsets" && fit != "all")
-    throw std::runtime_error("--fit: expected dynamics, calibration, offsets or all, got \"" + fit +
-                             "\"");
-  const bool dyn = fit == "dynamics" || fit == "all";
-  const bool kin = fit != "dynamics";
-  const IdentificationLog log = read_identification_log(log_path, robot.num_cables(), dyn, kin,
-                                                        static_cast<int>(args.get_long("window")));
-  const long stride = args.get_long("stride");
-  if (stride < 1) throw std::runtime_error("--stride: expected at least 1");
+  if (a.logs.size() != 1) throw UsageError("expected one log CSV file");
+  const std::string& log_path = a.logs[0];
+  const bool dyn = a.fit == "dynamics" || a.fit == "all";
+  const bool kin = a.fit != "dynamics";
+  const IdentificationLog log =
+      read_identification_log(log_path, robot.num_cables(), dyn, kin, a.window);
+  const auto stride = static_cast<std::size_t>(a.stride);
 
   nlohmann::json out = {{"log", log_path},
-                        {"robot", args.get("robot")},
+                        {"robot", a.robot},
                         {"cable_model", to_string(cables)},
                         {"loss", to_string(loss)}};
   if (dyn) {
     DynIdOptions o;
     o.cables = cables;
-    o.fit_bias = args.flag("bias");
-    o.fit_density = !args.flag("no-density");
+    o.fit_bias = a.bias;
+    o.fit_density = !a.no_density;
     o.loss = loss;
-    o.loss_scale = args.get_double("loss-scale");
-    o.tension_sigma_N = args.get_double("tension-sigma");
-    o.num_threads = static_cast<int>(threads);
+    o.loss_scale = a.loss_scale;
+    o.tension_sigma_N = a.tension_sigma;
+    o.num_threads = a.threads;
     std::vector<DynSample> s;
-    for (std::size_t k = 0; k < log.dynamics.size(); k += static_cast<std::size_t>(stride))
-      s.push_back(log.dynamics[k]);
+    for (std::size_t k = 0; k < log.dynamics.size(); k += stride) s.push_back(log.dynamics[k]);
     const IdResult r = identify_dynamics(robot, s, o);
     print_result(r, "dynamics");
     out["dynamics"] = result_to_json(r, "dynamics");
@@ -105,32 +104,90 @@ int run_identify(const Args& args) {
   }
   if (kin) {
     KinCalOptions o;
-    o.mode = fit == "offsets" ? KinCalMode::OffsetsOnly : KinCalMode::MeasuredPoses;
-    o.fit_frame_anchors = fit != "offsets";
-    o.fit_platform_anchors = args.flag("platform-anchors");
-    o.fit_offsets = args.flag("offsets") || fit == "offsets";
+    o.mode = a.fit == "offsets" ? KinCalMode::OffsetsOnly : KinCalMode::MeasuredPoses;
+    o.fit_frame_anchors = a.fit != "offsets";
+    o.fit_platform_anchors = a.platform_anchors;
+    o.fit_offsets = a.offsets || a.fit == "offsets";
     o.loss = loss;
-    o.loss_scale = args.get_double("loss-scale");
-    o.length_sigma_m = args.get_double("length-sigma");
-    o.num_threads = static_cast<int>(threads);
+    o.loss_scale = a.loss_scale;
+    o.length_sigma_m = a.length_sigma;
+    o.num_threads = a.threads;
     std::vector<KinSample> s;
-    for (std::size_t k = 0; k < log.kinematics.size(); k += static_cast<std::size_t>(stride))
-      s.push_back(log.kinematics[k]);
+    for (std::size_t k = 0; k < log.kinematics.size(); k += stride) s.push_back(log.kinematics[k]);
     const IdResult r = calibrate_kinematics(robot, s, o);
     print_result(r, "kinematics");
     out["kinematics"] = result_to_json(r, "kinematics");
   }
-  const std::string path = args.get("out");
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::filesystem::path parent = std::filesystem::path(a.out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
-  write_file_atomic(path, out.dump(2) + "\n");
-  std::printf("wrote %s\n", path.c_str());
+  write_file_atomic(a.out, out.dump(2) + "\n");
+  std::printf("wrote %s\n", a.out.c_str());
   return 0;
 }
 
+Action configure(CLI::App& app) {
+  auto a = std::make_shared<IdentifyArgs>();
+  app.add_option("LOG.csv", a->logs, "log to fit (not with --excite)")
+      ->expected(0, 1)
+      ->check(CLI::ExistingFile);
+  app.add_option("--robot", a->robot, "nominal robot")
+      ->required()
+      ->type_name("ROBOT.json")
+      ->check(CLI::ExistingFile);
+  app.add_option("--fit", a->fit, "dynamics | calibration | offsets | all")
+      ->type_name("WHAT")
+      ->check(one_of({"dynamics", "calibration", "offsets", "all"}));
+  app.add_option("--cable-model", a->cable_model, "cable physics of the fitted model")
+      ->type_name("NAME")
+      ->check(
+          parsed_by(parse_cable_model, "massless, inertial, inertial_with_weight or weight_only"));
+  app.add_flag("--bias", a->bias, "also fit a constant wrench bias");
+  app.add_flag("--no-density", a->no_density, "keep the cable density at the nominal value");
+  app.add_flag("--platform-anchors", a->platform_anchors,
+               "calibration: also fit the platform anchors b_i");
+  app.add_flag("--offsets", a->offsets, "calibration: also fit encoder length offsets");
+  app.add_option("--loss", a->loss, "none | huber | cauchy")
+      ->type_name("NAME")
+      ->check(parsed_by(parse_robust_loss, "none, huber or cauchy"));
+  app.add_option("--loss-scale", a->loss_scale, "robust loss scale, in residual sigmas")
+      ->type_name("K")
+      ->check(number(Bound::Positive));
+  app.add_option("--tension-sigma", a->tension_sigma,
+                 "tension noise sigma (0: estimate from residuals)")
+      ->type_name("N")
+      ->check(number(Bound::NonNegative));
+  app.add_option("--length-sigma", a->length_sigma,
+                 "length noise sigma (0: estimate from residuals)")
+      ->type_name("M")
+      ->check(number(Bound::NonNegative));
+  app.add_option("--window", a->window, "differentiation half window")
+      ->type_name("ROWS")
+      ->check(integer(1));
+  app.add_option("--stride", a->stride, "use every ROWS-th sample")
+      ->type_name("ROWS")
+      ->check(integer(1));
+  app.add_option("--threads", a->threads, "Ceres threads")->type_name("N")->check(integer(1));
+  app.add_option("--out", a->out, "output JSON")->type_name("FILE");
+  app.add_option("--excite", a->excite, "write an excitation trajectory instead of fitting")
+      ->type_name("OUT.csv");
+  app.add_option("--duration", a->duration, "excitation duration")
+      ->type_name("S")
+      ->check(number(Bound::Positive));
+  app.add_option("--base-frequency", a->base_frequency, "excitation base frequency")
+      ->type_name("HZ")
+      ->check(number(Bound::Positive));
+  app.add_option("--harmonics", a->harmonics, "excitation harmonics per DOF")
+      ->type_name("K")
+      ->check(integer(1));
+  app.add_option("--seed", a->seed, "excitation phase seed")->type_name("N")->check(integer(0));
+  app.add_option("--rate", a->rate, "excitation CSV sample rate")
+      ->type_name("HZ")
+      ->check(number(Bound::Positive));
+  return [a] { return run_identify(*a); };
+}
+
 const CommandRegistrar reg(
-    {"identify",
-     "fit dynamic parameters / calibrate anchors from a log, or make an excitation",
+    {"identify", "fit dynamic parameters / calibrate anchors from a log, or make an excitation",
      "cdpr identify LOG.csv --robot ROBOT.json [--fit dynamics|calibration|offsets|all] "
      "[options]\n       cdpr identify --excite OUT.csv --robot ROBOT.json [--duration S]",
      "LOG.csv: the simulator's log.csv (cdpr simulate) or a user's log with the columns\n"
@@ -150,29 +207,8 @@ const CommandRegistrar reg(
      "as {\"controller\": {\"model\": {\"identified\": OUT}}} in a scenario.\n"
      "--excite OUT.csv: writes a feasible multi-sine trajectory CSV (trajectory.hpp format, for\n"
      "{\"type\": \"csv\"}) and prints the condition number of the identification it gives.\n"
-     "Exit status: 0 ok, 1 bad input.",
-     {{"robot", "ROBOT.json", "nominal robot (required)", ""},
-      {"fit", "WHAT", "dynamics | calibration | offsets | all", "dynamics"},
-      {"cable-model", "NAME", "cable physics of the fitted model", "inertial"},
-      {"bias", "", "also fit a constant wrench bias", ""},
-      {"no-density", "", "keep the cable density at the nominal value", ""},
-      {"platform-anchors", "", "calibration: also fit the platform anchors b_i", ""},
-      {"offsets", "", "calibration: also fit encoder length offsets", ""},
-      {"loss", "NAME", "none | huber | cauchy", "none"},
-      {"loss-scale", "K", "robust loss scale, in residual sigmas", "3"},
-      {"tension-sigma", "N", "tension noise sigma (0: estimate from residuals)", "0"},
-      {"length-sigma", "M", "length noise sigma (0: estimate from residuals)", "0"},
-      {"window", "ROWS", "differentiation half window", "2"},
-      {"stride", "ROWS", "use every ROWS-th sample", "1"},
-      {"threads", "N", "Ceres threads", "1"},
-      {"out", "FILE", "output JSON", "results/identification/estimates.json"},
-      {"excite", "OUT.csv", "write an excitation trajectory instead of fitting", ""},
-      {"duration", "S", "excitation duration", "12"},
-      {"base-frequency", "HZ", "excitation base frequency", "0.25"},
-      {"harmonics", "K", "excitation harmonics per DOF", "4"},
-      {"seed", "N", "excitation phase seed", "1"},
-      {"rate", "HZ", "excitation CSV sample rate", "1000"}},
-     run_identify});
+     "Exit status: 0 ok, 2 bad command line, 1 bad input.",
+     configure});
 
 }  // namespace
 }  // namespace cdpr::cli

@@ -1,6 +1,8 @@
 // `cdpr robot`: validate a robot file and print its summary.
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <string>
 
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
@@ -9,31 +11,39 @@
 namespace cdpr::cli {
 namespace {
 
-int run_robot(const Args& args) {
-  if (args.positional().size() != 1)
-    throw std::runtime_error("cdpr robot: expected one robot JSON file (see cdpr robot --help)");
-  const RobotModel robot = load_robot(args.positional()[0]);
-  if (args.flag("json")) {
+struct RobotArgs {
+  std::string robot;
+  bool json = false;
+};
+
+int run_robot(const RobotArgs& a) {
+  const RobotModel robot = load_robot(a.robot);
+  if (a.json) {
     std::cout << robot_to_json(robot).dump(2) << "\n";
     return 0;
   }
   KinematicsData kd(robot);
   inverse_kinematics(robot, Pose{}, kd);
   std::printf("%s: valid\n  name: %s\n  cables: %d\n  mass: %g kg\n  tension range: [%g, %g] N\n",
-              args.positional()[0].c_str(), robot.name().c_str(), robot.num_cables(),
-              robot.mass_kg(), robot.t_min_N(), robot.t_max_N());
+              a.robot.c_str(), robot.name().c_str(), robot.num_cables(), robot.mass_kg(),
+              robot.t_min_N(), robot.t_max_N());
   std::printf("  cable lengths at home (m):");
   for (int i = 0; i < robot.num_cables(); ++i) std::printf(" %.4f", kd.L[i]);
   std::printf("\n");
   return 0;
 }
 
-const CommandRegistrar reg({"robot",
-                            "validate a robot JSON file and print a summary",
+Action configure(CLI::App& app) {
+  auto a = std::make_shared<RobotArgs>();
+  app.add_option("ROBOT.json", a->robot, "robot file")->required()->check(CLI::ExistingFile);
+  app.add_flag("--json", a->json, "print the normalised robot as JSON");
+  return [a] { return run_robot(*a); };
+}
+
+const CommandRegistrar reg({"robot", "validate a robot JSON file and print a summary",
                             "cdpr robot ROBOT.json [--json]",
                             "Loads the robot with full validation; errors name the field.",
-                            {{"json", "", "print the normalised robot as JSON", ""}},
-                            run_robot});
+                            configure});
 
 }  // namespace
 }  // namespace cdpr::cli

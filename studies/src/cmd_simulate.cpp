@@ -2,6 +2,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <string>
 
 #include "cdpr/sim/scenario.hpp"
 #include "cdpr/sim/simulation.hpp"
@@ -10,49 +12,62 @@
 namespace cdpr::cli {
 namespace {
 
-int run_simulate(const Args& args) {
-  if (args.positional().size() != 1)
-    throw std::runtime_error("cdpr simulate: expected one scenario JSON file (see --help)");
-  const std::string path = args.positional()[0];
-  Scenario sc = load_scenario(path);
-  if (args.has("controller")) {
-    if (!parse_controller_type(args.get("controller"), sc.controller.type))
-      throw std::runtime_error(
-          "--controller: expected joint, workspace, idc or integrated, got \"" +
-          args.get("controller") + "\"");
-  }
-  if (args.has("dt")) sc.sim.dt_s = args.get_double("dt");
-  sc.sim.progress = !args.flag("quiet");
+struct SimulateArgs {
+  std::string scenario;
+  std::string out = "results/simulate";
+  std::string controller;  ///< empty: the scenario's
+  double dt = 0;           ///< 0: the scenario's
+  bool no_log = false, quiet = false;
+};
+
+int run_simulate(const SimulateArgs& a) {
+  Scenario sc = load_scenario(a.scenario);
+  // The controller names live in core; one call, so this can become a registry lookup.
+  if (!a.controller.empty() && !parse_controller_type(a.controller, sc.controller.type))
+    throw UsageError("--controller: expected joint, workspace, idc or integrated, got \"" +
+                     a.controller + "\"");
+  if (a.dt > 0) sc.sim.dt_s = a.dt;
+  sc.sim.progress = !a.quiet;
   const SimResult r = simulate(sc);
-  const std::string out = args.get("out");
-  std::filesystem::create_directories(out);
+  std::filesystem::create_directories(a.out);
   nlohmann::json metrics = metrics_to_json(r);
-  metrics["scenario"] = path;
+  metrics["scenario"] = a.scenario;
   metrics["controller"] = to_string(sc.controller.type);
-  if (!args.flag("no-log")) write_log_csv(r, sc.plant_robot->num_cables(), out + "/log.csv");
-  write_file_atomic(out + "/metrics.json", metrics.dump(2) + "\n");
+  if (!a.no_log) write_log_csv(r, sc.plant_robot->num_cables(), a.out + "/log.csv");
+  write_file_atomic(a.out + "/metrics.json", metrics.dump(2) + "\n");
   std::printf(
       "%s: %s, max |e_p| = %.3e m, max |e_R| = %.3e deg, rms |e_p| = %.3e m, "
       "tensions [%.2f, %.2f] N, %.2f s wall\n",
       to_string(sc.controller.type), to_string(r.status), r.metrics.max_position_m,
       r.metrics.max_rotation_deg, r.metrics.rms_position_m, r.metrics.min_tension_N,
       r.metrics.max_tension_N, r.wall_s);
-  std::printf("wrote %s/metrics.json%s\n", out.c_str(), args.flag("no-log") ? "" : " and log.csv");
+  std::printf("wrote %s/metrics.json%s\n", a.out.c_str(), a.no_log ? "" : " and log.csv");
   return r.status == RunStatus::Ok ? 0 : 3;
 }
 
-const CommandRegistrar reg({"simulate",
-                            "run one closed-loop simulation from a scenario JSON",
+Action configure(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  app.add_option("SCENARIO.json", a->scenario, "scenario file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--out", a->out, "output folder")->type_name("DIR");
+  app.add_option("--controller", a->controller, "override controller.type")->type_name("NAME");
+  app.add_option("--dt", a->dt, "override simulator.dt_s")
+      ->type_name("SECONDS")
+      ->check(number(Bound::Positive))
+      ->default_str("");
+  app.add_flag("--no-log", a->no_log, "write only metrics.json");
+  app.add_flag("--quiet", a->quiet, "no progress on stderr");
+  return [a] { return run_simulate(*a); };
+}
+
+const CommandRegistrar reg({"simulate", "run one closed-loop simulation from a scenario JSON",
                             "cdpr simulate SCENARIO.json [--out DIR] [--controller NAME]",
                             "The scenario schema is documented in core/include/cdpr/scenario.hpp.\n"
                             "Writes DIR/log.csv (decimated time series) and DIR/metrics.json.\n"
-                            "Exit status: 0 ok, 3 the run diverged, 1 bad input.",
-                            {{"out", "DIR", "output folder", "results/simulate"},
-                             {"controller", "NAME", "override controller.type", ""},
-                             {"dt", "SECONDS", "override simulator.dt_s", ""},
-                             {"no-log", "", "write only metrics.json", ""},
-                             {"quiet", "", "no progress on stderr", ""}},
-                            run_simulate});
+                            "Exit status: 0 ok, 3 the run diverged, 2 bad command line, 1 bad "
+                            "input.",
+                            configure});
 
 }  // namespace
 }  // namespace cdpr::cli

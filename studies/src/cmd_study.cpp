@@ -2,7 +2,9 @@
 // mpirun or as scheduler shards that `cdpr study merge` combines.
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "study.hpp"
@@ -55,27 +57,46 @@ void parse_shard(const std::string& text, study::RunnerOptions& opt) {
                              std::to_string(opt.shard_count));
 }
 
-int study_body(const Args& args) {
-  const auto& pos = args.positional();
-  if (!pos.empty() && pos[0] == "merge") {
-    if (pos.size() < 2)
-      throw std::runtime_error(
-          "cdpr study merge: expected SPEC.json and the shard folders (see --help)");
+// The syntax of --shard, checked while parsing; K is resolved (and K <= N checked) when the
+// study starts, by parse_shard, since K = auto reads the environment.
+CLI::Validator shard_check() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const auto slash = s.find('/');
+        const auto is_count = [](const std::string& t) {
+          return !t.empty() && t.find_first_not_of("0123456789") == std::string::npos;
+        };
+        if (slash != std::string::npos && is_count(s.substr(slash + 1)) &&
+            (s.substr(0, slash) == "auto" || is_count(s.substr(0, slash))))
+          return "";
+        return "expected K/N or auto/N, got \"" + s + "\"";
+      },
+      "");
+}
+
+struct StudyArgs {
+  std::string spec, out, shard;
+  int threads = 0;
+  bool fresh = false, list = false, quiet = false;
+  CLI::App* merge = nullptr;
+  std::string merge_spec;
+  std::vector<std::string> merge_dirs;
+};
+
+int study_body(const StudyArgs& a) {
+  if (a.merge->parsed()) {
     if (study::mpi_info().rank > 0) return 0;  // merging is one process's job
-    const study::Spec spec = study::load_spec(pos[1]);
-    const std::vector<std::string> dirs(pos.begin() + 2, pos.end());
-    const int rc = study::merge_shards(spec, dirs, args.get("out"));
-    if (!args.flag("quiet"))
+    const study::Spec spec = study::load_spec(a.merge_spec);
+    const int rc = study::merge_shards(spec, a.merge_dirs, a.out);
+    if (!a.quiet)
       std::fprintf(stderr, "study %s: merged %zu runs into %s\n", spec.name.c_str(),
-                   spec.runs.size(),
-                   (args.get("out").empty() ? "results/" + spec.name : args.get("out")).c_str());
+                   spec.runs.size(), (a.out.empty() ? "results/" + spec.name : a.out).c_str());
     return rc;
   }
-  if (pos.size() != 1)
-    throw std::runtime_error("cdpr study: expected one study spec JSON file (see --help)");
+  if (a.spec.empty()) throw UsageError("expected one study spec JSON file");
   // MPI workers skip the per-run check: rank 0 makes it, and aborts the job on an error.
-  const study::Spec spec = study::load_spec(pos[0], study::mpi_info().rank == 0);
-  if (args.flag("list")) {
+  const study::Spec spec = study::load_spec(a.spec, study::mpi_info().rank == 0);
+  if (a.list) {
     if (study::mpi_info().rank > 0) return 0;
     for (const auto& r : spec.runs) {
       std::printf("%zu", r.id);
@@ -85,28 +106,60 @@ int study_body(const Args& args) {
     return 0;
   }
   study::RunnerOptions opt;
-  opt.out_dir = args.get("out");
-  opt.threads = static_cast<int>(args.get_long("threads"));
-  if (opt.threads < 0) throw std::runtime_error("--threads: expected a count >= 0");
-  opt.fresh = args.flag("fresh");
-  opt.progress = !args.flag("quiet");
-  if (args.has("shard")) parse_shard(args.get("shard"), opt);
+  opt.out_dir = a.out;
+  opt.threads = a.threads;
+  opt.fresh = a.fresh;
+  opt.progress = !a.quiet;
+  if (!a.shard.empty()) parse_shard(a.shard, opt);
   return study::run_study(spec, opt);
 }
 
-int run_study_cmd(const Args& args) {
+int run_study_cmd(const StudyArgs& a) {
   const study::MpiInfo mpi = study::mpi_begin();
-  if (!mpi.active) return study_body(args);
+  if (!mpi.active) return study_body(a);
   // Under MPI an error on any rank ends the whole job loudly (no rank waits for a dead one).
   int rc = 0;
   try {
-    rc = study_body(args);
+    rc = study_body(a);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cdpr: error (MPI rank %d of %d): %s\n", mpi.rank, mpi.size, e.what());
     study::mpi_abort(1);
   }
   study::mpi_end();
   return rc;
+}
+
+// --out and --quiet belong to both forms, and are accepted before or after "merge".
+void add_out_quiet(CLI::App& app, StudyArgs& a) {
+  app.add_option("--out", a.out, "output folder (default results/<name>)")->type_name("DIR");
+  app.add_flag("--quiet", a.quiet, "no progress bar");
+}
+
+Action configure(CLI::App& app) {
+  auto a = std::make_shared<StudyArgs>();
+  app.add_option("SPEC.json", a->spec, "study spec")->check(CLI::ExistingFile);
+  add_out_quiet(app, *a);
+  app.add_option("--threads", a->threads, "OpenMP threads (per MPI rank), 0 = all cores")
+      ->type_name("N")
+      ->check(integer(0));
+  app.add_option("--shard", a->shard,
+                 "run only the K-th of N slices (K = auto: from the job array index)")
+      ->type_name("K/N")
+      ->check(shard_check());
+  app.add_flag("--fresh", a->fresh, "discard finished runs and start over");
+  app.add_flag("--list", a->list, "print the expanded runs and exit");
+
+  a->merge = app.add_subcommand("merge", "combine shard folders into the study's outputs");
+  describe(*a->merge, "cdpr study merge SPEC.json [SHARD_DIR...] [--out DIR] [--quiet]",
+           "Checks the shard folders (default: every DIR/shard-*-of-*) for the spec hash,\n"
+           "completeness and duplicate runs, and writes the same outputs as a single process\n"
+           "into DIR. See studies/CLUSTER.md.");
+  a->merge->add_option("SPEC.json", a->merge_spec, "study spec")
+      ->required()
+      ->check(CLI::ExistingFile);
+  a->merge->add_option("SHARD_DIR", a->merge_dirs, "shard folders");
+  add_out_quiet(*a->merge, *a);
+  return [a] { return run_study_cmd(*a); };
 }
 
 const CommandRegistrar reg(
@@ -128,14 +181,9 @@ const CommandRegistrar reg(
      "PBS_ARRAY_INDEX, SGE_TASK_ID, LSB_JOBINDEX). `cdpr study merge SPEC.json` then checks\n"
      "the shard folders (default: every DIR/shard-*-of-*) for the spec hash, completeness and\n"
      "duplicate runs, and writes the same outputs as a single process into DIR.\n"
-     "See studies/CLUSTER.md.",
-     {{"out", "DIR", "output folder (default results/<name>)", ""},
-      {"threads", "N", "OpenMP threads (per MPI rank), 0 = all cores", "0"},
-      {"shard", "K/N", "run only the K-th of N slices (K = auto: from the job array index)", ""},
-      {"fresh", "", "discard finished runs and start over", ""},
-      {"list", "", "print the expanded runs and exit", ""},
-      {"quiet", "", "no progress bar", ""}},
-     run_study_cmd});
+     "Exit status: 0 ok (diverged runs included), 2 bad command line, 1 bad input, 130\n"
+     "interrupted. See studies/CLUSTER.md.",
+     configure});
 
 }  // namespace
 }  // namespace cdpr::cli

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -18,25 +20,41 @@
 namespace cdpr::cli {
 namespace {
 
-Vec3 parse_vec3(const Args& args, const std::string& name) {
-  const std::string s = args.get(name);
+// "x,y,z" (the whole text), or nothing.
+std::optional<Vec3> parse_vec3(const std::string& s) {
   std::istringstream is(s);
   Vec3 v;
   char sep = 0;
-  if (!(is >> v.x() >> sep >> v.y() >> sep >> v.z()) || !is.eof())
-    throw std::runtime_error("--" + name + ": expected x,y,z, got \"" + s + "\"");
+  if (!(is >> v.x() >> sep >> v.y() >> sep >> v.z()) || !is.eof()) return std::nullopt;
   return v;
 }
 
-std::array<int, 3> parse_counts(const Args& args, const std::string& name) {
-  const Vec3 v = parse_vec3(args, name);
+// "nx,ny,nz", three positive integers, or nothing.
+std::optional<std::array<int, 3>> parse_counts(const std::string& s) {
+  const std::optional<Vec3> v = parse_vec3(s);
+  if (!v) return std::nullopt;
   std::array<int, 3> n{};
   for (int k = 0; k < 3; ++k) {
-    n[k] = static_cast<int>(v[k]);
-    if (n[k] < 1 || static_cast<double>(n[k]) != v[k])
-      throw std::runtime_error("--" + name + ": expected three positive integers");
+    n[k] = static_cast<int>((*v)[k]);
+    if (n[k] < 1 || static_cast<double>(n[k]) != (*v)[k]) return std::nullopt;
   }
   return n;
+}
+
+CLI::Validator vec3_check() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        return parse_vec3(s) ? "" : "expected x,y,z, got \"" + s + "\"";
+      },
+      "");
+}
+
+CLI::Validator counts_check() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        return parse_counts(s) ? "" : "expected three positive integers, got \"" + s + "\"";
+      },
+      "");
 }
 
 // Through write_file_atomic (temp file in the same folder, then rename; creates the folder):
@@ -47,58 +65,83 @@ void write_atomically(const std::string& path, const ScanResult& scan) {
   write_file_atomic(path, os.str());
 }
 
-int run_workspace(const Args& args) {
-  if (args.positional().size() != 1)
-    throw std::runtime_error("cdpr workspace: expected one robot JSON file (see --help)");
-  const RobotModel robot = load_robot(args.positional()[0]);
-  const std::string out = args.get("out");
-  if (out.empty()) throw std::runtime_error("cdpr workspace: --out FILE.csv is required");
-  const double f = args.get_double("force"), mo = args.get_double("moment");
+struct WorkspaceArgs {
+  std::string robot, out, mode = "position";
+  std::string lo = "-0.9,-1.9,-0.4", hi = "0.9,1.9,0.4", n = "19,39,9", rot = "0,0,0",
+              pos = "0,0,0";
+  double max_angle = 0.5, force = 10, moment = 1;
+  int n_rot = 11;
+};
+
+int run_workspace(const WorkspaceArgs& a) {
+  const RobotModel robot = load_robot(a.robot);
   Vec6 half;
-  half << f, f, f, mo, mo, mo;
-  const std::string mode = args.get("mode");
+  half << a.force, a.force, a.force, a.moment, a.moment, a.moment;
   ScanResult scan;
-  if (mode == "position") {
-    const Mat3 R = exp_so3(parse_vec3(args, "rot"));
-    scan = scan_positions(robot, parse_vec3(args, "lo"), parse_vec3(args, "hi"),
-                          parse_counts(args, "n"), R, half);
-  } else if (mode == "orientation") {
-    const long n = args.get_long("n-rot");
-    if (n < 1) throw std::runtime_error("--n-rot: expected a positive integer");
-    scan = scan_orientations(robot, parse_vec3(args, "pos"), args.get_double("max-angle"),
-                             static_cast<int>(n), half);
+  // The validators have checked every text, so the parses below succeed.
+  if (a.mode == "position") {
+    const Mat3 R = exp_so3(*parse_vec3(a.rot));
+    scan = scan_positions(robot, *parse_vec3(a.lo), *parse_vec3(a.hi), *parse_counts(a.n), R, half);
   } else {
-    throw std::runtime_error("--mode: expected position or orientation, got \"" + mode + "\"");
+    scan = scan_orientations(robot, *parse_vec3(a.pos), a.max_angle, a.n_rot, half);
   }
-  write_atomically(out, scan);
-  std::printf("%s: %zu poses, feasible fraction %.4f", out.c_str(), scan.rows.size(),
+  write_atomically(a.out, scan);
+  std::printf("%s: %zu poses, feasible fraction %.4f", a.out.c_str(), scan.rows.size(),
               scan.feasible_fraction);
-  if (mode == "position") std::printf(", feasible volume %.4f m^3", scan.feasible_volume_m3);
+  if (a.mode == "position") std::printf(", feasible volume %.4f m^3", scan.feasible_volume_m3);
   std::printf("\n");
   return 0;
 }
 
+Action configure(CLI::App& app) {
+  auto a = std::make_shared<WorkspaceArgs>();
+  app.add_option("ROBOT.json", a->robot, "robot file")->required()->check(CLI::ExistingFile);
+  app.add_option("--out", a->out, "output CSV (written to a temporary file, then renamed)")
+      ->required()
+      ->type_name("FILE");
+  app.add_option("--mode", a->mode,
+                 "position (grid over positions) or orientation (over rotation vectors)")
+      ->type_name("MODE")
+      ->check(one_of({"position", "orientation"}));
+  app.add_option("--lo", a->lo, "position grid lower corner (m)")
+      ->type_name("X,Y,Z")
+      ->check(vec3_check());
+  app.add_option("--hi", a->hi, "position grid upper corner (m)")
+      ->type_name("X,Y,Z")
+      ->check(vec3_check());
+  app.add_option("--n", a->n, "position grid points per axis")
+      ->type_name("NX,NY,NZ")
+      ->check(counts_check());
+  app.add_option("--rot", a->rot, "fixed rotation vector for position scans (rad)")
+      ->type_name("RX,RY,RZ")
+      ->check(vec3_check());
+  app.add_option("--pos", a->pos, "fixed position for orientation scans (m)")
+      ->type_name("X,Y,Z")
+      ->check(vec3_check());
+  app.add_option("--max-angle", a->max_angle,
+                 "orientation grid half range per rotation-vector axis")
+      ->type_name("RAD")
+      ->check(number());
+  app.add_option("--n-rot", a->n_rot, "orientation grid points per axis")
+      ->type_name("N")
+      ->check(integer(1));
+  app.add_option("--force", a->force, "disturbance force half range per axis")
+      ->type_name("N")
+      ->check(number());
+  app.add_option("--moment", a->moment, "disturbance moment half range per axis")
+      ->type_name("NM")
+      ->check(number());
+  return [a] { return run_workspace(*a); };
+}
+
 const CommandRegistrar reg(
-    {"workspace",
-     "scan the wrench-feasible workspace and write a CSV",
+    {"workspace", "scan the wrench-feasible workspace and write a CSV",
      "cdpr workspace ROBOT.json --out FILE.csv [--mode position|orientation] [options]",
      "A pose is feasible if every wrench gravity + d, |d| within the disturbance box\n"
      "(--force on each force axis, --moment on each moment axis), is produced with tensions\n"
      "in the robot's [t_min, t_max]; margin_N is the minimum tension slack over the box.\n"
      "Columns: x_m,y_m,z_m,rx_rad,ry_rad,rz_rad,full_rank,wrench_closure,feasible,margin_N.",
-     {{"out", "FILE", "output CSV (written to a temporary file, then renamed)", ""},
-      {"mode", "MODE", "position (grid over positions) or orientation (over rotation vectors)",
-       "position"},
-      {"lo", "X,Y,Z", "position grid lower corner (m)", "-0.9,-1.9,-0.4"},
-      {"hi", "X,Y,Z", "position grid upper corner (m)", "0.9,1.9,0.4"},
-      {"n", "NX,NY,NZ", "position grid points per axis", "19,39,9"},
-      {"rot", "RX,RY,RZ", "fixed rotation vector for position scans (rad)", "0,0,0"},
-      {"pos", "X,Y,Z", "fixed position for orientation scans (m)", "0,0,0"},
-      {"max-angle", "RAD", "orientation grid half range per rotation-vector axis", "0.5"},
-      {"n-rot", "N", "orientation grid points per axis", "11"},
-      {"force", "N", "disturbance force half range per axis", "10"},
-      {"moment", "NM", "disturbance moment half range per axis", "1"}},
-     run_workspace});
+     configure});
 
 }  // namespace
 }  // namespace cdpr::cli

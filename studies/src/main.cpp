@@ -1,4 +1,5 @@
-// cdpr: the single command-line entry point. Subcommands are registered in commands.cpp.
+// cdpr: the single command-line entry point. Each studies/src/cmd_*.cpp registers its subcommand
+// (see cli.hpp); errors other than command-line ones end here with exit status 1.
 #include <cstdio>
 #include <exception>
 #include <string>

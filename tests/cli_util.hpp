@@ -1,0 +1,36 @@
+// Running the built `cdpr` program (CDPR_CLI, defined for every test target) from a test.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace cdpr::test {
+
+inline std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct CliResult {
+  int code;  ///< exit status (-1: did not exit)
+  std::string out, err;
+};
+
+/// Runs `cdpr args` in `cwd` (which must exist); `args` goes through the shell, so quote what
+/// needs it. stdout and stderr are captured through files in `cwd`.
+inline CliResult run_cdpr(const std::string& args, const std::filesystem::path& cwd) {
+  const std::filesystem::path out = cwd / "cdpr_stdout.txt", err = cwd / "cdpr_stderr.txt";
+  const std::string cmd = "cd '" + cwd.string() + "' && '" + CDPR_CLI + "' " + args + " >'" +
+                          out.string() + "' 2>'" + err.string() + "'";
+  const int rc = std::system(cmd.c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read_file(out), read_file(err)};
+}
+
+}  // namespace cdpr::test

@@ -1,5 +1,8 @@
 # The study runner (a library, so tests can use it) and the command-line program `cdpr`.
-add_library(cdpr_studies STATIC src/study.cpp src/study_tables.cpp src/study_mpi.cpp)
+add_library(
+  cdpr_studies STATIC
+  src/study_spec.cpp src/study_journal.cpp src/study_runner.cpp src/study_mpi.cpp src/study_shards.cpp
+  src/study_provenance.cpp src/study_interrupt.cpp src/progress.cpp src/study_tables.cpp)
 target_include_directories(cdpr_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cdpr_studies PUBLIC cdpr_core)
 target_compile_options(cdpr_studies PRIVATE ${CDPR_WARNINGS})

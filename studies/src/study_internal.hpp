@@ -1,5 +1,7 @@
-// Internals of the study runner shared by study.cpp (one process, shards, merge) and
-// study_mpi.cpp (ranks of an MPI job). Not part of the public API.
+// Internals of the study runner shared by its files: study_spec.cpp (spec, axes, logged runs),
+// study_journal.cpp, study_runner.cpp (one process), study_mpi.cpp (ranks of an MPI job),
+// study_shards.cpp (shards, merge), study_provenance.cpp and study_interrupt.cpp (Ctrl-C).
+// Not part of the public API.
 #pragma once
 
 #include <cstddef>
@@ -51,6 +53,30 @@ std::set<std::size_t> logged_runs(const Spec& spec);
 /// Simulates one run and returns its journal record; never throws (a failure is a record with
 /// status "failed"). Writes out_dir/logs/run_<id>.csv when `log` is set.
 nlohmann::json execute_run(const Spec& spec, const Run& run, bool log, const std::string& out_dir);
+
+/// Whether run `id` belongs to shard k of n (n <= 0: no sharding): id % n == k - 1.
+bool in_shard(std::size_t id, long k, long n);
+
+/// The manifest's record of what made the outputs: study name, spec file, hash and text, git
+/// commit, library and compiler versions.
+nlohmann::json provenance(const Spec& spec);
+
+/// While one lives, SIGINT (Ctrl-C) sets the interrupted() flag instead of ending the process;
+/// it clears the flag when made and restores the previous handler when destroyed. The flag
+/// stays readable afterwards (exit status 130).
+class SigintScope {
+ public:
+  SigintScope();
+  ~SigintScope();
+  SigintScope(const SigintScope&) = delete;
+  SigintScope& operator=(const SigintScope&) = delete;
+
+ private:
+  void (*old_)(int) = nullptr;
+};
+bool interrupted();
+/// Sets the flag, as Ctrl-C would: the runner stops handing out runs (after a journal error).
+void interrupt();
 
 /// Called on rank 0 after each record is journaled: (runs done so far in this invocation).
 using ProgressFn = std::function<void(std::size_t)>;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -128,23 +129,24 @@ struct Claim {
   std::string claim, paper, ours, verdict, basis;
 };
 
-}  // namespace
+// A table: its header and its rows, as text.
+struct Table {
+  std::vector<std::string> head;
+  std::vector<std::vector<std::string>> rows;
+};
 
-void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
-                  const std::string& out) {
-  // runs.csv
-  std::vector<std::string> param_cols;
-  for (const Axis& a : spec.axes)
-    for (const auto& p : a.paths) param_cols.push_back(p);
+// runs.csv: one line per finished run, the axis values and every metric.
+void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
+                    const std::string& out) {
   std::ostringstream csv;
   csv << "run_id";
-  for (const auto& p : param_cols) csv << "," << csv_field(p);
+  for (const Axis& a : spec.axes)
+    for (const auto& p : a.paths) csv << "," << csv_field(p);
   csv << ",controller,status,t_diverged_s";
   for (const char* g : {"rms", "max"})
     for (const char* d : kDofs) csv << "," << g << "_" << d;
   csv << ",rms_position_m,max_position_m,rms_rotation_deg,max_rotation_deg,min_tension_N,"
          "max_tension_N,time_below_min_s,td_infeasible_steps,simulated_s,error\n";
-  std::vector<Row> rows;
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);
     if (it == records.end()) continue;  // not run yet (interrupted)
@@ -163,10 +165,22 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
         << "," << fmt(metric(rec, "", "time_below_min_s")) << ","
         << fmt(metric(rec, "", "td_infeasible_steps")) << "," << fmt(metric(rec, "", "simulated_s"))
         << "," << csv_field(rec.value("error", std::string())) << "\n";
+  }
+  write_file_atomic(out + "/runs.csv", csv.str());
+}
+
+// The norms of each finished run, in run order: what the summaries below are made of.
+std::vector<Row> finished_rows(const Spec& spec,
+                               const std::map<std::size_t, nlohmann::json>& records) {
+  std::vector<Row> rows;
+  for (const Run& r : spec.runs) {
+    auto it = records.find(r.id);
+    if (it == records.end()) continue;
+    const auto& rec = it->second;
     Row row;
     row.group = group_of(r);
     row.controller = controller_of(r);
-    row.status = status;
+    row.status = rec.value("status", std::string("failed"));
     for (int k = 0; k < 6; ++k) {
       row.v2[k] = metric(rec, "rms", kDofs[k]);
       row.vinf[k] = metric(rec, "max", kDofs[k]);
@@ -179,12 +193,14 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
     row.max_t = metric(rec, "", "max_tension_N");
     rows.push_back(row);
   }
-  write_file_atomic(out + "/runs.csv", csv.str());
+  return rows;
+}
 
-  // norms: the table behind paper Fig. 7.
+// norms.{csv,json,md}: the table behind paper Fig. 7.
+void write_norms(const Spec& spec, const std::vector<Row>& rows, const std::string& out) {
   std::vector<std::string> head = {"group", "controller", "norm", "status"};
-  for (const char* d : kDofNames) head.push_back(d);
-  head.insert(head.end(), {"position", "rotation", "min_tension_N"});
+  head.insert(head.end(), std::begin(kDofs), std::end(kDofs));
+  head.insert(head.end(), {"position_m", "rotation_deg", "min_tension_N"});
   std::vector<std::vector<std::string>> norms;
   for (const Row& r : rows)
     for (int n = 0; n < 2; ++n) {
@@ -193,22 +209,16 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
       line.push_back(fmt(r.min_t));
       norms.push_back(line);
     }
-  head[4] = "x_m";
-  head[5] = "y_m";
-  head[6] = "z_m";
-  head[7] = "theta_x_deg";
-  head[8] = "theta_y_deg";
-  head[9] = "theta_z_deg";
-  head[10] = "position_m";
-  head[11] = "rotation_deg";
   write_triple(out + "/norms", head, norms,
                spec.name + ": 2-norm (RMS) and ∞-norm (max) of the tracking error per DOF");
+}
 
-  // ratio integrated / IDC per group.
-  std::vector<std::vector<std::string>> ratios;
-  std::vector<std::string> rhead = {"group", "norm"};
-  for (int k = 6; k < 12; ++k) rhead.push_back(head[static_cast<std::size_t>(k - 2)]);
-  rhead.insert(rhead.end(), {"position_m", "rotation_deg"});
+// Integrated / IDC per group, both norms; no rows when no group has both controllers.
+Table ratio_table(const std::vector<Row>& rows) {
+  Table t;
+  t.head = {"group", "norm"};
+  t.head.insert(t.head.end(), std::begin(kDofs), std::end(kDofs));
+  t.head.insert(t.head.end(), {"position_m", "rotation_deg"});
   std::set<std::string> groups;
   for (const Row& r : rows) groups.insert(r.group);
   for (const auto& g : groups) {
@@ -226,88 +236,92 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
         const double b = n == 0 ? idc->v2[k] : idc->vinf[k];
         line.push_back(fmt(a / b));
       }
-      ratios.push_back(line);
+      t.rows.push_back(line);
     }
   }
-  if (!ratios.empty())
-    write_triple(
-        out + "/ratio_integrated_to_idc", rhead, ratios,
-        spec.name + ": integrated error / IDC error (the paper claims <= 0.2, i.e. 80% less)");
+  return t;
+}
 
-  // The paper's claims.
+// The paper's claims, from the runs of the "base" group.
+std::vector<Claim> paper_claims(const std::vector<Row>& rows) {
   std::vector<Claim> claims;
-  if (spec.claims == "paper") {
-    auto find = [&](const std::string& c) -> const Row* {
-      for (const Row& r : rows)
-        if (r.controller == c && r.group == "base") return &r;
-      return nullptr;
-    };
-    const Row* in = find("integrated");
-    const Row* idc = find("idc");
-    const Row* jt = find("joint");
-    auto verdict = [](bool ok) { return std::string(ok ? "holds" : "does not hold"); };
-    if (in) {
-      claims.push_back({"integrated: position error < 4 µm", "< 4 µm",
-                        fmt_short(in->vinf[6] * 1e6) + " µm (max ‖e_p‖)",
-                        verdict(in->vinf[6] < 4e-6), "∞-norm of the Euclidean position error"});
-      claims.push_back({"integrated: orientation error < 4e-5 deg", "< 4e-5 deg",
-                        fmt_short(in->vinf[7]) + " deg (max ‖e_R‖)", verdict(in->vinf[7] < 4e-5),
-                        "∞-norm of the rotation-vector error"});
-      claims.push_back({"tensions always positive (integrated)", "> 0 N",
-                        "min " + fmt_short(in->min_t) + " N", verdict(in->min_t > 0.0),
-                        "lowest commanded tension over the run; t_min itself is 10 N"});
-    }
-    if (in && idc) {
-      const char* what[4] = {"position 2-norm", "rotation 2-norm", "position ∞-norm",
-                             "rotation ∞-norm"};
-      const double a[4] = {in->v2[6], in->v2[7], in->vinf[6], in->vinf[7]};
-      const double b[4] = {idc->v2[6], idc->v2[7], idc->vinf[6], idc->vinf[7]};
-      for (int k = 0; k < 4; ++k) {
-        const double red = 100.0 * (1.0 - a[k] / b[k]);
-        claims.push_back(
-            {std::string("integrated 80% below IDC: ") + what[k], ">= 80% lower",
-             fmt_short(red) + "% lower (" + fmt_short(a[k]) + " vs " + fmt_short(b[k]) + ")",
-             verdict(red >= 80.0), "Euclidean norm, integrated vs IDC"});
-      }
-      double worst = INFINITY;
-      int worst_k = 0;
-      for (int k = 0; k < 6; ++k)
-        for (int n = 0; n < 2; ++n) {
-          const double red =
-              100.0 * (1.0 - (n ? in->vinf[k] / idc->vinf[k] : in->v2[k] / idc->v2[k]));
-          if (red < worst) {
-            worst = red;
-            worst_k = k;
-          }
-        }
-      claims.push_back({"integrated better than IDC in every DOF (Fig. 7)", "all 6 DOF, both norms",
-                        "least reduction " + fmt_short(worst) + "% (" + kDofNames[worst_k] + ")",
-                        verdict(worst > 0.0), "per-DOF 2- and ∞-norms"});
-    }
-    if (jt) {
-      claims.push_back({"joint-space PD: about 1.5 mm (cited from [26])", "1.5e-3 m",
-                        fmt_short(jt->vinf[6] * 1e3) + " mm",
-                        verdict(jt->vinf[6] > 0.75e-3 && jt->vinf[6] < 3e-3),
-                        "∞-norm of the position error; 'about' taken as within a factor of 2"});
-      claims.push_back({"joint-space PD: about 0.35e-3 deg (cited from [26])", "0.35e-3 deg",
-                        fmt_short(jt->vinf[7]) + " deg",
-                        verdict(jt->vinf[7] > 0.175e-3 && jt->vinf[7] < 0.7e-3),
-                        "∞-norm of the rotation error, within a factor of 2"});
-    }
-    std::vector<std::vector<std::string>> crow;
-    for (const Claim& c : claims) crow.push_back({c.claim, c.paper, c.ours, c.verdict, c.basis});
-    write_triple(out + "/claims", {"claim", "paper", "ours", "verdict", "basis"}, crow,
-                 spec.name + ": the paper's claims against this reproduction");
+  auto find = [&](const std::string& c) -> const Row* {
+    for (const Row& r : rows)
+      if (r.controller == c && r.group == "base") return &r;
+    return nullptr;
+  };
+  const Row* in = find("integrated");
+  const Row* idc = find("idc");
+  const Row* jt = find("joint");
+  auto verdict = [](bool ok) { return std::string(ok ? "holds" : "does not hold"); };
+  if (in) {
+    claims.push_back({"integrated: position error < 4 µm", "< 4 µm",
+                      fmt_short(in->vinf[6] * 1e6) + " µm (max ‖e_p‖)", verdict(in->vinf[6] < 4e-6),
+                      "∞-norm of the Euclidean position error"});
+    claims.push_back({"integrated: orientation error < 4e-5 deg", "< 4e-5 deg",
+                      fmt_short(in->vinf[7]) + " deg (max ‖e_R‖)", verdict(in->vinf[7] < 4e-5),
+                      "∞-norm of the rotation-vector error"});
+    claims.push_back({"tensions always positive (integrated)", "> 0 N",
+                      "min " + fmt_short(in->min_t) + " N", verdict(in->min_t > 0.0),
+                      "lowest commanded tension over the run; t_min itself is 10 N"});
   }
+  if (in && idc) {
+    const char* what[4] = {"position 2-norm", "rotation 2-norm", "position ∞-norm",
+                           "rotation ∞-norm"};
+    const double a[4] = {in->v2[6], in->v2[7], in->vinf[6], in->vinf[7]};
+    const double b[4] = {idc->v2[6], idc->v2[7], idc->vinf[6], idc->vinf[7]};
+    for (int k = 0; k < 4; ++k) {
+      const double red = 100.0 * (1.0 - a[k] / b[k]);
+      claims.push_back(
+          {std::string("integrated 80% below IDC: ") + what[k], ">= 80% lower",
+           fmt_short(red) + "% lower (" + fmt_short(a[k]) + " vs " + fmt_short(b[k]) + ")",
+           verdict(red >= 80.0), "Euclidean norm, integrated vs IDC"});
+    }
+    double worst = INFINITY;
+    int worst_k = 0;
+    for (int k = 0; k < 6; ++k)
+      for (int n = 0; n < 2; ++n) {
+        const double red =
+            100.0 * (1.0 - (n ? in->vinf[k] / idc->vinf[k] : in->v2[k] / idc->v2[k]));
+        if (red < worst) {
+          worst = red;
+          worst_k = k;
+        }
+      }
+    claims.push_back({"integrated better than IDC in every DOF (Fig. 7)", "all 6 DOF, both norms",
+                      "least reduction " + fmt_short(worst) + "% (" + kDofNames[worst_k] + ")",
+                      verdict(worst > 0.0), "per-DOF 2- and ∞-norms"});
+  }
+  if (jt) {
+    claims.push_back({"joint-space PD: about 1.5 mm (cited from [26])", "1.5e-3 m",
+                      fmt_short(jt->vinf[6] * 1e3) + " mm",
+                      verdict(jt->vinf[6] > 0.75e-3 && jt->vinf[6] < 3e-3),
+                      "∞-norm of the position error; 'about' taken as within a factor of 2"});
+    claims.push_back({"joint-space PD: about 0.35e-3 deg (cited from [26])", "0.35e-3 deg",
+                      fmt_short(jt->vinf[7]) + " deg",
+                      verdict(jt->vinf[7] > 0.175e-3 && jt->vinf[7] < 0.7e-3),
+                      "∞-norm of the rotation error, within a factor of 2"});
+  }
+  return claims;
+}
 
-  // REPORT.md
+void write_claims(const Spec& spec, const std::vector<Claim>& claims, const std::string& out) {
+  std::vector<std::vector<std::string>> crow;
+  for (const Claim& c : claims) crow.push_back({c.claim, c.paper, c.ours, c.verdict, c.basis});
+  write_triple(out + "/claims", {"claim", "paper", "ours", "verdict", "basis"}, crow,
+               spec.name + ": the paper's claims against this reproduction");
+}
+
+// REPORT.md: the claims, the figures, the notes, the norms in µm / deg and the ratios.
+void write_report(const Spec& spec, std::size_t runs_finished, const std::vector<Row>& rows,
+                  const Table& ratios, const std::vector<Claim>& claims, const std::string& out) {
   std::ostringstream rep;
   rep << "# Study `" << spec.name << "`\n\n";
   if (spec.raw.contains("description")) rep << spec.raw["description"].get<std::string>() << "\n\n";
   rep << "Made by `build/studies/cdpr study " << spec.file << "`. Spec hash `" << spec.hash << "`; "
-      << records.size() << " of " << spec.runs.size()
+      << runs_finished << " of " << spec.runs.size()
       << " runs finished. Tables: `runs.csv`, `norms.*`"
-      << (ratios.empty() ? "" : ", `ratio_integrated_to_idc.*`")
+      << (ratios.rows.empty() ? "" : ", `ratio_integrated_to_idc.*`")
       << (claims.empty() ? "" : ", `claims.*`") << "; provenance in `manifest.json`.\n\n";
   if (!claims.empty()) {
     rep << "## The paper's claims\n\n";
@@ -335,26 +349,43 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
   }
   rep << "## Error norms (2-norm = RMS over the run, ∞-norm = max)\n\n"
       << "Position in µm, orientation in deg.\n\n";
-  {
-    std::vector<std::vector<std::string>> t;
-    for (const Row& r : rows)
-      for (int n = 0; n < 2; ++n) {
-        std::vector<std::string> line = {r.group, r.controller, n == 0 ? "2" : "∞", r.status};
-        for (int k = 0; k < 8; ++k) {
-          const double v = n == 0 ? r.v2[k] : r.vinf[k];
-          line.push_back(fmt_short((k < 3 || k == 6) ? v * 1e6 : v));
-        }
-        t.push_back(line);
+  std::vector<std::vector<std::string>> t;
+  for (const Row& r : rows)
+    for (int n = 0; n < 2; ++n) {
+      std::vector<std::string> line = {r.group, r.controller, n == 0 ? "2" : "∞", r.status};
+      for (int k = 0; k < 8; ++k) {
+        const double v = n == 0 ? r.v2[k] : r.vinf[k];
+        line.push_back(fmt_short((k < 3 || k == 6) ? v * 1e6 : v));
       }
-    rep << md_table({"group", "controller", "norm", "status", "x µm", "y µm", "z µm", "θx deg",
-                     "θy deg", "θz deg", "‖p‖ µm", "‖θ‖ deg"},
-                    t)
-        << "\n";
-  }
-  if (!ratios.empty()) {
-    rep << "## Integrated / IDC\n\n" << md_table(rhead, ratios) << "\n";
-  }
+      t.push_back(line);
+    }
+  rep << md_table({"group", "controller", "norm", "status", "x µm", "y µm", "z µm", "θx deg",
+                   "θy deg", "θz deg", "‖p‖ µm", "‖θ‖ deg"},
+                  t)
+      << "\n";
+  if (!ratios.rows.empty())
+    rep << "## Integrated / IDC\n\n" << md_table(ratios.head, ratios.rows) << "\n";
   write_file_atomic(out + "/REPORT.md", rep.str());
+}
+
+}  // namespace
+
+void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
+                  const std::string& out) {
+  write_runs_csv(spec, records, out);
+  const std::vector<Row> rows = finished_rows(spec, records);
+  write_norms(spec, rows, out);
+  const Table ratios = ratio_table(rows);
+  if (!ratios.rows.empty())
+    write_triple(
+        out + "/ratio_integrated_to_idc", ratios.head, ratios.rows,
+        spec.name + ": integrated error / IDC error (the paper claims <= 0.2, i.e. 80% less)");
+  std::vector<Claim> claims;
+  if (spec.claims == "paper") {
+    claims = paper_claims(rows);
+    write_claims(spec, claims, out);
+  }
+  write_report(spec, records.size(), rows, ratios, claims, out);
 }
 
 }  // namespace cdpr::study

@@ -1,0 +1,175 @@
+// The study runner: the runs not yet journaled, in parallel (OpenMP, or the ranks of an MPI
+// job), each journaled as it finishes; then the tables and the manifest.
+#include <omp.h>
+
+#include <chrono>
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cdpr/sim/scenario.hpp"
+#include "cdpr/sim/simulation.hpp"
+#include "progress.hpp"
+#include "study.hpp"
+#include "study_internal.hpp"
+#include "study_tables.hpp"
+
+namespace cdpr::study {
+
+namespace fs = std::filesystem;
+
+namespace detail {
+
+nlohmann::json execute_run(const Spec& spec, const Run& run, bool log, const std::string& out) {
+  nlohmann::json rec;
+  rec["run_id"] = run.id;
+  rec["hash"] = run.hash;
+  try {
+    Scenario sc = scenario_from_json(run.scenario, spec.file, spec.base_dir);
+    if (!log) sc.sim.log_rate_hz = 0;
+    const SimResult res = simulate(sc);
+    rec["metrics"] = metrics_to_json(res);
+    rec["status"] = to_string(res.status);
+    if (log)
+      write_log_csv(res, sc.plant_robot->num_cables(),
+                    out + "/logs/run_" + std::to_string(run.id) + ".csv");
+  } catch (const std::exception& e) {
+    rec["status"] = "failed";
+    rec["error"] = e.what();
+  }
+  return rec;
+}
+
+}  // namespace detail
+
+int run_study(const Spec& spec, const RunnerOptions& opt) {
+  const MpiInfo& mpi = mpi_info();
+  const bool sharded = opt.shard_count > 0;
+  if (sharded && (opt.shard_index < 1 || opt.shard_index > opt.shard_count))
+    throw std::runtime_error("--shard: expected K/N with 1 <= K <= N, got " +
+                             std::to_string(opt.shard_index) + "/" +
+                             std::to_string(opt.shard_count));
+  const std::string base_out =
+      opt.out_dir.empty() ? std::string("results/") + spec.name : opt.out_dir;
+  const std::string out =
+      sharded ? shard_dir(base_out, opt.shard_index, opt.shard_count) : base_out;
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const std::set<std::size_t> logged = detail::logged_runs(spec);
+
+  if (mpi.rank > 0) {  // an MPI worker: rank 0 owns the journal and the outputs
+    if (!logged.empty()) fs::create_directories(out + "/logs");
+    detail::mpi_worker(spec, logged, out, threads);
+    return 0;
+  }
+
+  fs::create_directories(out);
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::vector<std::size_t> slice;  // the run ids this invocation is responsible for
+  for (const Run& r : spec.runs)
+    if (detail::in_shard(r.id, opt.shard_index, opt.shard_count)) slice.push_back(r.id);
+  nlohmann::json shard_manifest;
+  if (sharded) {
+    const std::string sm = out + "/shard.json";
+    if (fs::exists(sm) && !opt.fresh) {
+      const nlohmann::json old = read_json_file(sm);
+      if (old.value("shard_index", 0L) != opt.shard_index ||
+          old.value("shard_count", 0L) != opt.shard_count)
+        throw std::runtime_error(sm + ": this folder holds another shard (" +
+                                 std::to_string(old.value("shard_index", 0L)) + "/" +
+                                 std::to_string(old.value("shard_count", 0L)) +
+                                 "); rerun with --fresh to start over");
+    }
+    shard_manifest = detail::provenance(spec);
+    shard_manifest["shard_index"] = opt.shard_index;
+    shard_manifest["shard_count"] = opt.shard_count;
+    shard_manifest["shard_rule"] = "run_id % shard_count == shard_index - 1";
+    shard_manifest["run_ids"] = slice;
+    shard_manifest["runs_total"] = slice.size();
+    shard_manifest["runs_done"] = 0;
+    shard_manifest["complete"] = false;
+  }
+  detail::Journal journal(out + "/journal.jsonl", spec.hash, opt.fresh);
+  if (sharded) write_file_atomic(out + "/shard.json", shard_manifest.dump(2) + "\n");
+
+  std::vector<std::size_t> pending;
+  for (std::size_t id : slice) {
+    const Run& r = spec.runs[id];
+    auto it = journal.records().find(r.id);
+    if (it == journal.records().end()) {
+      pending.push_back(r.id);
+    } else if (it->second.value("hash", std::string()) != r.hash) {
+      throw std::runtime_error(out + "/journal.jsonl: run " + std::to_string(r.id) +
+                               " was made from a different scenario; rerun with --fresh");
+    }
+  }
+  const std::size_t already = slice.size() - pending.size();
+  if (opt.progress && already > 0) progress::resuming(spec.name, already, slice.size());
+  if (!logged.empty()) fs::create_directories(out + "/logs");
+
+  const auto report = [&](std::size_t done_here) {
+    if (opt.progress)
+      progress::bar(already + done_here, slice.size(),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(),
+                    done_here);
+  };
+  std::size_t done_here = 0;
+  int threads_total = threads;
+  std::string first_error;
+  {
+    // Ctrl-C: the runs in flight finish and are journaled, the rest wait for the resume.
+    const detail::SigintScope sigint;
+    report(0);
+
+    if (mpi.size > 1) {
+      done_here =
+          detail::mpi_master(spec, pending, logged, out, threads, journal, report, &threads_total);
+    } else {
+      const long n_pending = static_cast<long>(pending.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+      for (long k = 0; k < n_pending; ++k) {
+        if (detail::interrupted()) continue;
+        const Run& run = spec.runs[pending[static_cast<std::size_t>(k)]];
+        const nlohmann::json rec = detail::execute_run(spec, run, logged.count(run.id) > 0, out);
+        if (detail::interrupted() && rec["status"] == "failed") continue;
+#pragma omp critical(journal)
+        {
+          try {
+            journal.append(rec);
+          } catch (const std::exception& e) {
+            if (first_error.empty()) first_error = e.what();
+            detail::interrupt();
+          }
+          ++done_here;
+          report(done_here);
+        }
+      }
+    }
+  }
+  if (opt.progress) progress::end_bar();
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  std::size_t done_in_slice = 0;
+  for (std::size_t id : slice) done_in_slice += journal.records().count(id);
+  const bool complete = done_in_slice == slice.size();
+  nlohmann::json manifest = sharded ? shard_manifest : detail::provenance(spec);
+  if (!sharded) write_tables(spec, journal.records(), out);
+  manifest["threads"] = threads;
+  manifest["mpi_ranks"] = mpi.size;
+  manifest["threads_total"] = threads_total;
+  manifest["runs_total"] = slice.size();
+  manifest["runs_done"] = done_in_slice;
+  manifest["runs_this_invocation"] = done_here;
+  manifest["runs_resumed"] = already;
+  manifest["wall_s_this_invocation"] = wall;
+  manifest["complete"] = complete;
+  write_file_atomic(out + (sharded ? "/shard.json" : "/manifest.json"), manifest.dump(2) + "\n");
+  if (opt.progress)
+    progress::finished(spec.name, done_in_slice, slice.size(), out, wall, threads_total, mpi.size);
+  return detail::interrupted() ? 130 : 0;
+}
+
+}  // namespace cdpr::study

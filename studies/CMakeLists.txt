@@ -1,5 +1,8 @@
 # The study runner (a library, so tests can use it) and the command-line program `cdpr`.
-add_library(cdpr_studies STATIC src/study.cpp src/study_tables.cpp src/study_mpi.cpp)
+add_library(
+  cdpr_studies STATIC
+  src/study_spec.cpp src/study_journal.cpp src/study_runner.cpp src/study_mpi.cpp src/study_shards.cpp
+  src/study_provenance.cpp src/study_interrupt.cpp src/progress.cpp src/study_tables.cpp)
 target_include_directories(cdpr_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cdpr_studies PUBLIC cdpr_core)
 target_compile_options(cdpr_studies PRIVATE ${CDPR_WARNINGS})
@@ -22,8 +25,10 @@ endif()
 
 file(GLOB CDPR_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/src/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
+# Command-line parsing: CLI11 (header-only, Debian libcli11-dev).
+find_package(CLI11 CONFIG REQUIRED)
 add_executable(cdpr ${CDPR_APP_SOURCES})
-target_link_libraries(cdpr PRIVATE cdpr_studies)
+target_link_libraries(cdpr PRIVATE cdpr_studies CLI11::CLI11)
 target_compile_options(cdpr PRIVATE ${CDPR_WARNINGS})
 
 # The MPI cases of tests/test_shards.cpp exist only when MPI was found and mpirun exists. The

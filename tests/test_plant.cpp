@@ -151,9 +151,10 @@ TEST(Plant, AssembledCableTermsMatchPerCableForces) {
   }
 }
 
-// ERRATA check: at fixed length the cable is a uniform rod of mass rho L pinned at A. Euler's
-// equation about A (I_A = rho L^3 / 3 across the rod) and Newton's law for its centre of mass
-// give the force it exerts on the platform: -t s + rho L^2 |w|^2 / 2 s - rho L^2 / 3 (alpha x s).
+// The rod check of docs/MODEL.md §Cable inertia: at fixed length the cable is a uniform rod of
+// mass rho L pinned at A. Euler's equation about A (I_A = rho L^3 / 3 across the rod) and
+// Newton's law for its centre of mass give the force it exerts on the platform:
+// -t s + rho L^2 |w|^2 / 2 s - rho L^2 / 3 (alpha x s).
 TEST(Plant, FixedLengthCableIsARodPinnedAtA) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> n(0.0, 1.0);

@@ -1,6 +1,7 @@
-// The robot loader: the shipped default file equals the DESIGN.md robot built in code, and every
-// kind of bad input is rejected with a ConfigError that names the file, the field and what was
-// expected ("robot.json: cables[3].frame_anchor_m: expected 3 numbers, got 2").
+// The robot loader: the shipped default file equals the robot of docs/MODEL.md §Default robot
+// built in code, and every kind of bad input is rejected with a ConfigError that names the file,
+// the field and what was expected ("robot.json: cables[3].frame_anchor_m: expected 3 numbers,
+// got 2").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,7 +102,7 @@ TEST(RobotModel, ShippedFileEqualsDefaultParams) {
   EXPECT_EQ(loaded.num_cables(), 8);
 }
 
-// The DESIGN.md table, stated independently of default_robot_params().
+// The table of docs/MODEL.md §Default robot, stated independently of default_robot_params().
 TEST(RobotModel, ShippedFileMatchesDesignTable) {
   const RobotModel r = load_robot(kDefaultRobotFile);
   EXPECT_EQ(r.params().frame_half_extent_m, Vec3(1.0, 2.0, 0.5));
@@ -118,7 +119,7 @@ TEST(RobotModel, ShippedFileMatchesDesignTable) {
     EXPECT_EQ(b.cwiseAbs(), Vec3(0.1, 0.1, 0.1)) << i;
     EXPECT_EQ(a.cwiseSign(), b.cwiseSign()) << i;
   }
-  // Gravity wrench [0, 0, m g, 0, 0, 0] (DESIGN.md, G-hat).
+  // Gravity wrench [0, 0, m g, 0, 0, 0] (docs/MODEL.md §Conventions, G-hat).
   Vec6 G = Vec6::Zero();
   G[2] = 5.0 * kGravity_m_s2;
   EXPECT_EQ(r.gravity_wrench(Mat3::Identity()), G);

@@ -48,8 +48,8 @@ Reference at(const Trajectory& traj, double t) {
 }
 
 /// Central differences of the trajectory itself: v = dp/dt, omega = vee(log(R(t+h) R(t-h)^T))/2h
-/// (the world-frame rate, see DESIGN.md), accel = d(twist)/dt. Returns the largest deviation
-/// from the analytic twist and acceleration over `times`.
+/// (the world-frame rate, docs/MODEL.md §Conventions), accel = d(twist)/dt. Returns the largest
+/// deviation from the analytic twist and acceleration over `times`.
 struct FdError {
   double twist = 0.0, accel = 0.0;
 };
@@ -551,7 +551,7 @@ TEST(TrajectoryJson, BuildsEachType) {
   const auto ref = make_helix(p);
   const Deviation d = deviation(*ref, *helix, sample_times(0.0, 3.0, 100, 31));
   EXPECT_LT(d.pose + d.twist + d.accel, 1e-14);
-  // Defaults: the DESIGN.md helix.
+  // Defaults: the helix of docs/MODEL.md §Trajectory.
   const auto def = from_json(R"({"type": "helix"})");
   for (double t : {0.3, 1.7, 3.9})
     EXPECT_TRUE(identical(at(*make_helix(HelixParams{}), t), at(*def, t)));

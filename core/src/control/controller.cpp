@@ -124,7 +124,8 @@ const ControlOutput& Controller::compute(const Measurement& y, const Reference& 
     F += config_.Kpw.cwiseProduct(e) + config_.Kvw.cwiseProduct(edot);
   }
   if (config_.type == ControllerType::IDC || config_.type == ControllerType::Integrated) {
-    // F_IDC = M^ xddot_d + G^ (paper eq. 13, with eq. 18's typo corrected per ERRATA).
+    // F_IDC = M^ xddot_d + G^ (paper eq. 13; eq. 18's M xdot_d is a typo, docs/MODEL.md
+    // §Errata).
     const Mat3& R = y.pose.R_world_platform;
     F += platform_mass_matrix(m, R) * ref.accel;
     if (config_.coriolis_feedforward) {

@@ -49,7 +49,7 @@ Mat6 platform_mass_matrix(const RobotModel& robot, const Mat3& R) {
   return M;
 }
 
-// Cable inertia: a consistent form of paper eq. 6 (see paper/ERRATA.md).
+// Cable inertia: a consistent form of paper eq. 6 (docs/MODEL.md §Cable inertia, §Errata).
 //
 // Model: cable i is a straight, inextensible line from A_i (a fixed eyelet that can push
 // sideways but exerts no moment) to B_i, of uniform density rho, length L, unit vector s.
@@ -69,7 +69,8 @@ Mat6 platform_mass_matrix(const RobotModel& robot, const Mat3& R) {
 //   M_c = rho L (s s^T + P / 3).
 // The cable moves with the tip along s (its full mass) and like a rod pinned at A across s (a
 // third of it: the tip mass of a rod of inertia m L^2 / 3). For a fixed length (Ldot = 0) the
-// transverse part is the tip reaction of a rod rotating about A_i, the check ERRATA asks for.
+// transverse part is the tip reaction of a rod rotating about A_i (the check of docs/MODEL.md
+// §Cable inertia, tested in test_plant.cpp).
 // The paper's -(rho/2) Ldot^2 s term is a momentum flux through A: with t taken as the tension
 // just inside the free span, it belongs to the winch side and does not act on the platform.
 // The platform feels [F_B; E x F_B] = Gamma^T F_B with Gamma = [I, -[E]x] (a_B = Gamma xddot +

@@ -129,7 +129,7 @@ Vec6 RobotModel::gravity_wrench(const Mat3& R_world_platform) const {
 
 RobotParams default_robot_params() {
   RobotParams p;
-  p.name = "KNTU CDRPM (paper Table I, DESIGN.md layout)";
+  p.name = "KNTU CDRPM (paper Table I, docs/MODEL.md layout)";
   for (int i = 0; i < 8; ++i) {
     const Vec3 sign((i & 1) ? 1.0 : -1.0, (i & 2) ? 1.0 : -1.0, (i & 4) ? 1.0 : -1.0);
     p.frame_anchors_m.push_back(sign.cwiseProduct(p.frame_half_extent_m));

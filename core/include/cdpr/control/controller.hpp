@@ -1,4 +1,4 @@
-// The four controllers of paper section III (DESIGN.md, "The four controllers"):
+// The four controllers of paper section III (docs/MODEL.md §Controllers):
 //   joint-only      t = TD(G^) + t_j
 //   workspace-only  t = TD(K_pw e + K_vw edot + G^)
 //   IDC             t = TD(F_w + F_IDC),        F_w = K_pw e + K_vw edot, F_IDC = M^ xddot_d + G^

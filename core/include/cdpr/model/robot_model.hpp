@@ -49,7 +49,8 @@ class RobotModel {
   const Vec3& gravity_m_s2() const { return params_.gravity_m_s2; }
 
   /// Gravity-holding wrench G = -[m g; c x m g] (so that M xddot + H + G = W t + w_d).
-  /// For the DESIGN.md robot (c = 0, g = -9.81 z) this is [0, 0, m g, 0, 0, 0].
+  /// For the default robot (c = 0, g = -9.81 z) this is [0, 0, m g, 0, 0, 0]
+  /// (docs/MODEL.md §Conventions).
   Vec6 gravity_wrench(const Mat3& R_world_platform) const;
 
  private:
@@ -64,8 +65,9 @@ RobotModel load_robot(const std::string& path);
 RobotModel robot_from_json(const nlohmann::json& j, const std::string& source);
 nlohmann::json robot_to_json(const RobotModel& robot);
 
-/// The DESIGN.md default robot built in code (the same numbers as robots/kntu_cdrpm.json);
-/// for tests and benchmarks that must not depend on the working directory.
+/// The robot of docs/MODEL.md §Default robot built in code (the same numbers as
+/// robots/kntu_cdrpm.json), for tests and benchmarks that must not depend on the working
+/// directory.
 RobotParams default_robot_params();
 
 }  // namespace cdpr

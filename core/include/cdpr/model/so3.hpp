@@ -1,4 +1,5 @@
-// Rotation utilities on SO(3): exponential, logarithm, and the pose error of DESIGN.md.
+// Rotation utilities on SO(3): exponential, logarithm, and the pose error of
+// docs/MODEL.md §Conventions.
 #pragma once
 
 #include "cdpr/model/types.hpp"

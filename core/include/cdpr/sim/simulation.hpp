@@ -80,7 +80,7 @@ struct Scenario {
   SimOptions sim;
 };
 
-/// Per DESIGN.md "Metrics": per DOF [x, y, z (m), theta_x, theta_y, theta_z (deg)].
+/// Per docs/MODEL.md §Metrics: per DOF [x, y, z (m), theta_x, theta_y, theta_z (deg)].
 struct Metrics {
   Vec6 rms = Vec6::Zero();                            ///< sqrt((1/T) int e^2 dt)
   Vec6 max = Vec6::Zero();                            ///< max |e|

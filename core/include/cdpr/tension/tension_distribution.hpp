@@ -1,4 +1,4 @@
-// Redundancy resolution (paper III-B, DESIGN.md "Redundancy resolution"): the cable tensions t
+// Redundancy resolution (paper III-B, docs/MODEL.md §Tension distribution): the cable tensions t
 // (m) within [t_min, t_max] whose wrench W t equals a requested wrench F, minimising |t|_2.
 //
 // Every method except Reference is allocation-free (fixed-capacity Eigen types, no std::vector)

@@ -1,4 +1,4 @@
-// Desired platform motions: the paper's helix (DESIGN.md, "The paper's cylindrical path"),
+// Desired platform motions: the paper's helix (docs/MODEL.md §Trajectory),
 // a hold, a rest-to-rest point-to-point move and sampled paths read from CSV.
 //
 // A Trajectory is immutable after construction and may be shared read-only between threads.
@@ -42,7 +42,7 @@ class Trajectory {
   virtual std::string describe() const = 0;
 };
 
-/// The DESIGN.md helix, with its defaults:
+/// The helix of docs/MODEL.md §Trajectory, with its defaults:
 ///   u = clamp(t / T, 0, 1), s = 10u^3 - 15u^4 + 6u^5, theta = 2 pi n s,
 ///   p = p0 + [r (cos theta - 1), r sin theta, h s],  R = Rot(axis, A sin theta) R0.
 struct HelixParams {
@@ -60,7 +60,8 @@ struct HelixParams {
   void validate() const;
 };
 
-/// Time after the end of the motion that a simulation should run on (DESIGN.md: T + 0.5 s).
+/// Time after the end of the motion that a simulation should run on (docs/MODEL.md
+/// §Trajectory: T + 0.5 s).
 inline constexpr double kSettleTime_s = 0.5;
 
 /// Throws ConfigError on invalid parameters (see HelixParams::validate).

@@ -2,6 +2,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "cdpr/dynamics/rigid_body.hpp"
+
 namespace cdpr {
 
 bool parse_cable_model(const std::string& name, CableOptions& out) {
@@ -33,20 +35,15 @@ DynamicsData::DynamicsData(const RobotModel& robot) : kin(robot) {
   Ldot.setZero(robot.num_cables());
 }
 
+namespace {
+// The rigid platform in the world frame at orientation R (rigid_body.hpp).
+RigidBodyInWorld<double> platform_in_world(const RobotModel& robot, const Mat3& R) {
+  return rigid_body_in_world(robot.mass_kg(), robot.com_platform_m(), robot.inertia_kg_m2(), R);
+}
+}  // namespace
+
 Mat6 platform_mass_matrix(const RobotModel& robot, const Mat3& R) {
-  // Rigid body about the reference point G with the centre of mass at c = R c_B:
-  //   f = m (a + w_dot x c + w x (w x c)),
-  //   n_G = I_c w_dot + w x I_c w + c x f,   I_c = R I_B R^T (about the centre of mass).
-  const double m = robot.mass_kg();
-  const Vec3 c = R * robot.com_platform_m();
-  const Mat3 Cx = skew(c);
-  const Mat3 Ic = R * robot.inertia_kg_m2() * R.transpose();
-  Mat6 M;
-  M.topLeftCorner<3, 3>() = m * Mat3::Identity();
-  M.topRightCorner<3, 3>() = -m * Cx;
-  M.bottomLeftCorner<3, 3>() = m * Cx;
-  M.bottomRightCorner<3, 3>() = Ic - m * Cx * Cx;
-  return M;
+  return rigid_body_mass_matrix(platform_in_world(robot, R));
 }
 
 // Cable inertia: a consistent form of paper eq. 6 (see paper/ERRATA.md).
@@ -82,20 +79,14 @@ void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const
 
 void compute_dynamics_given_kinematics(const RobotModel& robot, const CableOptions& cables,
                                        const Pose& pose, const Vec6& twist, DynamicsData& d) {
-  const Mat3& R = pose.R_world_platform;
   const Vec3 v = twist.head<3>();
   const Vec3 w = twist.tail<3>();
-  const double m = robot.mass_kg();
-  const Vec3 c = R * robot.com_platform_m();
-  const Mat3 Ic = R * robot.inertia_kg_m2() * R.transpose();
   const Vec3& g = robot.gravity_m_s2();
 
-  d.M = platform_mass_matrix(robot, R);
-  const Vec3 wxc = w.cross(c);
-  d.H.head<3>() = m * w.cross(wxc);
-  d.H.tail<3>() = w.cross(Ic * w) + m * c.cross(w.cross(wxc));
-  d.G.head<3>() = -m * g;
-  d.G.tail<3>() = -m * c.cross(g);
+  const RigidBodyInWorld<double> body = platform_in_world(robot, pose.R_world_platform);
+  d.M = rigid_body_mass_matrix(body);
+  d.H = rigid_body_bias(body, w);
+  d.G = rigid_body_gravity(body, g);
   d.Ldot.noalias() = d.kin.J * twist;
 
   const double rho = robot.cable_density_kg_per_m();

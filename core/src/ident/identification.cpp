@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cdpr/dynamics/rigid_body.hpp"
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "identification_common.hpp"
@@ -201,13 +202,13 @@ using detail::MatX;
 using detail::VecX;
 
 // Residual of one sample, r = P (M xddot + H + G - W t - w_b), P the whitening matrix.
-// Platform terms: the rigid-body equations of dynamics.cpp (platform_mass_matrix and the H, G of
-// compute_dynamics) with c = R c_B and I_c = R L L^T R^T:
-//   f = m (a + w_dot x c + w x (w x c) - g),   n_G = I_c w_dot + w x I_c w + c x f.
-// Cable terms: linear in rho; `cable_per_rho` is compute_dynamics' cable contribution at rho = 1.
+// Platform terms: rigid_body_wrench (rigid_body.hpp, the same terms as the plant's
+// compute_dynamics) with I_B = L L^T. Cable terms: linear in rho; `cable_per_rho` is
+// compute_dynamics' cable contribution at rho = 1.
 struct DynResidual {
   Mat3 R;
-  Vec3 w, a, alpha, g;
+  Vec3 w, g;
+  Vec6 xddot;
   Vec6 Wt;  // W t (measured tensions through the measured pose's structure matrix)
   Vec6 cable_per_rho;
   Mat6 P;
@@ -224,16 +225,10 @@ struct DynResidual {
     L(2, 0) = chol[3];
     L(2, 1) = chol[4];
     L(2, 2) = exp(chol[5]);
-    const M3 Rt = R.cast<T>();
-    const M3 Ic = Rt * (L * L.transpose()) * Rt.transpose();
-    const V3 cB(com[0], com[1], com[2]);
-    const V3 c = Rt * cB;
-    const V3 wt = w.cast<T>(), at = a.cast<T>(), alt = alpha.cast<T>(), gt = g.cast<T>();
-    const V3 f = mass[0] * (at + alt.cross(c) + wt.cross(wt.cross(c)) - gt);
-    const V3 n = Ic * alt + wt.cross(Ic * wt) + c.cross(f);
-    Eigen::Matrix<T, 6, 1> r;
-    r.template head<3>() = f;
-    r.template tail<3>() = n;
+    const RigidBodyInWorld<T> body = rigid_body_in_world(mass[0], V3(com[0], com[1], com[2]),
+                                                         M3(L * L.transpose()), M3(R.cast<T>()));
+    Eigen::Matrix<T, 6, 1> r = rigid_body_wrench(
+        body, V3(w.cast<T>()), Eigen::Matrix<T, 6, 1>(xddot.cast<T>()), V3(g.cast<T>()));
     for (int k = 0; k < 6; ++k) r[k] += rho[0] * cable_per_rho[k] - Wt[k] - bias[k];
     Eigen::Map<Eigen::Matrix<T, 6, 1>> o(out);
     o = P.cast<T>() * r;
@@ -376,8 +371,7 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
     auto* res = new DynResidual;
     res->R = s.pose.R_world_platform;
     res->w = s.twist.tail<3>();
-    res->a = s.accel.head<3>();
-    res->alpha = s.accel.tail<3>();
+    res->xddot = s.accel;
     res->g = nominal.gravity_m_s2();
     compute_dynamics(unit_robot, massless, s.pose, s.twist, dd);
     const Vec6 rigid = inverse_dynamics(dd, s.accel);

@@ -8,6 +8,7 @@
 
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/kinematics/cable_length.hpp"
 #include "cdpr/kinematics/forward_kinematics.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "identification_common.hpp"
@@ -37,7 +38,7 @@ namespace {
 using detail::MatX;
 using detail::VecX;
 
-// Cable length model (paper eqs. 1-2, kinematics.cpp): reading = |p + R b - a| + d.
+// Reading = L + d with L the cable length model (cable_length.hpp, paper eqs. 1-2).
 // Measured pose: p, R are data.
 struct LengthResidualKnownPose {
   Vec3 p;
@@ -45,9 +46,9 @@ struct LengthResidualKnownPose {
   double L_meas, inv_sigma;
   template <typename T>
   bool operator()(const T* a, const T* b, const T* d, T* r) const {
-    using V3 = Eigen::Matrix<T, 3, 1>;
-    const V3 l = p.cast<T>() + R.cast<T>() * V3(b[0], b[1], b[2]) - V3(a[0], a[1], a[2]);
-    r[0] = (l.norm() + d[0] - L_meas) * inv_sigma;
+    const T L = cable_length(Vec3T<T>(p.cast<T>()), R.cast<T>().eval(), Vec3T<T>(a[0], a[1], a[2]),
+                             Vec3T<T>(b[0], b[1], b[2]));
+    r[0] = (L + d[0] - L_meas) * inv_sigma;
     return true;
   }
 };
@@ -57,10 +58,10 @@ struct LengthResidualFreePose {
   double L_meas, inv_sigma;
   template <typename T>
   bool operator()(const T* p, const T* q, const T* a, const T* b, const T* d, T* r) const {
-    using V3 = Eigen::Matrix<T, 3, 1>;
-    const Eigen::Map<const Eigen::Quaternion<T>> qq(q);
-    const V3 l = V3(p[0], p[1], p[2]) + qq * V3(b[0], b[1], b[2]) - V3(a[0], a[1], a[2]);
-    r[0] = (l.norm() + d[0] - L_meas) * inv_sigma;
+    const Eigen::Map<const Eigen::Quaternion<T>> q_world_platform(q);
+    const T L = cable_length(Vec3T<T>(p[0], p[1], p[2]), q_world_platform,
+                             Vec3T<T>(a[0], a[1], a[2]), Vec3T<T>(b[0], b[1], b[2]));
+    r[0] = (L + d[0] - L_meas) * inv_sigma;
     return true;
   }
 };

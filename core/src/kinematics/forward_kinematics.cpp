@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cdpr/kinematics/cable_length.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/so3.hpp"
 
@@ -99,16 +100,13 @@ struct CableLengthResiduals {
 
   template <typename T>
   bool operator()(const T* p, const T* q, T* residuals) const {
-    using std::sqrt;
-    using V3 = Eigen::Matrix<T, 3, 1>;
-    const Eigen::Map<const V3> p_world(p);
+    const Vec3T<T> p_world(p[0], p[1], p[2]);
     // Eigen order (x, y, z, w), matching ceres::EigenQuaternionManifold. The manifold keeps q
     // unit, which Eigen's quaternion-vector product assumes.
     const Eigen::Map<const Eigen::Quaternion<T>> q_world_platform(q);
     for (int i = 0; i < lengths_m->size(); ++i) {
-      const V3 l =
-          p_world + q_world_platform * b->col(i).template cast<T>() - a->col(i).template cast<T>();
-      residuals[i] = sqrt(l.squaredNorm()) - T((*lengths_m)[i]);
+      const Vec3T<T> a_i = a->col(i).template cast<T>(), b_i = b->col(i).template cast<T>();
+      residuals[i] = cable_length(p_world, q_world_platform, a_i, b_i) - T((*lengths_m)[i]);
     }
     return true;
   }

@@ -1,5 +1,7 @@
 #include "cdpr/kinematics/kinematics.hpp"
 
+#include "cdpr/kinematics/cable_length.hpp"
+
 namespace cdpr {
 
 KinematicsData::KinematicsData(const RobotModel& robot) {
@@ -15,16 +17,16 @@ void inverse_kinematics(const RobotModel& robot, const Pose& pose, KinematicsDat
   const int m = robot.num_cables();
   const Mat3M& a = robot.frame_anchors();
   const Mat3M& b = robot.platform_anchors();
-  d.E.noalias() = pose.R_world_platform * b;
   for (int i = 0; i < m; ++i) {
-    const Vec3 li = pose.p_world + d.E.col(i) - a.col(i);  // paper eq. 1
-    const double Li = li.norm();                           // paper eq. 2
-    const Vec3 si = li / Li;
-    d.l.col(i) = li;
-    d.L[i] = Li;
+    const CableGeometry<double> c =
+        cable_geometry<double>(pose.p_world, pose.R_world_platform, a.col(i), b.col(i));
+    const Vec3 si = c.l / c.L;
+    d.E.col(i) = c.E;
+    d.l.col(i) = c.l;
+    d.L[i] = c.L;
     d.s.col(i) = si;
     d.J.row(i).head<3>() = si.transpose();  // paper eq. 5
-    d.J.row(i).tail<3>() = d.E.col(i).cross(si).transpose();
+    d.J.row(i).tail<3>() = c.E.cross(si).transpose();
   }
 }
 

@@ -25,9 +25,9 @@ struct RigidBodyInWorld {
 };
 
 template <class T>
-inline RigidBodyInWorld<T> rigid_body_in_world(const T& mass, const Eigen::Matrix<T, 3, 1>& com_B,
-                                               const Eigen::Matrix<T, 3, 3>& inertia_B,
-                                               const Eigen::Matrix<T, 3, 3>& R_world_platform) {
+EIGEN_ALWAYS_INLINE RigidBodyInWorld<T> rigid_body_in_world(
+    const T& mass, const Eigen::Matrix<T, 3, 1>& com_B, const Eigen::Matrix<T, 3, 3>& inertia_B,
+    const Eigen::Matrix<T, 3, 3>& R_world_platform) {
   RigidBodyInWorld<T> b;
   b.mass = mass;
   b.c = R_world_platform * com_B;
@@ -77,13 +77,20 @@ inline Eigen::Matrix<T, 6, 1> rigid_body_gravity(const RigidBodyInWorld<T>& b,
 }
 
 /// The wrench about G the platform needs for the acceleration xddot = [a; w_dot] at the angular
-/// velocity w under gravity g: M xddot + H + G.
+/// velocity w under gravity g, M xddot + H + G, evaluated as the Newton-Euler equations above
+/// without forming M: a residual needs the wrench only, and with Jets this costs a fraction of
+/// the 6 x 6 product (tests/test_scalar_templates.cpp checks both forms against each other).
 template <class T>
-inline Eigen::Matrix<T, 6, 1> rigid_body_wrench(const RigidBodyInWorld<T>& b,
-                                                const Eigen::Matrix<T, 3, 1>& w,
-                                                const Eigen::Matrix<T, 6, 1>& xddot,
-                                                const Eigen::Matrix<T, 3, 1>& g) {
-  return rigid_body_mass_matrix(b) * xddot + rigid_body_bias(b, w) + rigid_body_gravity(b, g);
+EIGEN_ALWAYS_INLINE Eigen::Matrix<T, 6, 1> rigid_body_wrench(const RigidBodyInWorld<T>& b,
+                                                             const Eigen::Matrix<T, 3, 1>& w,
+                                                             const Eigen::Matrix<T, 6, 1>& xddot,
+                                                             const Eigen::Matrix<T, 3, 1>& g) {
+  const auto a = xddot.template head<3>();  // views, not copies (a Jet is large)
+  const auto alpha = xddot.template tail<3>();
+  Eigen::Matrix<T, 6, 1> out;
+  out.template head<3>() = b.mass * (a + alpha.cross(b.c) + w.cross(w.cross(b.c)) - g);
+  out.template tail<3>() = b.I * alpha + w.cross(b.I * w) + b.c.cross(out.template head<3>());
+  return out;
 }
 
 }  // namespace cdpr

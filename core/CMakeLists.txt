@@ -40,6 +40,7 @@ endfunction()
 cdpr_builtin_family(controllers control/controllers cdpr/control/controller.hpp ControllerRegistry)
 cdpr_builtin_family(trajectories trajectory/types cdpr/trajectory/trajectory.hpp TrajectoryRegistry)
 cdpr_builtin_family(disturbances dynamics/disturbances cdpr/dynamics/disturbance.hpp DisturbanceRegistry)
+cdpr_builtin_family(cable_models dynamics/cable_models cdpr/dynamics/dynamics.hpp CableModelRegistry)
 cdpr_builtin_family(tension_methods tension/methods cdpr/tension/tension_distribution.hpp
                     TensionMethodRegistry)
 

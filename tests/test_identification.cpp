@@ -12,6 +12,7 @@
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/kinematics/kinematics.hpp"

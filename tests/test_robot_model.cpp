@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/model/robot_model.hpp"
 
 namespace cdpr {

@@ -11,6 +11,7 @@
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/sim/simulation.hpp"
@@ -141,8 +142,7 @@ Action configure(CLI::App& app) {
       ->check(one_of({"dynamics", "calibration", "offsets", "all"}));
   app.add_option("--cable-model", a->cable_model, "cable physics of the fitted model")
       ->type_name("NAME")
-      ->check(
-          parsed_by(parse_cable_model, "massless, inertial, inertial_with_weight or weight_only"));
+      ->check(one_of(cable_model_registry().names()));
   app.add_flag("--bias", a->bias, "also fit a constant wrench bias");
   app.add_flag("--no-density", a->no_density, "keep the cable density at the nominal value");
   app.add_flag("--platform-anchors", a->platform_anchors,

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cli.hpp"

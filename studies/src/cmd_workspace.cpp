@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/model/so3.hpp"

@@ -7,6 +7,7 @@
 #include "cdpr/io/controller_json.hpp"
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/io/options_json.hpp"
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/trajectory_json.hpp"
 
 namespace cdpr {
@@ -106,10 +107,12 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
     const JsonView pv = root.at("plant");
     pv.require_object();
     pv.only_keys({"cable_model", "slack_cables", "disturbance"});
-    if (pv.has("cable_model"))
-      parse_cable_model(
-          pv.choice("cable_model", {"massless", "inertial", "inertial_with_weight", "weight_only"}),
-          sc.plant.cables);
+    if (pv.has("cable_model")) {
+      const std::string name = pv.string("cable_model");
+      if (!parse_cable_model(name, sc.plant.cables))
+        pv.fail_field("cable_model", "expected one of " + cable_model_registry().choices() +
+                                         ", got \"" + name + "\"");
+    }
     sc.plant.slack_cables = pv.boolean_or("slack_cables", true);
     if (pv.has("disturbance")) {
       const JsonView dv = pv.at("disturbance");

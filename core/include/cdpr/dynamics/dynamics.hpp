@@ -10,6 +10,7 @@
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/model/types.hpp"
+#include "cdpr/registry/registry.hpp"
 
 namespace cdpr {
 
@@ -19,8 +20,19 @@ struct CableOptions {
   bool weight = false;   ///< the cables' own weight (the paper neglects it)
 };
 
-/// Parses "massless", "inertial" or "inertial_with_weight"; false if unknown.
+/// Cable-model registry entry: a named combination of the cable physics the plant implements
+/// (core/src/dynamics/cable_models/, one file each). A new combination is one new file; a new
+/// kind of physics (elasticity, sag) is a new term here and in compute_dynamics.
+struct CableModelEntry : EntryInfo {
+  CableOptions physics;
+};
+using CableModelRegistry = Registry<CableModelEntry>;
+/// Built-ins: massless, inertial, inertial_with_weight, weight_only.
+CableModelRegistry& cable_model_registry();
+
+/// The physics of a registered cable model; false (and `out` unchanged) if unknown.
 bool parse_cable_model(const std::string& name, CableOptions& out);
+/// The registered name of a physics combination ("custom" if none has it).
 std::string to_string(const CableOptions& c);
 
 /// Dynamic terms at one state. Scratch sized from the model; reuse it.

@@ -1,13 +1,14 @@
 // The robot description: geometry, inertia and limits. Immutable once built.
 //
 // A RobotModel is shared read-only between threads (Pinocchio's Model/Data split): all
-// per-evaluation scratch lives in the *Data structs of the algorithms.
+// per-evaluation scratch lives in the *Data structs of the algorithms. No JSON here: the robot
+// file is read by cdpr/io/robot_json.hpp.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "cdpr/model/errors.hpp"
 #include "cdpr/model/types.hpp"
 
 namespace cdpr {
@@ -58,12 +59,6 @@ class RobotModel {
   int m_ = 0;
   Mat3M a_, b_;
 };
-
-/// Loads and validates a robot JSON file (see robots/kntu_cdrpm.json for the schema).
-RobotModel load_robot(const std::string& path);
-/// Same from an already-parsed document; `source` names it in error messages.
-RobotModel robot_from_json(const nlohmann::json& j, const std::string& source);
-nlohmann::json robot_to_json(const RobotModel& robot);
 
 /// The robot of docs/MODEL.md §Default robot built in code (the same numbers as
 /// robots/kntu_cdrpm.json), for tests and benchmarks that must not depend on the working

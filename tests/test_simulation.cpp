@@ -226,7 +226,7 @@ TEST(Simulation, DivergenceIsReported) {
     if (r.status == RunStatus::Diverged) {
       EXPECT_GT(r.t_diverged_s, 0.0);
       EXPECT_LE(r.t_diverged_s, 1.0);
-      EXPECT_FALSE(r.diverged_reason.empty());
+      EXPECT_NE(r.diverged_reason, DivergenceReason::None);
     } else {
       EXPECT_LE(r.metrics.max_position_m, sc.sim.diverge_position_m);
       EXPECT_TRUE(std::isfinite(r.metrics.rms_position_m));
@@ -239,7 +239,8 @@ TEST(Simulation, DivergenceIsReported) {
   const SimResult r = simulate(sc);
   EXPECT_EQ(r.status, RunStatus::Diverged);
   EXPECT_EQ(r.t_diverged_s, 0.0);
-  EXPECT_EQ(r.diverged_reason, "position error above bound");
+  EXPECT_EQ(r.diverged_reason, DivergenceReason::PositionBound);
+  EXPECT_STREQ(to_string(r.diverged_reason), "position error above bound");
 }
 
 TEST(Scenario, BadFieldsNameTheFieldAndExpectation) {

@@ -45,7 +45,7 @@ nlohmann::json metrics_to_json(const SimResult& r) {
   j["status"] = to_string(r.status);
   if (r.status == RunStatus::Diverged) {
     j["t_diverged_s"] = r.t_diverged_s;
-    j["diverged_reason"] = r.diverged_reason;
+    j["diverged_reason"] = to_string(r.diverged_reason);
   }
   j["rms"] = v6(M.rms);
   j["max"] = v6(M.max);

@@ -1,7 +1,37 @@
 #include "cdpr/sim/result.hpp"
 
+#include <cstdio>
+
 namespace cdpr {
 
 const char* to_string(RunStatus s) { return s == RunStatus::Ok ? "ok" : "diverged"; }
+
+const char* to_string(DivergenceReason r) {
+  switch (r) {
+    case DivergenceReason::None:
+      return "";
+    case DivergenceReason::NonFiniteState:
+      return "non-finite state";
+    case DivergenceReason::PositionBound:
+      return "position error above bound";
+    case DivergenceReason::RotationBound:
+      return "rotation error above bound";
+  }
+  return "?";
+}
+
+std::string SimResult::report() const {
+  char buf[256];
+  if (status == RunStatus::Diverged)
+    std::snprintf(buf, sizeof buf, "diverged at t = %.4g s (%s) after %ld steps", t_diverged_s,
+                  to_string(diverged_reason), steps);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "ok: %ld steps, max |e_p| = %.3e m, max |e_R| = %.3e deg, tensions [%.2f, "
+                  "%.2f] N",
+                  steps, metrics.max_position_m, metrics.max_rotation_deg, metrics.min_tension_N,
+                  metrics.max_tension_N);
+  return buf;
+}
 
 }  // namespace cdpr

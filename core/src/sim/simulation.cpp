@@ -195,9 +195,10 @@ SimResult simulate(const Scenario& sc) {
         ep > o.diverge_position_m || er > o.diverge_rotation_rad) {
       r.status = RunStatus::Diverged;
       r.t_diverged_s = t;
-      r.diverged_reason = !x_prev.allFinite() || !std::isfinite(ep) ? "non-finite state"
-                          : ep > o.diverge_position_m               ? "position error above bound"
-                                                                    : "rotation error above bound";
+      r.diverged_reason = !x_prev.allFinite() || !std::isfinite(ep)
+                              ? DivergenceReason::NonFiniteState
+                          : ep > o.diverge_position_m ? DivergenceReason::PositionBound
+                                                      : DivergenceReason::RotationBound;
       break;
     }
     if (o.progress && (k & 1023) == 0 && std::chrono::steady_clock::now() > next_progress) {

@@ -23,6 +23,11 @@ struct Metrics {
 enum class RunStatus { Ok, Diverged };
 const char* to_string(RunStatus s);
 
+/// Why a run was stopped (None while it runs or when it finished).
+enum class DivergenceReason { None, NonFiniteState, PositionBound, RotationBound };
+/// "non-finite state", "position error above bound", "rotation error above bound", "".
+const char* to_string(DivergenceReason r);
+
 struct LogRow {
   double t_s;
   Pose desired, actual;
@@ -35,11 +40,14 @@ struct LogRow {
 struct SimResult {
   RunStatus status = RunStatus::Ok;
   double t_diverged_s = -1.0;
-  std::string diverged_reason;
+  DivergenceReason diverged_reason = DivergenceReason::None;
   Metrics metrics;
   std::vector<LogRow> log;
   long steps = 0;
   double wall_s = 0.0;
+
+  /// One line in the style of Ceres' Summary::BriefReport(): status, why, when, main errors.
+  std::string report() const;
 };
 
 }  // namespace cdpr

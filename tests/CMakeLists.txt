@@ -16,3 +16,6 @@ endforeach()
 # The plot scripts, on a small synthetic study (Debian's system Python has matplotlib).
 add_test(NAME plots COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py)
 set_tests_properties(plots PROPERTIES TIMEOUT 900)
+
+# Every result figure README.md quotes, against the committed files in results/ (no build needed).
+add_test(NAME readme COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_numbers.py)

@@ -1,0 +1,548 @@
+#!/usr/bin/python3
+"""Every result figure README.md quotes, checked against the committed files (CTest "readme").
+
+    /usr/bin/python3 tests/readme/test_readme_numbers.py
+
+Each check finds its README sentence with a regex anchored on the sentence's words (a reworded
+sentence fails loudly instead of being skipped), reads the figure's source under results/ (or
+studies/CLUSTER.md, docs/MODEL.md where the README points there), and compares at the README's
+printed precision: "0.30 µm" must equal the source value rounded to 2 significant digits, in
+µm. Timings are compared with the committed record results/benchmarks.md, never re-measured.
+A coverage pass then fails on any number in the results sections of README.md that no check
+read, so a new figure cannot be added without a check.
+Exits non-zero on failure, printing README line, quoted value, source file and value found.
+"""
+
+import csv
+import json
+import math
+import os
+import re
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+RESULTS = os.path.join(REPO, "results")
+README_PATH = os.path.join(REPO, "README.md")
+with open(README_PATH, encoding="utf-8") as f:
+    README = f.read()
+
+failures = []
+checked = []  # (line, quoted, source)
+spans = []  # README character spans read by some check
+
+
+def line_of(pos):
+    return README.count("\n", 0, pos) + 1
+
+
+def find(pattern, what):
+    """The README match of pattern (whitespace in pattern matches any run of whitespace)."""
+    rx = re.sub(r"(\\ |\s)+", r"\\s+", pattern)
+    m = re.search(rx, README)
+    if m is None:
+        failures.append(f"README.md: sentence not found ({what}); pattern: {pattern}")
+        return None
+    spans.append(m.span())
+    return m
+
+
+def sig_digits(quoted):
+    """Significant digits printed in a quoted number; trailing zeros of an integer are not."""
+    mant = re.split(r"[eE]", quoted)[0].lstrip("+-")
+    if "." in mant:
+        digits = mant.replace(".", "").lstrip("0")
+        return max(len(digits), 1)
+    return max(len(mant.rstrip("0")), 1) if mant.strip("0") else 1
+
+
+def rounded(x, n):
+    return float(f"{x:.{n - 1}e}") if x != 0 else 0.0
+
+
+def check(m, group, value, source, scale=1.0, what=""):
+    """README number in group `group` of match m equals value*scale at its printed precision."""
+    if m is None:
+        return
+    quoted = m.group(group)
+    where = f"README.md:{line_of(m.start(group))}"
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        failures.append(f"{where}: {quoted} ({what}): no value in {source}")
+        return
+    v = value * scale
+    n = sig_digits(quoted)
+    if rounded(float(quoted), n) != rounded(v, n):
+        failures.append(
+            f"{where}: README quotes {quoted} ({what}); {source} gives {v:.6g} "
+            f"(= {rounded(v, n):g} at {n} significant digits)"
+        )
+    else:
+        checked.append((where, quoted, what, source))
+
+
+def check_true(m, cond, source, what):
+    if m is None:
+        return
+    where = f"README.md:{line_of(m.start())}"
+    if not cond:
+        failures.append(f"{where}: README states {what!r}; {source} disagrees")
+    else:
+        checked.append((where, "-", what, source))
+
+
+def rel(path):
+    return os.path.relpath(path, REPO)
+
+
+def read_norms(folder):
+    """{(group, controller, norm): row} of results/<folder>/norms.csv."""
+    path = os.path.join(RESULTS, folder, "norms.csv")
+    with open(path, newline="", encoding="utf-8") as f:
+        return {(r["group"], r["controller"], r["norm"]): r for r in csv.DictReader(f)}, rel(path)
+
+
+def fl(row, col):
+    return float(row[col])
+
+
+def read_text(*parts):
+    path = os.path.join(REPO, *parts)
+    with open(path, encoding="utf-8") as f:
+        return f.read(), rel(path)
+
+
+def source_number(text, pattern, source, what):
+    """A number captured by pattern in a source text (named group v), or a failure."""
+    m = re.search(re.sub(r"(\\ |\s)+", r"\\s+", pattern), text)
+    if m is None:
+        failures.append(f"{source}: no match for {what}; pattern: {pattern}")
+        return None
+    return float(m.group("v"))
+
+
+NUM = r"([0-9]+(?:\.[0-9]+)?(?:e-?[0-9]+)?)"
+
+# ---------------------------------------------------------------- the paper study
+paper, PAPER_NORMS = read_norms("paper")
+with open(os.path.join(RESULTS, "paper", "claims.json"), encoding="utf-8") as f:
+    claims = {c["claim"]: c for c in json.load(f)}
+CLAIMS = "results/paper/claims.json"
+report, PAPER_REPORT = read_text("results", "paper", "REPORT.md")
+
+
+def claim_paper_value(claim, pattern):
+    c = claims.get(claim)
+    if c is None:
+        failures.append(f"{CLAIMS}: no claim {claim!r}")
+        return None
+    m = re.search(pattern, c["paper"])
+    if m is None:
+        failures.append(f"{CLAIMS}: claim {claim!r}: paper value {c['paper']!r} unparsed")
+        return None
+    return float(m.group(1))
+
+
+# The paper's bounds, as the claims table states them (µm and deg).
+BOUND_P_UM = claim_paper_value("integrated: position error < 4 µm", r"<\s*([0-9.e+-]+)\s*µm")
+BOUND_R_DEG = claim_paper_value("integrated: orientation error < 4e-5 deg", r"<\s*([0-9.e+-]+)\s*deg")
+BOUND_P = None if BOUND_P_UM is None else BOUND_P_UM * 1e-6
+
+base_int2 = paper.get(("base", "integrated", "2"))
+base_int = paper.get(("base", "integrated", "inf"))
+base_idc2 = paper.get(("base", "idc", "2"))
+base_idc = paper.get(("base", "idc", "inf"))
+base_joint = paper.get(("base", "joint", "inf"))
+
+m = find(rf"On the default scenario \(the helix of\s+`docs/MODEL.md` §Trajectory, T = {NUM} s,",
+         "default scenario")
+check(m, 1, source_number(report, rf"one turn in T = (?P<v>{NUM}) s", PAPER_REPORT, "T"),
+      PAPER_REPORT, what="default helix duration, s")
+
+m = find(
+    rf"\*\*Holds:\*\* the integrated controller stays below {NUM} µm \({NUM} µm\) and {NUM} deg "
+    rf"\({NUM} deg\);",
+    "integrated controller bounds",
+)
+check(m, 1, BOUND_P_UM, CLAIMS, what="paper's position bound, µm")
+check(m, 2, fl(base_int, "position_m"), PAPER_NORMS, 1e6, "integrated position ∞-norm, µm")
+check(m, 3, BOUND_R_DEG, CLAIMS, what="paper's orientation bound, deg")
+check(m, 4, fl(base_int, "rotation_deg"), PAPER_NORMS, 1.0, "integrated rotation ∞-norm, deg")
+
+m = find(rf"it is {NUM} % below IDC in position, in both norms;", "integrated vs IDC, position")
+check(m, 1, 100 * (1 - fl(base_int2, "position_m") / fl(base_idc2, "position_m")), PAPER_NORMS,
+      what="position 2-norm reduction vs IDC, %")
+check(m, 1, 100 * (1 - fl(base_int, "position_m") / fl(base_idc, "position_m")), PAPER_NORMS,
+      what="position ∞-norm reduction vs IDC, %")
+
+m = find(rf"the tensions stay positive \(lowest {NUM} N: the joint term takes them a little below "
+         rf"t_min = {NUM} N,", "lowest tension")
+check(m, 1, fl(base_int, "min_tension_N"), PAPER_NORMS, what="integrated lowest tension, N")
+tmin = claims.get("tensions always positive (integrated)", {}).get("basis", "")
+tm = re.search(r"t_min itself is ([0-9.]+) N", tmin)
+check(m, 2, float(tm.group(1)) if tm else None, CLAIMS, what="t_min, N")
+
+m = find(rf"\*\*Does not hold:\*\* the {NUM} % improvement in \*orientation\* \(integrated vs IDC: "
+         rf"{NUM} % worse in the 2-norm, {NUM} % better in the ∞-norm\)", "orientation verdict")
+check(m, 1, claim_paper_value("integrated 80% below IDC: rotation 2-norm", r">=\s*([0-9.]+)%"),
+      CLAIMS, what="paper's claimed improvement, %")
+check(m, 2, 100 * (fl(base_int2, "rotation_deg") / fl(base_idc2, "rotation_deg") - 1), PAPER_NORMS,
+      what="rotation 2-norm, integrated worse than IDC by, %")
+check(m, 3, 100 * (1 - fl(base_int, "rotation_deg") / fl(base_idc, "rotation_deg")), PAPER_NORMS,
+      what="rotation ∞-norm, integrated better than IDC by, %")
+for claim in ("integrated 80% below IDC: rotation 2-norm", "integrated 80% below IDC: rotation ∞-norm"):
+    check_true(m, claims.get(claim, {}).get("verdict") == "does not hold", CLAIMS,
+               f"{claim}: does not hold")
+
+# Typed into the study spec's notes (studies/paper.json), shown in REPORT.md: checked as text.
+m = find(rf"J\^T K_pj J is {NUM} to {NUM} times K_pw in translation but only {NUM} to {NUM} times "
+         rf"K_pw in rotation", "stiffness ratios")
+kp = re.search(r"([0-9.]+) to ([0-9.]+) times K_pw\) but small in rotation .*?([0-9.]+) to "
+               r"([0-9.]+) times K_pw\)", report)
+for i in range(4):
+    check(m, i + 1, float(kp.group(i + 1)) if kp else None, PAPER_REPORT,
+          what="stiffness ratio J^T K_pj J / K_pw (REPORT.md notes)")
+
+m = find(rf"\*\*Not reproduced:\*\* the joint-space PD error of {NUM} mm that the paper cites from "
+         rf"earlier work; our joint-only controller reaches {NUM} µm and {NUM} deg on this path",
+         "joint-space PD")
+check(m, 1, claim_paper_value("joint-space PD: about 1.5 mm (cited from [26])", r"([0-9.e+-]+)\s*m"),
+      CLAIMS, 1e3, "paper's joint-space PD error, mm")
+check(m, 2, fl(base_joint, "position_m"), PAPER_NORMS, 1e6, "joint position ∞-norm, µm")
+check(m, 3, fl(base_joint, "rotation_deg"), PAPER_NORMS, 1.0, "joint rotation ∞-norm, deg")
+
+# ---------------------------------------------------------------- sensitivity studies
+dur, DUR = read_norms("sensitivity_duration")
+
+
+def dur_row(T, r, ctrl="integrated", norm="inf"):
+    return dur.get((f"trajectory.duration_s = {T}, trajectory.radius_m = {r}", ctrl, norm))
+
+
+m = find(rf"timing \(unstated in the paper\): T = {NUM} s with r = {NUM} m gives {NUM} µm and {NUM} "
+         rf"deg,\s+over both bounds; from T = {NUM} s on, position holds at every radius tried;",
+         "timing sensitivity")
+if m:
+    row = dur_row(m.group(1), m.group(2))
+    check(m, 3, fl(row, "position_m") if row else None, DUR, 1e6, "integrated position ∞-norm, µm")
+    check(m, 4, fl(row, "rotation_deg") if row else None, DUR, 1.0, "integrated rotation ∞-norm, deg")
+    check_true(m, row is not None and fl(row, "position_m") > BOUND_P
+               and fl(row, "rotation_deg") > BOUND_R_DEG, DUR, "over both bounds")
+    t_from = float(m.group(5))
+    ints = [(float(re.search(r"duration_s = ([0-9.]+)", g).group(1)), fl(r_, "position_m"))
+            for (g, c, n), r_ in dur.items() if c == "integrated" and n == "inf"]
+    check_true(m, all(p < BOUND_P for T, p in ints if T >= t_from)
+               and any(p >= BOUND_P for T, p in ints if T < t_from), DUR,
+               f"position holds at every radius from T = {m.group(5)} s on (and not below)")
+
+cab, CAB = read_norms("sensitivity_cable_model")
+m = find(rf"cable weight \(the paper neglects it\): {NUM} µm and {NUM} deg, both bounds fail;",
+         "cable weight")
+row = cab.get(("plant.cable_model = inertial_with_weight", "integrated", "inf"))
+check(m, 1, fl(row, "position_m"), CAB, 1e6, "integrated position ∞-norm with weight, µm")
+check(m, 2, fl(row, "rotation_deg"), CAB, 1.0, "integrated rotation ∞-norm with weight, deg")
+check_true(m, fl(row, "position_m") > BOUND_P and fl(row, "rotation_deg") > BOUND_R_DEG, CAB,
+           "both bounds fail")
+
+mass, MASS = read_norms("sensitivity_mass_mismatch")
+m = find(rf"±{NUM} % mass error in the controller's model: {NUM} µm and {NUM} deg, though still "
+         rf"{NUM} to {NUM} % below IDC in position;", "mass mismatch")
+if m:
+    pct = float(m.group(1))
+    scales = [f"{1 - pct / 100:g}", f"{1 + pct / 100:g}"]
+    reductions = []
+    for s in scales:
+        g = f"controller.model.mass_scale = {s}"
+        ri = mass.get((g, "integrated", "inf"))
+        if ri is None:
+            failures.append(f"{MASS}: no group {g!r}")
+            continue
+        check(m, 2, fl(ri, "position_m"), MASS, 1e6, f"integrated position ∞-norm, scale {s}, µm")
+        check(m, 3, fl(ri, "rotation_deg"), MASS, 1.0, f"integrated rotation ∞-norm, scale {s}, deg")
+        for norm in ("2", "inf"):
+            reductions.append(100 * (1 - fl(mass[(g, "integrated", norm)], "position_m")
+                                     / fl(mass[(g, "idc", norm)], "position_m")))
+    if reductions:
+        check(m, 4, min(reductions), MASS, what="least position reduction vs IDC, both norms, %")
+        check(m, 5, max(reductions), MASS, what="largest position reduction vs IDC, both norms, %")
+
+dist, DIST = read_norms("sensitivity_disturbance")
+
+
+def dist_row(f_n, ctrl="integrated"):
+    a = f"{f_n:g}"
+    t = f"{f_n / 10:g}"
+    g = f"plant.disturbance.amplitude = [{a};{a};{a};{t};{t};{t}], plant.disturbance.type = random"
+    return dist.get((g, ctrl, "inf"))
+
+
+m = find(rf"disturbances: a {NUM} N RMS random force already gives {NUM} µm and {NUM} deg; at {NUM} N "
+         rf"the\s+integrated controller commands negative tensions;", "disturbances")
+if m:
+    row = dist_row(float(m.group(1)))
+    check(m, 2, fl(row, "position_m") if row else None, DIST, 1e6, "integrated position ∞-norm, µm")
+    check(m, 3, fl(row, "rotation_deg") if row else None, DIST, 1.0, "integrated rotation ∞-norm, deg")
+    row10 = dist_row(float(m.group(4)))
+    check_true(m, row10 is not None and fl(row10, "min_tension_N") < 0, DIST,
+               f"negative commanded tension at {m.group(4)} N")
+    smaller = [dist_row(a) for a in (0.01, 0.1, 1.0) if a < float(m.group(4))]
+    check_true(m, all(r_ is not None and fl(r_, "min_tension_N") > 0 for r_ in smaller), DIST,
+               f"negative tensions first at {m.group(4)} N")
+
+POSES_RUNS = "results/sensitivity_poses/runs.csv"
+with open(os.path.join(REPO, POSES_RUNS), newline="", encoding="utf-8") as f:
+    poses = list(csv.DictReader(f))
+poses_report, POSES_REPORT = read_text("results", "sensitivity_poses", "REPORT.md")
+m = find(rf"{NUM} seeded workspace poses \(r = h = {NUM} m, T = {NUM} s\): both bounds hold at {NUM} "
+         rf"of them, and\s+{NUM} integrated runs \({NUM} IDC, {NUM} workspace\) diverge",
+         "workspace poses")
+if m:
+    check(m, 1, float(len({r_["trajectory.p0_m"] for r_ in poses})), POSES_RUNS,
+          what="distinct start poses")
+    check(m, 2, source_number(poses_report, rf"r = h = (?P<v>{NUM}) m", POSES_REPORT, "r = h"),
+          POSES_REPORT, what="helix radius and rise, m")
+    check(m, 3, source_number(poses_report, rf"T = (?P<v>{NUM}) s", POSES_REPORT, "T"),
+          POSES_REPORT, what="helix duration, s")
+    holds = [r_ for r_ in poses if r_["controller"] == "integrated" and r_["status"] == "ok"
+             and float(r_["max_position_m"]) < BOUND_P and float(r_["max_rotation_deg"]) < BOUND_R_DEG]
+    check(m, 4, float(len(holds)), POSES_RUNS, what="poses where both bounds hold (integrated)")
+    for grp, ctrl in ((5, "integrated"), (6, "idc"), (7, "workspace")):
+        n = sum(1 for r_ in poses if r_["controller"] == ctrl and r_["status"] == "diverged")
+        check(m, grp, float(n), POSES_RUNS, what=f"diverged {ctrl} runs")
+
+rate, RATE = read_norms("sensitivity_rate")
+rates = {}
+for (g, c, n), r_ in rate.items():
+    mr = re.search(r"mode = (\w+), simulator.control.rate_hz = ([0-9]+)", g)
+    if n == "inf" and mr:
+        rates.setdefault(c, {})[(mr.group(1), float(mr.group(2)))] = r_
+
+
+def lowest_stable(ctrl):
+    """Lowest sampled rate from which every higher sampled rate stays stable."""
+    sampled = sorted((hz, r_) for (mode, hz), r_ in rates.get(ctrl, {}).items() if mode == "sampled")
+    low = None
+    for hz, r_ in reversed(sampled):
+        if r_["status"] != "ok":
+            break
+        low = hz
+    return low
+
+
+m = find(rf"sampled control at the paper's gains needs >= {NUM} kHz \(joint, workspace, IDC\) and\s+"
+         rf">= {NUM} kHz \(integrated\) to stay stable, {NUM} kHz for the integrated accuracy of "
+         rf"continuous\s+control", "control rate")
+for ctrl in ("joint", "workspace", "idc"):
+    low = lowest_stable(ctrl)
+    check(m, 1, low / 1e3 if low else None, RATE, what=f"lowest stable rate, {ctrl}, kHz")
+low = lowest_stable("integrated")
+check(m, 2, low / 1e3 if low else None, RATE, what="lowest stable rate, integrated, kHz")
+if m:
+    cont = [r_ for (mode, hz), r_ in rates.get("integrated", {}).items() if mode == "continuous"]
+    acc = None
+    if cont:
+        n = 2  # "the accuracy of continuous control": its position ∞-norm to 2 significant digits
+        ref = rounded(fl(cont[0], "position_m"), n)
+        for hz, r_ in sorted(((hz, r_) for (mode, hz), r_ in rates["integrated"].items()
+                              if mode == "sampled"), reverse=True):
+            if r_["status"] != "ok" or rounded(fl(r_, "position_m"), n) != ref:
+                break
+            acc = hz
+    check(m, 3, acc / 1e3 if acc else None, RATE,
+          what="lowest rate with the continuous position ∞-norm (2 digits), integrated, kHz")
+
+# ---------------------------------------------------------------- identification
+ident, IDENT = read_norms(os.path.join("identification", "study"))
+true_g = "controller.model = {}"
+nom_g = 'controller.model = {"robot":"robots/kntu_cdrpm.json"}'
+m = find(rf"track as well as with the true model, against {NUM}x \(IDC\) and {NUM}x \(integrated\) "
+         rf"larger position\s+errors with the datasheet model", "identification")
+for grp, ctrl in ((1, "idc"), (2, "integrated")):
+    t_, n_ = ident.get((true_g, ctrl, "2")), ident.get((nom_g, ctrl, "2"))
+    check(m, grp, fl(n_, "position_m") / fl(t_, "position_m") if t_ and n_ else None, IDENT,
+          what=f"{ctrl} position 2-norm, datasheet / true model")
+if m:
+    for ctrl in ("idc", "integrated"):
+        t_ = ident.get((true_g, ctrl, "2"))
+        i_ = [r_ for (g, c, n), r_ in ident.items() if "identified" in g and c == ctrl and n == "2"]
+        check_true(m, t_ is not None and len(i_) == 1
+                   and rounded(fl(i_[0], "position_m"), 3) == rounded(fl(t_, "position_m"), 3),
+                   IDENT, f"identified model tracks as well as the true one ({ctrl}, 3 digits)")
+
+# ---------------------------------------------------------------- benchmarks
+BENCH = "results/benchmarks.md"
+bench = {}
+with open(os.path.join(REPO, BENCH), encoding="utf-8") as f:
+    for ln in f:
+        cells = [c.strip() for c in ln.strip().strip("|").split("|")]
+        if len(cells) == 5 and cells[0].startswith("bench_"):
+            def secs(cell):
+                v, unit = cell.split()
+                return float(v) * {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[unit]
+            counters = dict(re.findall(r"(\w+) = ([0-9.e+-]+)", cells[4]))
+            bench[cells[1]] = {"real": secs(cells[2]), "cpu": secs(cells[3]),
+                               **{k: float(v) for k, v in counters.items()}}
+
+
+bench_text, _ = read_text("results", "benchmarks.md")
+thr, THR = read_text("results", "throughput", "README.md")
+m = find(rf"\(medians of {NUM} repetitions, with the machine and commit\)\. Targets from the issues, "
+         rf"measured on\s+this {NUM}-core machine \(AMD EPYC, {NUM} GHz\), CPU time:", "bench machine")
+check(m, 1, source_number(bench_text, rf"Google Benchmark, (?P<v>{NUM}) repetitions", BENCH, "reps"),
+      BENCH, what="repetitions")
+check(m, 2, source_number(bench_text, rf"on (?P<v>{NUM}) cores of AMD EPYC", BENCH, "cores"), BENCH,
+      what="cores")
+check(m, 3, source_number(thr, rf"\(AMD EPYC, (?P<v>{NUM}) GHz\)", THR, "clock"), THR,
+      what="clock, GHz")
+
+
+def b(name, col="cpu"):
+    if name not in bench or col not in bench[name]:
+        failures.append(f"{BENCH}: no {col} for benchmark {name}")
+        return None
+    return bench[name][col]
+
+
+def row(label, measured, verdict):
+    """A README table row: | label | target | measured | verdict |."""
+    return find(rf"\| {label} \| [^|]* \| {measured} \| {verdict} \|", label)
+
+
+def met(m, value, target_s, source, verdict):
+    """The README's target cell is target_s, and the verdict word agrees (<= target is met)."""
+    if m is None or value is None:
+        return
+    cell = m.group(0).split("|")[2].strip()
+    tm = re.fullmatch(r"<= ([0-9.]+) (ns|us|s)", cell)
+    unit = {"ns": 1e-9, "us": 1e-6, "s": 1.0}
+    if tm is None or rounded(float(tm.group(1)) * unit[tm.group(2)], 6) != rounded(target_s, 6):
+        failures.append(f"README.md:{line_of(m.start())}: target {cell!r}, the test expects {target_s:g} s")
+        return
+    check_true(m, (value <= target_s) == (verdict == "met"), source, f"verdict {verdict!r} for target {cell}")
+
+
+NS, US, MS = 1e-9, 1e-6, 1e-3
+m = row(r"inverse kinematics \+ Jacobian", rf"{NUM} ns", "met")
+check(m, 1, b("BM_InverseKinematicsAndJacobian"), BENCH, 1e9, "IK + Jacobian, ns")
+met(m, b("BM_InverseKinematicsAndJacobian"), 100 * NS, BENCH, "met")
+m = row("plant derivative, inertial cables", rf"{NUM} ns", r"\*\*missed\*\*")
+check(m, 1, b("BM_PlantDerivativeInertial"), BENCH, 1e9, "plant derivative, ns")
+met(m, b("BM_PlantDerivativeInertial"), 300 * NS, BENCH, "missed")
+m = row(r"Ceres forward kinematics \(cold / warm start\)", rf"{NUM} / {NUM} us", "reported")
+check(m, 1, b("BM_ForwardKinematics<forward_kinematics>/warm:0"), BENCH, 1e6, "Ceres FK cold, us")
+check(m, 2, b("BM_ForwardKinematics<forward_kinematics>/warm:1"), BENCH, 1e6, "Ceres FK warm, us")
+m = row(r"Eigen LM forward kinematics \(cold / warm\)", rf"{NUM} / {NUM} us", "met")
+check(m, 1, b("BM_ForwardKinematics<forward_kinematics_lm>/warm:0"), BENCH, 1e6, "LM FK cold, us")
+check(m, 2, b("BM_ForwardKinematics<forward_kinematics_lm>/warm:1"), BENCH, 1e6, "LM FK warm, us")
+met(m, b("BM_ForwardKinematics<forward_kinematics_lm>/warm:0"), 5 * US, BENCH, "met")
+exact = b("BM_Distribute/exact")
+m = row("exact tension distribution", rf"{NUM} us", rf"\*\*missed\*\* \(by {NUM} %\)")
+check(m, 1, exact, BENCH, 1e6, "exact tension distribution, us")
+check(m, 2, 100 * (exact / (0.5 * US) - 1), BENCH, what="over the 0.5 us target by, %")
+met(m, exact, 0.5 * US, BENCH, "missed")
+ref = b("BM_Distribute/reference")
+m = row("exact vs Ceres reference", rf"{NUM}x \({NUM} us\)", "met")
+check(m, 1, ref / exact, BENCH, what="reference / exact")
+check(m, 2, ref, BENCH, 1e6, "Ceres reference, us")
+check_true(m, ref / exact >= 20, BENCH, ">= 20x faster: met")
+m = row("exact vs closed forms", rf"{NUM} ns \(closed form, finds {NUM} %\), {NUM} ns \(improved\)",
+        r"\*\*slower than the plain closed form\*\*")
+check(m, 1, b("BM_Distribute/closed_form"), BENCH, 1e9, "closed form, ns")
+check(m, 2, b("BM_Distribute/closed_form", "found"), BENCH, 100, "closed form finds, %")
+check(m, 3, b("BM_Distribute/improved_closed_form"), BENCH, 1e9, "improved closed form, ns")
+check_true(m, b("BM_Distribute/closed_form") < exact < b("BM_Distribute/improved_closed_form"),
+           BENCH, "exact slower than the plain closed form, faster than the improved one")
+m = row("integrated control step", rf"{NUM} us", "met")
+check(m, 1, b("BM_ControlStep/integrated"), BENCH, 1e6, "integrated control step, us")
+met(m, b("BM_ControlStep/integrated"), 1 * US, BENCH, "met")
+m = row("RK4 step, continuous integrated control", rf"{NUM} us", r"\*\*missed\*\*")
+check(m, 1, b("BM_Rk4StepIntegrated"), BENCH, 1e6, "RK4 step, us")
+met(m, b("BM_Rk4StepIntegrated"), 4 * US, BENCH, "missed")
+m = row(r"paper helix, 4.5 s at h = 5e-5 s", rf"{NUM} s", "met")
+check(m, 1, b("BM_PaperHelixRun/iterations:1"), BENCH, 1.0, "paper helix run, s")
+met(m, b("BM_PaperHelixRun/iterations:1"), 1.0, BENCH, "met")
+# The identification benchmarks are timed in real time (".../real_time").
+m = row(r"dynamic identification, 1k / 10k / 100k samples, 1 thread, wall time",
+        rf"{NUM} / {NUM} / {NUM} s", "")
+for grp, n in ((1, 1000), (2, 10000), (3, 100000)):
+    check(m, grp, b(f"BM_IdentifyDynamics/{n}/1/real_time", "real"), BENCH, 1.0,
+          f"identification, {n} samples, 1 thread, s")
+m = row("same, 2 threads", rf"{NUM} / {NUM} / {NUM} s \({NUM} iterations instead of {NUM}\)", "")
+for grp, n in ((1, 1000), (2, 10000), (3, 100000)):
+    check(m, grp, b(f"BM_IdentifyDynamics/{n}/2/real_time", "real"), BENCH, 1.0,
+          f"identification, {n} samples, 2 threads, s")
+check(m, 4, b("BM_IdentifyDynamics/100000/2/real_time", "ceres_iterations"), BENCH,
+      what="Ceres iterations, 100k, 2 threads")
+check(m, 5, b("BM_IdentifyDynamics/100000/1/real_time", "ceres_iterations"), BENCH,
+      what="Ceres iterations, 100k, 1 thread")
+
+# ---------------------------------------------------------------- study runner
+
+
+def thr_wall(study, threads):
+    rx = rf"\| `studies/{study}.json`[^|]*\|[^|]*\| {threads} \| (?P<v>{NUM}) s \|"
+    if study == "throughput_200" and threads == 2:
+        rx = rf"\| same \| [^|]*--threads 2` \| 2 \| (?P<v>{NUM}) s \|"
+    return source_number(thr, rx, THR, f"wall time of {study}, {threads} threads")
+
+
+m = row(r"paper study \(4 controllers, default helix\), 2 threads", rf"{NUM} s", "met")
+check(m, 1, thr_wall("paper", 2), THR, 1.0, "paper study wall time, s")
+check_true(m, (thr_wall("paper", 2) or 1e9) <= 10, THR, "<= 10 s: met")
+m = row("1000 runs of the default scenario, 2 threads", rf"{NUM} min", rf"\*\*missed\*\* by {NUM} %")
+w1000 = thr_wall("throughput", 2)
+check(m, 1, w1000 / 60 if w1000 else None, THR, what="1000 runs, min")
+check(m, 2, 100 * (w1000 / 300 - 1) if w1000 else None, THR, what="over the 5 min target by, %")
+m = row(r"2 threads against 1 \(200 runs\)", rf"{NUM}x, byte-identical tables", "met")
+w1, w2 = thr_wall("throughput_200", 1), thr_wall("throughput_200", 2)
+check(m, 1, w1 / w2 if w1 and w2 else None, THR, what="200 runs, 1-thread / 2-thread wall time")
+check_true(m, w1 and w2 and w1 / w2 >= 1.8 and "byte-identical" in thr, THR,
+           ">= 1.8x met, byte-identical tables")
+cl, CLUSTER = read_text("studies", "CLUSTER.md")
+m = row(r"`mpirun -np 2` against 2 OpenMP threads \(1000 short runs\)", rf"\+{NUM} % CPU",
+        r"borderline; see `studies/CLUSTER.md`")
+omp = re.search(rf"\| 1 process, 2 OpenMP threads \| [^|]* \| {NUM}, {NUM} \|", cl)
+mpi = re.search(rf"\| `mpirun -np 2`, 1 thread each \| [^|]* \| {NUM}, {NUM} \|", cl)
+if omp and mpi:
+    over = 100 * ((float(mpi.group(1)) + float(mpi.group(2)))
+                  / (float(omp.group(1)) + float(omp.group(2))) - 1)
+else:
+    failures.append(f"{CLUSTER}: CPU-time table of the MPI measurement not found")
+    over = None
+check(m, 1, over, CLUSTER, what="MPI CPU overhead (sum of both rounds), %")
+
+# ---------------------------------------------------------------- integration step
+model, MODEL = read_text("docs", "MODEL.md")
+m = find(rf"With the paper's gains the closed loop has modes near {NUM} 1/s: RK4 needs h ≲ {NUM} s \(the"
+         rf"\s+default is {NUM} s\)", "RK4 step bound")
+lam = source_number(model, rf"near K_vw / I ≈ (?P<v>{NUM}) 1/s", MODEL, "fastest mode")
+lim = source_number(model, rf"\|λ\| h <= (?P<v>{NUM}) requires", MODEL, "RK4 stability limit")
+check(m, 1, lam, MODEL, what="fastest closed-loop mode, 1/s")
+check(m, 2, lim / lam if lam and lim else None, MODEL, what="RK4 limit / fastest mode, s")
+check(m, 3, source_number(model, rf"Default h = (?P<v>{NUM}) s", MODEL, "default h"), MODEL,
+      what="default RK4 step, s")
+
+# ---------------------------------------------------------------- coverage
+# Numbers in these README parts must all lie inside a span some check above read.
+SECTIONS = [("## What reproduces and what does not", "## Layout"),
+            ("## Benchmarks and timings", "Commands and details")]
+covered = lambda p: any(a <= p < e for a, e in spans)
+for start, end in SECTIONS:
+    a = README.find(start)
+    e = README.find(end, a)
+    if a < 0 or e < 0:
+        failures.append(f"README.md: section {start!r} .. {end!r} not found")
+        continue
+    for mn in re.finditer(r"(?<![\w.§-])[0-9]+(?:\.[0-9]+)?(?:e-?[0-9]+)?", README[a:e]):
+        pos = a + mn.start()
+        if not covered(pos) and not README[pos - 12:pos].endswith("docs/MODEL.md §"):
+            failures.append(f"README.md:{line_of(pos)}: number {mn.group()} is checked by no test "
+                            f"(tests/readme/test_readme_numbers.py)")
+
+for where, quoted, what, source in checked:
+    print(f"ok  {where}: {quoted:>8}  {what}  <- {source}")
+if failures:
+    print(f"\n{len(failures)} failure(s):", file=sys.stderr)
+    for msg in failures:
+        print("FAIL " + msg, file=sys.stderr)
+    sys.exit(1)
+print(f"\nOK: {len(checked)} README figures and statements agree with their sources")

@@ -16,24 +16,20 @@ const char* to_string(TensionGuard guard) {
 }
 
 ControllerRegistry& controller_registry() {
-  static ControllerRegistry r = [] {
-    ControllerRegistry reg(
-        "controller",
-        {{"Kpw", OptionValue::of_vec6(Vec6::Constant(1e4)),
-          "workspace stiffness K_pw (diagonal), N/m and N m/rad"},
-         {"Kvw", OptionValue::of_vec6(Vec6::Constant(1e3)),
-          "workspace damping K_vw (diagonal), N s/m and N m s/rad"},
-         {"Kpj", OptionValue::of_number(2e5), "joint stiffness K_pj, N/m, every cable"},
-         {"Kvj", OptionValue::of_number(2e4), "joint damping K_vj, N s/m, every cable"},
-         {"tension_distribution", OptionValue::of_text("exact"),
-          "tension-distribution method (cdpr list tension_methods)"},
-         {"tension_guard", OptionValue::of_text("none"),
-          "\"none\" (as in the paper) or \"null_space_shift\": restore t >= t_min after t_j"},
-         {"coriolis_feedforward", OptionValue::of_boolean(false),
-          "add w_d x I^ w_d to F_IDC (off in the paper)"}});
-    detail::register_builtin_controllers(reg);
-    return reg;
-  }();
+  static ControllerRegistry r = make_builtin_registry<ControllerEntry>(
+      "controller", detail::register_builtin_controllers,
+      {{"Kpw", OptionValue::of_vec6(Vec6::Constant(1e4)),
+        "workspace stiffness K_pw (diagonal), N/m and N m/rad"},
+       {"Kvw", OptionValue::of_vec6(Vec6::Constant(1e3)),
+        "workspace damping K_vw (diagonal), N s/m and N m s/rad"},
+       {"Kpj", OptionValue::of_number(2e5), "joint stiffness K_pj, N/m, every cable"},
+       {"Kvj", OptionValue::of_number(2e4), "joint damping K_vj, N s/m, every cable"},
+       {"tension_distribution", OptionValue::of_text("exact"),
+        "tension-distribution method (cdpr list tension_methods)"},
+       {"tension_guard", OptionValue::of_text("none"),
+        "\"none\" (as in the paper) or \"null_space_shift\": restore t >= t_min after t_j"},
+       {"coriolis_feedforward", OptionValue::of_boolean(false),
+        "add w_d x I^ w_d to F_IDC (off in the paper)"}});
   return r;
 }
 

@@ -407,11 +407,8 @@ void register_builtin_tension_methods(TensionMethodRegistry& r);  // generated b
 }
 
 TensionMethodRegistry& tension_method_registry() {
-  static TensionMethodRegistry r = [] {
-    TensionMethodRegistry reg("tension-distribution method");
-    detail::register_builtin_tension_methods(reg);
-    return reg;
-  }();
+  static TensionMethodRegistry r = make_builtin_registry<TensionMethodEntry>(
+      "tension-distribution method", detail::register_builtin_tension_methods);
   return r;
 }
 

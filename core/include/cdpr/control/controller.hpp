@@ -129,6 +129,13 @@ struct ControllerEntry : EntryInfo {
                                       const ControllerConfig& config) = nullptr;
 };
 using ControllerRegistry = Registry<ControllerEntry>;
+
+/// The usual ControllerEntry::make: `T(model, config)`.
+template <class T>
+std::unique_ptr<Controller> make_controller_of(const RobotModel& model,
+                                               const ControllerConfig& config) {
+  return std::make_unique<T>(model, config);
+}
 /// The registry (built-ins registered on first use). Options common to every controller: the
 /// gains, tension_distribution, tension_guard, coriolis_feedforward.
 ControllerRegistry& controller_registry();

@@ -99,6 +99,17 @@ class Registry {
   std::map<std::string, Entry> entries_;
 };
 
+/// A family's registry with its built-ins registered: for the family's accessor, as
+/// `static R r = make_builtin_registry<Entry>("family", detail::register_builtin_x); return r;`.
+template <class Entry>
+Registry<Entry> make_builtin_registry(std::string family,
+                                      void (*register_builtins)(Registry<Entry>&),
+                                      OptionSchema common = {}) {
+  Registry<Entry> r(std::move(family), std::move(common));
+  register_builtins(r);
+  return r;
+}
+
 /// A help text for a whole family: each entry with its description and options.
 std::string describe_options(const OptionSchema& schema, const std::string& indent);
 template <class Entry>

@@ -22,12 +22,7 @@ class IdcController final : public Controller {
 }  // namespace cdpr
 
 CDPR_REGISTER_BUILTIN(cdpr::ControllerRegistry, registry) {
-  cdpr::ControllerEntry e;
-  e.name = "idc";
-  e.description = "inverse dynamics control: t = TD(K_pw e + K_vw edot + M^ xddot_d + G^)";
-  e.rank = 3;
-  e.make = [](const cdpr::RobotModel& m, const cdpr::ControllerConfig& c) {
-    return std::unique_ptr<cdpr::Controller>(new cdpr::IdcController(m, c));
-  };
-  registry.add(e);
+  registry.add(
+      {{"idc", "inverse dynamics control: t = TD(K_pw e + K_vw edot + M^ xddot_d + G^)", {}, 3},
+       &cdpr::make_controller_of<cdpr::IdcController>});
 }

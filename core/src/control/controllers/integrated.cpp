@@ -23,12 +23,9 @@ class IntegratedController final : public Controller {
 }  // namespace cdpr
 
 CDPR_REGISTER_BUILTIN(cdpr::ControllerRegistry, registry) {
-  cdpr::ControllerEntry e;
-  e.name = "integrated";
-  e.description = "the paper's cascade: t = TD(K_pw e + K_vw edot + M^ xddot_d + G^) + t_j";
-  e.rank = 4;
-  e.make = [](const cdpr::RobotModel& m, const cdpr::ControllerConfig& c) {
-    return std::unique_ptr<cdpr::Controller>(new cdpr::IntegratedController(m, c));
-  };
-  registry.add(e);
+  registry.add({{"integrated",
+                 "the paper's cascade: t = TD(K_pw e + K_vw edot + M^ xddot_d + G^) + t_j",
+                 {},
+                 4},
+                &cdpr::make_controller_of<cdpr::IntegratedController>});
 }

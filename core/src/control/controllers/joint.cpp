@@ -20,12 +20,7 @@ class JointController final : public Controller {
 }  // namespace cdpr
 
 CDPR_REGISTER_BUILTIN(cdpr::ControllerRegistry, registry) {
-  cdpr::ControllerEntry e;
-  e.name = "joint";
-  e.description = "joint-space PD: t = TD(G^) + K_pj (L - L_d) + K_vj (Ldot - Ldot_d)";
-  e.rank = 1;
-  e.make = [](const cdpr::RobotModel& m, const cdpr::ControllerConfig& c) {
-    return std::unique_ptr<cdpr::Controller>(new cdpr::JointController(m, c));
-  };
-  registry.add(e);
+  registry.add(
+      {{"joint", "joint-space PD: t = TD(G^) + K_pj (L - L_d) + K_vj (Ldot - Ldot_d)", {}, 1},
+       &cdpr::make_controller_of<cdpr::JointController>});
 }

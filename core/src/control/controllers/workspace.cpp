@@ -20,12 +20,6 @@ class WorkspaceController final : public Controller {
 }  // namespace cdpr
 
 CDPR_REGISTER_BUILTIN(cdpr::ControllerRegistry, registry) {
-  cdpr::ControllerEntry e;
-  e.name = "workspace";
-  e.description = "workspace PD: t = TD(K_pw e + K_vw edot + G^)";
-  e.rank = 2;
-  e.make = [](const cdpr::RobotModel& m, const cdpr::ControllerConfig& c) {
-    return std::unique_ptr<cdpr::Controller>(new cdpr::WorkspaceController(m, c));
-  };
-  registry.add(e);
+  registry.add({{"workspace", "workspace PD: t = TD(K_pw e + K_vw edot + G^)", {}, 2},
+                &cdpr::make_controller_of<cdpr::WorkspaceController>});
 }

@@ -9,6 +9,7 @@
 #include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
+#include "study_claims.hpp"
 
 namespace cdpr::study {
 namespace {
@@ -258,13 +259,16 @@ std::vector<Claim> paper_claims(const std::vector<Row>& rows) {
   auto verdict = [](bool ok) { return std::string(ok ? "holds" : "does not hold"); };
   if (in) {
     claims.push_back({"integrated: position error < 4 µm", "< 4 µm",
-                      fmt_short(in->vinf[6] * 1e6) + " µm (max ‖e_p‖)", verdict(in->vinf[6] < 4e-6),
+                      fmt_short(in->vinf[6] * 1e6) + " µm (max ‖e_p‖)",
+                      verdict(verdicts::position_holds(in->vinf[6])),
                       "∞-norm of the Euclidean position error"});
     claims.push_back({"integrated: orientation error < 4e-5 deg", "< 4e-5 deg",
-                      fmt_short(in->vinf[7]) + " deg (max ‖e_R‖)", verdict(in->vinf[7] < 4e-5),
+                      fmt_short(in->vinf[7]) + " deg (max ‖e_R‖)",
+                      verdict(verdicts::rotation_holds(in->vinf[7])),
                       "∞-norm of the rotation-vector error"});
     claims.push_back({"tensions always positive (integrated)", "> 0 N",
-                      "min " + fmt_short(in->min_t) + " N", verdict(in->min_t > 0.0),
+                      "min " + fmt_short(in->min_t) + " N",
+                      verdict(verdicts::tensions_positive(in->min_t)),
                       "lowest commanded tension over the run; t_min itself is 10 N"});
   }
   if (in && idc) {
@@ -273,11 +277,11 @@ std::vector<Claim> paper_claims(const std::vector<Row>& rows) {
     const double a[4] = {in->v2[6], in->v2[7], in->vinf[6], in->vinf[7]};
     const double b[4] = {idc->v2[6], idc->v2[7], idc->vinf[6], idc->vinf[7]};
     for (int k = 0; k < 4; ++k) {
-      const double red = 100.0 * (1.0 - a[k] / b[k]);
+      const double red = verdicts::reduction_percent(a[k], b[k]);
       claims.push_back(
           {std::string("integrated 80% below IDC: ") + what[k], ">= 80% lower",
            fmt_short(red) + "% lower (" + fmt_short(a[k]) + " vs " + fmt_short(b[k]) + ")",
-           verdict(red >= 80.0), "Euclidean norm, integrated vs IDC"});
+           verdict(verdicts::reduction_holds(a[k], b[k])), "Euclidean norm, integrated vs IDC"});
     }
     double worst = INFINITY;
     int worst_k = 0;
@@ -297,11 +301,11 @@ std::vector<Claim> paper_claims(const std::vector<Row>& rows) {
   if (jt) {
     claims.push_back({"joint-space PD: about 1.5 mm (cited from [26])", "1.5e-3 m",
                       fmt_short(jt->vinf[6] * 1e3) + " mm",
-                      verdict(jt->vinf[6] > 0.75e-3 && jt->vinf[6] < 3e-3),
+                      verdict(verdicts::joint_position_about(jt->vinf[6])),
                       "∞-norm of the position error; 'about' taken as within a factor of 2"});
     claims.push_back({"joint-space PD: about 0.35e-3 deg (cited from [26])", "0.35e-3 deg",
                       fmt_short(jt->vinf[7]) + " deg",
-                      verdict(jt->vinf[7] > 0.175e-3 && jt->vinf[7] < 0.7e-3),
+                      verdict(verdicts::joint_rotation_about(jt->vinf[7])),
                       "∞-norm of the rotation error, within a factor of 2"});
   }
   return claims;

@@ -2,12 +2,15 @@
 // one-sided W; the 64-vertex verdict and margin hold for every wrench inside the box (convexity,
 // concavity of the slack); scans and the random feasible poses are consistent and seeded.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
@@ -149,9 +152,12 @@ TEST(Workspace, RandomFeasiblePosesAreFeasibleAndSeeded) {
 TEST(Workspace, CliWritesCsv) {
   const std::string cli = CDPR_CLI;
   if (!std::ifstream(cli)) GTEST_SKIP() << "cdpr not built: " << cli;
-  const std::string dir = ::testing::TempDir();
-  const std::string out = dir + "/ws_scan.csv";
-  std::remove(out.c_str());
+  // A folder of its own, so that listing it after the run shows every file the writer made.
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / ("cdpr_ws_cli_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string out = (dir / "ws_scan.csv").string();
   const std::string cmd = cli + " workspace " + std::string(CDPR_SOURCE_DIR) +
                           "/studies/robots/kntu_cdrpm.json --n 3,3,3 --out " + out + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
@@ -161,7 +167,14 @@ TEST(Workspace, CliWritesCsv) {
   int n = 0;
   while (std::getline(is, line)) ++n;
   EXPECT_EQ(n, 28);
-  EXPECT_FALSE(std::ifstream(out + ".tmp").good());
+  // write_file_atomic writes <path>.tmp.<pid> and renames it: nothing else may be left over.
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"ws_scan.csv"});
+  for (const std::string& name : names)
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "left-over temporary file " << name;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

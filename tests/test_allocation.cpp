@@ -158,6 +158,11 @@ TEST(Allocation, EveryRealtimeTensionMethodIsAllocationFree) {
       EXPECT_EQ(allocations([&] { e->solve(W, F, 10.0, 500.0, t); }), 0) << e->name;
     }
   }
+  // The Ceres reference is flagged non-real-time because it allocates: the counter sees it.
+  const TensionMethodEntry& ref = tension_method_registry().at("reference");
+  EXPECT_FALSE(ref.realtime);
+  VecM tr;
+  EXPECT_GT(allocations([&] { ref.solve(W, G, 10.0, 500.0, tr); }), 0);
   for (const TdMethod m :
        {TdMethod::PseudoInverse, TdMethod::ClosedForm, TdMethod::ImprovedClosedForm,
         TdMethod::ExactPolygon, TdMethod::ActiveSetQP}) {

@@ -1,5 +1,6 @@
 // Study specs: loading, axis expansion into runs, and the per-run scenario check (schema in
 // study.hpp).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -73,13 +74,16 @@ std::vector<nlohmann::json> axis_values(const JsonView& a, const Spec& spec,
     const int c = static_cast<int>(count);
     // An integral linspace (e.g. seeds [1, 1000, 1000]) gives integers, so integer fields
     // such as seeds accept it.
-    const bool integral = !log && n[0] == std::floor(n[0]) && n[1] == std::floor(n[1]) &&
-                          (c == 1 || std::fmod(n[1] - n[0], c - 1) == 0.0);
+    // Likewise a logspace of whole non-negative exponents (e.g. [0, 3, 4]: 1, 10, 100, 1000).
+    const bool whole_steps = n[0] == std::floor(n[0]) && n[1] == std::floor(n[1]) &&
+                             (c == 1 || std::fmod(n[1] - n[0], c - 1) == 0.0);
+    const bool integral =
+        whole_steps && (!log || (std::min(n[0], n[1]) >= 0 && std::max(n[0], n[1]) <= 18));
     for (int i = 0; i < c; ++i) {
       const double u = c == 1 ? 0.0 : static_cast<double>(i) / (c - 1);
       const double x = n[0] + u * (n[1] - n[0]);
       if (integral)
-        out.push_back(static_cast<long>(std::llround(x)));
+        out.push_back(static_cast<long>(std::llround(log ? std::pow(10.0, x) : x)));
       else
         out.push_back(log ? std::pow(10.0, x) : x);
     }

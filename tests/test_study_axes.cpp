@@ -1,8 +1,8 @@
 // Study axis expansion (studies/src/study_spec.cpp): linspace endpoints and even spacing,
-// logspace constant ratios, integral linspaces as integers (so integer fields such as seeds
-// accept them), grid counts (product, last axis fastest) against zip counts (lockstep), and
-// workspace_samples: the requested count, reproducible, each sample a pose where gravity is
-// held within the tension bounds.
+// logspace constant ratios, integral linspaces and whole-exponent logspaces as integers (so
+// integer fields such as seeds accept them), grid counts (product, last axis fastest) against zip
+// counts (lockstep), and workspace_samples: the requested count, reproducible, each sample a pose
+// where gravity is held within the tension bounds.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -107,6 +107,22 @@ TEST_F(StudyAxes, IntegralLinspacesAreIntegers) {
   EXPECT_EQ(c[0].get<long>(), 7);
   // And a seed axis passes the per-run scenario check.
   EXPECT_NO_THROW(load({{{"path", "simulator.control.seed"}, {"linspace", {1, 4, 4}}}}, true));
+}
+
+TEST_F(StudyAxes, WholeLogspacesAreIntegers) {
+  // Exponents 0..3 give 1, 10, 100, 1000, exact integers, so an integer field accepts them.
+  const auto v = values(load({{{"path", "simulator.control.seed"}, {"logspace", {0, 3, 4}}}}));
+  ASSERT_EQ(v.size(), 4u);
+  long expect = 1;
+  for (const auto& x : v) {
+    EXPECT_TRUE(x.is_number_integer()) << x.dump();
+    EXPECT_EQ(x.get<long>(), expect);
+    expect *= 10;
+  }
+  EXPECT_NO_THROW(load({{{"path", "simulator.control.seed"}, {"logspace", {0, 2, 3}}}}, true));
+  // Negative or fractional exponents stay numbers.
+  EXPECT_FALSE(values(load({{{"path", "x"}, {"logspace", {-2, 0, 3}}}}))[0].is_number_integer());
+  EXPECT_FALSE(values(load({{{"path", "x"}, {"logspace", {0, 1, 3}}}}))[1].is_number_integer());
 }
 
 TEST_F(StudyAxes, BadCountsAreRejected) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/sim/scenario.hpp"
 

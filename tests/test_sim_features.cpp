@@ -108,7 +108,7 @@ TEST(SimFeatures, EncoderLengthsAreMultiplesOfTheResolution) {
   sc.controller.Kvw << 1e3, 1e3, 1e3, 10, 10, 10;
   seen().clear();
   const SimResult r = simulate(sc);
-  ASSERT_EQ(r.status, RunStatus::Ok) << r.diverged_reason << " at " << r.t_diverged_s;
+  ASSERT_EQ(r.status, RunStatus::Ok) << r.report();
   ASSERT_GE(seen().size(), 250u);  // one sample per ms
   const RobotModel& robot = *sc.plant_robot;
   int moved = 0;

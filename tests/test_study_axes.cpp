@@ -13,6 +13,7 @@
 #include <set>
 #include <string>
 
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/tension/tension_distribution.hpp"

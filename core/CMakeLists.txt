@@ -50,3 +50,5 @@ target_include_directories(cdpr_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
 target_link_libraries(cdpr_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Ceres::ceres
                       OpenMP::OpenMP_CXX)
 target_compile_options(cdpr_core PRIVATE ${CDPR_WARNINGS})
+# Installed and exported as cdpr::core (cmake/install.cmake).
+set_target_properties(cdpr_core PROPERTIES EXPORT_NAME core)

@@ -1,7 +1,21 @@
 #!/usr/bin/env bash
-# Quick-start command 2: set up, build, and run the whole test suite.
+# Quick-start command 2: set up, build, run the whole test suite, then install into
+# build/install and build and run examples/custom_controller against that prefix (an external
+# program that finds the package with find_package(cdpr) and registers its own controller).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="${CDPR_BUILD_DIR:-$ROOT/build}"
 "$ROOT/scripts/setup.sh"
-cd "$ROOT/build"
+cd "$BUILD"
 ctest --output-on-failure -j"$(nproc)"
+
+echo "test.sh: installing into $BUILD/install and building examples/custom_controller" >&2
+PREFIX="$BUILD/install"
+EXAMPLE="$BUILD/example-custom_controller"
+rm -rf "$PREFIX" "$EXAMPLE"
+cmake --install "$BUILD" --prefix "$PREFIX" >"$BUILD/install.log"
+cmake -S "$ROOT/examples/custom_controller" -B "$EXAMPLE" -DCMAKE_PREFIX_PATH="$PREFIX" \
+  >"$EXAMPLE.configure.log" 2>&1 || { cat "$EXAMPLE.configure.log" >&2; exit 1; }
+cmake --build "$EXAMPLE" -j"$(nproc)"
+"$EXAMPLE/cdpr_custom_controller" "$ROOT/examples/custom_controller/pid_study.json" \
+  "$EXAMPLE/out"

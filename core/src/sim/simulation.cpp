@@ -94,6 +94,7 @@ SimResult simulate(const Scenario& sc) {
     const PlantState s = unpack(xs);
     measure_exact(truth, s, dyn.kin, y);
     traj.evaluate(t, ref);
+    ref.t_s = t;
     return ctrl->compute(y, ref);
   };
   auto apply = [&](const VecM& cmd) {
@@ -178,6 +179,7 @@ SimResult simulate(const Scenario& sc) {
             y.L[i] = o.encoder_resolution_m * std::round(y.L[i] / o.encoder_resolution_m);
         }
         traj.evaluate(t, ref);
+        ref.t_s = t;
         first = ctrl->compute(y, ref);
         held = first.tensions_N;
         apply(held);

@@ -25,6 +25,10 @@ struct Reference {
   Pose pose;
   Vec6 twist = Vec6::Zero();
   Vec6 accel = Vec6::Zero();
+  /// Time of this reference (s). The simulator sets it before each controller call, so a
+  /// controller with state (an integrator) can tell the RK4 stages and the steps apart;
+  /// Trajectory::evaluate need not set it.
+  double t_s = 0.0;
 };
 
 class Trajectory {

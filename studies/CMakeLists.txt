@@ -5,7 +5,8 @@ add_library(
   src/study_provenance.cpp src/study_interrupt.cpp src/progress.cpp src/study_tables.cpp)
 # Installed as cdpr::studies with its public header at include/cdpr/studies/study.hpp
 # (cmake/install.cmake); the other headers of src/ are internal.
-target_include_directories(cdpr_studies PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+target_include_directories(cdpr_studies PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(cdpr_studies PROPERTIES EXPORT_NAME studies)
 target_link_libraries(cdpr_studies PUBLIC cdpr_core)
 target_compile_options(cdpr_studies PRIVATE ${CDPR_WARNINGS})

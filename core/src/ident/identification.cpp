@@ -47,6 +47,31 @@ const Estimate* IdResult::find(const std::string& name) const {
 
 namespace detail {
 
+IdResult solve_and_summarise(ceres::Problem& problem, ceres::LinearSolverType solver,
+                             int num_threads, int max_iterations, long num_samples,
+                             long num_residuals) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = solver;
+  so.num_threads = num_threads;
+  so.max_num_iterations = max_iterations;
+  so.function_tolerance = 1e-15;
+  so.gradient_tolerance = 1e-15;
+  so.parameter_tolerance = 1e-14;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  IdResult r;
+  r.success = summary.IsSolutionUsable();
+  r.message = summary.message;
+  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  r.initial_cost = summary.initial_cost;
+  r.final_cost = summary.final_cost;
+  r.num_samples = static_cast<int>(num_samples);
+  r.num_residuals = static_cast<int>(num_residuals);
+  return r;
+}
+
 double seconds_since(const std::chrono::steady_clock::time_point& t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -404,25 +429,8 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
   if (!use_rho) problem.SetParameterBlockConstant(rho);
   if (!opt.fit_bias) problem.SetParameterBlockConstant(bias);
 
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.num_threads = opt.num_threads;
-  so.max_num_iterations = opt.max_iterations;
-  so.function_tolerance = 1e-15;
-  so.gradient_tolerance = 1e-15;
-  so.parameter_tolerance = 1e-14;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-
-  IdResult r;
-  r.success = summary.IsSolutionUsable();
-  r.message = summary.message;
-  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  r.initial_cost = summary.initial_cost;
-  r.final_cost = summary.final_cost;
-  r.num_samples = n;
-  r.num_residuals = 6 * n;
+  IdResult r = detail::solve_and_summarise(problem, ceres::DENSE_QR, opt.num_threads,
+                                           opt.max_iterations, n, 6L * n);
 
   // Raw residuals and Jacobian (no loss) at the solution, in the free parameters.
   std::vector<std::string> all = dyn_names();

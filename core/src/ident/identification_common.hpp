@@ -36,6 +36,12 @@ bool ceres_covariance(ceres::Problem& problem, const std::vector<const double*>&
 void fill_estimates(IdResult& r, const std::vector<std::string>& names, const VecX& values,
                     const MatX& cov);
 
+/// Solves `problem` with the tolerances both fits use (tight: the fits reach rounding level on
+/// noise-free data) and fills the Summary-derived fields of an IdResult.
+IdResult solve_and_summarise(ceres::Problem& problem, ceres::LinearSolverType solver,
+                             int num_threads, int max_iterations, long num_samples,
+                             long num_residuals);
+
 double seconds_since(const std::chrono::steady_clock::time_point& t0);
 
 }  // namespace cdpr::detail

@@ -155,25 +155,9 @@ IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSa
     if (!opt.fit_offsets) problem.SetParameterBlockConstant(&d[iu]);
   }
 
-  ceres::Solver::Options so;
-  so.linear_solver_type = free_pose ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
-  so.num_threads = opt.num_threads;
-  so.max_num_iterations = opt.max_iterations;
-  so.function_tolerance = 1e-15;
-  so.gradient_tolerance = 1e-15;
-  so.parameter_tolerance = 1e-14;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-
-  IdResult r;
-  r.success = summary.IsSolutionUsable();
-  r.message = summary.message;
-  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  r.initial_cost = summary.initial_cost;
-  r.final_cost = summary.final_cost;
-  r.num_samples = n;
-  r.num_residuals = m * n;
+  IdResult r =
+      detail::solve_and_summarise(problem, free_pose ? ceres::DENSE_SCHUR : ceres::DENSE_QR,
+                                  opt.num_threads, opt.max_iterations, n, static_cast<long>(m) * n);
 
   // Reported parameters: [a (3m)] [b (3m)] [d (m)], those fitted. Column index of each.
   std::vector<std::string> names;

@@ -27,6 +27,9 @@ endif()
 if(CDPR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # libceres is not built with ASan: Eigen's hand-aligned allocations made in one and freed in the
+  # other look like mismatched frees. glibc's malloc is 16-byte aligned, which Eigen needs here.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 include(GNUInstallDirs)

@@ -40,11 +40,13 @@ int run_simulate(const SimulateArgs& a) {
   if (!a.no_log) write_log_csv(r, sc.plant_robot->num_cables(), a.out + "/log.csv");
   write_file_atomic(a.out + "/metrics.json", metrics.dump(2) + "\n");
   std::printf(
-      "%s: %s, max |e_p| = %.3e m, max |e_R| = %.3e deg, rms |e_p| = %.3e m, "
+      "%s: %s (%s), max |e_p| = %.3e m, max |e_R| = %.3e deg, rms |e_p| = %.3e m, "
       "tensions [%.2f, %.2f] N, %.2f s wall\n",
-      sc.controller.type.c_str(), to_string(r.status), r.metrics.max_position_m,
-      r.metrics.max_rotation_deg, r.metrics.rms_position_m, r.metrics.min_tension_N,
-      r.metrics.max_tension_N, r.wall_s);
+      sc.controller.type.c_str(), to_string(r.status), to_string(r.stability.cls),
+      r.metrics.max_position_m, r.metrics.max_rotation_deg, r.metrics.rms_position_m,
+      r.metrics.min_tension_N, r.metrics.max_tension_N, r.wall_s);
+  if (!r.stability.reason.empty())
+    std::printf("stability: %s (%s)\n", to_string(r.stability.cls), r.stability.reason.c_str());
   std::printf("wrote %s/metrics.json%s\n", a.out.c_str(), a.no_log ? "" : " and log.csv");
   return r.status == RunStatus::Ok ? 0 : 3;
 }
@@ -65,13 +67,14 @@ Action configure(CLI::App& app) {
   return [a] { return run_simulate(*a); };
 }
 
-const CommandRegistrar reg({"simulate", "run one closed-loop simulation from a scenario JSON",
-                            "cdpr simulate SCENARIO.json [--out DIR] [--controller NAME]",
-                            "The scenario schema is documented in core/include/cdpr/scenario.hpp.\n"
-                            "Writes DIR/log.csv (decimated time series) and DIR/metrics.json.\n"
-                            "Exit status: 0 ok, 3 the run diverged, 2 bad command line, 1 bad "
-                            "input.",
-                            configure});
+const CommandRegistrar reg(
+    {"simulate", "run one closed-loop simulation from a scenario JSON",
+     "cdpr simulate SCENARIO.json [--out DIR] [--controller NAME]",
+     "The scenario schema is documented in core/include/cdpr/io/scenario_json.hpp.\n"
+     "Writes DIR/log.csv (decimated time series) and DIR/metrics.json.\n"
+     "Exit status: 0 ok, 3 the run diverged, 2 bad command line, 1 bad "
+     "input.",
+     configure});
 
 }  // namespace
 }  // namespace cdpr::cli

@@ -67,6 +67,14 @@ double metric(const nlohmann::json& rec, const std::string& group, const std::st
   return m[group][key].get<double>();
 }
 
+// The stability class of a finished run (docs/MODEL.md §Stability); a record without one (a
+// failed run) gives its status.
+std::string stability_of(const nlohmann::json& rec) {
+  if (rec.contains("metrics") && rec["metrics"].contains("stability"))
+    return rec["metrics"]["stability"].value("class", std::string("?"));
+  return rec.value("status", std::string("failed"));
+}
+
 std::string controller_of(const Run& r) {
   if (r.scenario.contains("controller") && r.scenario["controller"].contains("type"))
     return r.scenario["controller"]["type"].get<std::string>();
@@ -145,11 +153,13 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
   csv << "run_id";
   for (const Axis& a : spec.axes)
     for (const auto& p : a.paths) csv << "," << csv_field(p);
-  csv << ",controller,status,t_diverged_s";
+  csv << ",controller,status,stability,t_diverged_s";
   for (const char* g : {"rms", "max"})
     for (const char* d : kDofs) csv << "," << g << "_" << d;
   csv << ",rms_position_m,max_position_m,rms_rotation_deg,max_rotation_deg,min_tension_N,"
-         "max_tension_N,time_below_min_s,td_infeasible_steps,simulated_s,error\n";
+         "max_tension_N,time_below_min_s,td_infeasible_steps,simulated_s,gain_scale,plant_step_s,"
+         "spectral_radius,tail_min_tension_N,oscillation_position,oscillation_rotation,"
+         "stability_reason,error\n";
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);
     if (it == records.end()) continue;  // not run yet (interrupted)
@@ -157,7 +167,7 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
     csv << r.id;
     for (const auto& [k, v] : r.params) csv << "," << csv_field(param_text(v));
     const std::string status = rec.value("status", std::string("failed"));
-    csv << "," << controller_of(r) << "," << status << ","
+    csv << "," << controller_of(r) << "," << status << "," << stability_of(rec) << ","
         << (status == "diverged" ? fmt(metric(rec, "", "t_diverged_s")) : std::string(""));
     for (const char* g : {"rms", "max"})
       for (const char* d : kDofs) csv << "," << fmt(metric(rec, g, d));
@@ -167,6 +177,14 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
         << fmt(metric(rec, "", "min_tension_N")) << "," << fmt(metric(rec, "", "max_tension_N"))
         << "," << fmt(metric(rec, "", "time_below_min_s")) << ","
         << fmt(metric(rec, "", "td_infeasible_steps")) << "," << fmt(metric(rec, "", "simulated_s"))
+        << "," << fmt(metric(rec, "", "gain_scale")) << "," << fmt(metric(rec, "", "plant_step_s"))
+        << "," << fmt(metric(rec, "", "spectral_radius")) << ","
+        << fmt(metric(rec, "stability", "tail_min_tension_N")) << ","
+        << fmt(metric(rec, "stability", "oscillation_position")) << ","
+        << fmt(metric(rec, "stability", "oscillation_rotation")) << ","
+        << csv_field(rec.contains("metrics") && rec["metrics"].contains("stability")
+                         ? rec["metrics"]["stability"].value("reason", std::string())
+                         : std::string())
         << "," << csv_field(rec.value("error", std::string())) << "\n";
   }
   write_file_atomic(out + "/runs.csv", csv.str());
@@ -183,7 +201,7 @@ std::vector<Row> finished_rows(const Spec& spec,
     Row row;
     row.group = group_of(r);
     row.controller = controller_of(r);
-    row.status = rec.value("status", std::string("failed"));
+    row.status = stability_of(rec);
     for (int k = 0; k < 6; ++k) {
       row.v2[k] = metric(rec, "rms", kDofs[k]);
       row.vinf[k] = metric(rec, "max", kDofs[k]);
@@ -201,7 +219,7 @@ std::vector<Row> finished_rows(const Spec& spec,
 
 // norms.{csv,json,md}: the table behind paper Fig. 7.
 void write_norms(const Spec& spec, const std::vector<Row>& rows, const std::string& out) {
-  std::vector<std::string> head = {"group", "controller", "norm", "status"};
+  std::vector<std::string> head = {"group", "controller", "norm", "stability"};
   head.insert(head.end(), std::begin(kDofs), std::end(kDofs));
   head.insert(head.end(), {"position_m", "rotation_deg", "min_tension_N"});
   std::vector<std::vector<std::string>> norms;
@@ -365,7 +383,7 @@ void write_report(const Spec& spec, std::size_t runs_finished, const std::vector
       }
       t.push_back(line);
     }
-  rep << md_table({"group", "controller", "norm", "status", "x µm", "y µm", "z µm", "θx deg",
+  rep << md_table({"group", "controller", "norm", "stability", "x µm", "y µm", "z µm", "θx deg",
                    "θy deg", "θz deg", "‖p‖ µm", "‖θ‖ deg"},
                   t)
       << "\n";

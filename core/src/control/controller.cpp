@@ -29,7 +29,12 @@ ControllerRegistry& controller_registry() {
        {"tension_guard", OptionValue::of_text("none"),
         "\"none\" (as in the paper) or \"null_space_shift\": restore t >= t_min after t_j"},
        {"coriolis_feedforward", OptionValue::of_boolean(false),
-        "add w_d x I^ w_d to F_IDC (off in the paper)"}});
+        "add w_d x I^ w_d to F_IDC (off in the paper)"},
+       {"gain_scale", OptionValue::of_text("1"),
+        "multiplies every gain; \"auto\": the largest scale <= 1 with a gain margin of "
+        "gain_margin at the run's control rate (docs/MODEL.md §Stability)"},
+       {"gain_margin", OptionValue::of_number(2.0),
+        "gain_scale \"auto\": the factor by which the gains stay below the stability limit"}});
   return r;
 }
 
@@ -46,6 +51,10 @@ bool ControllerConfig::validate(std::string* why) const {
   if (!Kvw.allFinite() || (Kvw.array() < 0.0).any()) return fail("Kvw: expected finite gains >= 0");
   if (!std::isfinite(Kpj) || Kpj < 0.0) return fail("Kpj: expected a finite gain >= 0");
   if (!std::isfinite(Kvj) || Kvj < 0.0) return fail("Kvj: expected a finite gain >= 0");
+  if (!(gain_scale > 0.0) || !std::isfinite(gain_scale))
+    return fail("gain_scale: expected a positive number or \"auto\"");
+  if (!(gain_margin >= 1.0) || !std::isfinite(gain_margin))
+    return fail("gain_margin: expected a number >= 1");
   const TensionMethodEntry* td = tension_method_registry().find(tension_distribution);
   if (!td)
     return fail("tension_distribution: expected one of " + tension_method_registry().choices() +
@@ -78,6 +87,14 @@ Controller::Controller(const RobotModel& model, const ControllerConfig& config)
     : model_(&model), config_(config), td_(nullptr), kin_d_(model), kin_x_(model) {
   std::string why;
   if (!config_.validate(&why)) throw ConfigError("controller: " + why);
+  if (config_.gain_scale_auto)
+    throw ConfigError(
+        "controller: gain_scale \"auto\" is resolved by the simulator for a control rate; "
+        "build the controller with a number");
+  config_.Kpw *= config_.gain_scale;
+  config_.Kvw *= config_.gain_scale;
+  config_.Kpj *= config_.gain_scale;
+  config_.Kvj *= config_.gain_scale;
   td_ = tension_method_registry().at(config_.tension_distribution).solve;
   W_.setZero(6, model.num_cables());
   out_.tensions_N.setZero(model.num_cables());

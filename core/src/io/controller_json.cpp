@@ -49,6 +49,21 @@ ControllerConfig controller_config_from_json(const JsonView& v,
                 ? TensionGuard::None
                 : TensionGuard::NullSpaceShift;
   c.coriolis_feedforward = v.boolean_or("coriolis_feedforward", false);
+  if (v.has("gain_scale")) {
+    const JsonView g = v.at("gain_scale");
+    if (g.raw().is_string()) {
+      if (g.raw().get<std::string>() != "auto")
+        v.fail_field("gain_scale", "expected a positive number or \"auto\", got \"" +
+                                       g.raw().get<std::string>() + "\"");
+      c.gain_scale_auto = true;
+    } else {
+      c.gain_scale = v.number("gain_scale");
+      if (!(c.gain_scale > 0.0))
+        v.fail_field("gain_scale", "expected a positive number or \"auto\", got " +
+                                       format_shortest(c.gain_scale));
+    }
+  }
+  c.gain_margin = v.number_or("gain_margin", c.gain_margin);
   std::string why;
   if (!c.validate(&why)) v.fail(why);
   return c;

@@ -133,18 +133,36 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
   if (root.has("simulator")) {
     const JsonView sv = root.at("simulator");
     sv.require_object();
-    sv.only_keys({"dt_s", "t_end_s", "control", "initial_offset", "divergence", "log_rate_hz"});
+    sv.only_keys({"dt_s", "t_end_s", "control", "initial_offset", "divergence", "log_rate_hz",
+                  "linear_analysis"});
     SimOptions& o = sc.sim;
     o.dt_s = sv.number_or("dt_s", o.dt_s);
     o.t_end_s = sv.number_or("t_end_s", o.t_end_s);
     o.log_rate_hz = sv.number_or("log_rate_hz", o.log_rate_hz);
+    o.linear_analysis = sv.boolean_or("linear_analysis", false);
     if (sv.has("control")) {
       const JsonView c = sv.at("control");
       c.require_object();
       c.only_keys({"mode", "rate_hz", "noise_length_m", "noise_position_m", "noise_rotation_rad",
-                   "encoder_resolution_m", "seed"});
-      o.sampled = c.choice_or("mode", {"continuous", "sampled"}, "continuous") == "sampled";
-      o.rate_hz = c.number_or("rate_hz", o.rate_hz);
+                   "encoder_resolution_m", "delay_samples", "seed"});
+      // "rate_hz": "continuous" is continuous control, a mode and not a rate, so that a study
+      // axis over rates can include it without a stand-in number.
+      const bool rate_continuous = c.has("rate_hz") && c.at("rate_hz").raw().is_string();
+      if (rate_continuous && c.string("rate_hz") != "continuous")
+        c.fail_field("rate_hz", "expected a rate in Hz or \"continuous\", got \"" +
+                                    c.string("rate_hz") + "\"");
+      const std::string mode =
+          c.choice_or("mode", {"continuous", "sampled"}, rate_continuous ? "continuous" : "");
+      if (rate_continuous && mode == "sampled")
+        c.fail_field("rate_hz", "\"continuous\" contradicts \"mode\": \"sampled\"");
+      // A rate without a mode means sampled control at that rate.
+      o.sampled = mode == "sampled" || (mode.empty() && c.has("rate_hz"));
+      if (!rate_continuous) o.rate_hz = c.number_or("rate_hz", o.rate_hz);
+      const long delay = c.integer_or("delay_samples", 0);
+      if (delay < 0 || delay > 100)
+        c.fail_field("delay_samples",
+                     "expected an integer in 0..100, got " + std::to_string(delay));
+      o.delay_samples = static_cast<int>(delay);
       o.noise_length_m = c.number_or("noise_length_m", 0.0);
       o.noise_position_m = c.number_or("noise_position_m", 0.0);
       o.noise_rotation_rad = c.number_or("noise_rotation_rad", 0.0);

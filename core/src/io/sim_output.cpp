@@ -1,5 +1,6 @@
 #include "cdpr/io/sim_output.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include "cdpr/io/atomic_file.hpp"
@@ -59,6 +60,20 @@ nlohmann::json metrics_to_json(const SimResult& r) {
   j["td_infeasible_steps"] = M.td_infeasible_steps;
   j["simulated_s"] = M.simulated_s;
   j["steps"] = r.steps;
+  j["plant_step_s"] = r.plant_step_s;
+  j["substeps_per_sample"] = r.substeps_per_sample;
+  j["gain_scale"] = r.gain_scale;
+  if (std::isfinite(r.spectral_radius)) j["spectral_radius"] = r.spectral_radius;
+  const StabilityVerdict& V = r.stability;
+  j["stability"] = {{"class", to_string(V.cls)},
+                    {"reason", V.reason},
+                    {"tail_start_s", V.tail_start_s},
+                    {"tail_min_tension_N", V.tail_min_tension_N},
+                    {"tail_negative_samples", V.tail_negative_samples},
+                    {"oscillation_position", V.oscillation_position},
+                    {"oscillation_rotation", V.oscillation_rotation},
+                    {"tail_rms_position_m", V.tail_rms_position_m},
+                    {"tail_rms_rotation_rad", V.tail_rms_rotation_rad}};
   j["wall_s"] = r.wall_s;
   return j;
 }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "cdpr/model/errors.hpp"
+
 namespace cdpr {
 
 bool SimOptions::validate(std::string* why) const {
@@ -10,9 +12,18 @@ bool SimOptions::validate(std::string* why) const {
     return false;
   };
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return fail("dt_s: expected a positive step");
+  if (dt_s < kMinControlPeriod_s)
+    return fail("dt_s: expected a step >= 1e-7 s, got " + format_shortest(dt_s));
   if (!std::isfinite(t_end_s)) return fail("t_end_s: expected a finite time");
   if (sampled && !(rate_hz > 0.0 && std::isfinite(rate_hz)))
     return fail("control.rate_hz: expected a positive rate");
+  if (sampled && 1.0 / rate_hz < kMinControlPeriod_s)
+    return fail("control.rate_hz: expected a period 1/rate_hz >= 1e-7 s (rate <= 1e7 Hz), got " +
+                format_shortest(rate_hz) + " Hz");
+  if (delay_samples < 0 || delay_samples > 100)
+    return fail("control.delay_samples: expected an integer in 0..100");
+  if (!sampled && delay_samples > 0)
+    return fail("control.delay_samples: a measurement delay needs \"mode\": \"sampled\"");
   for (double v : {noise_length_m, noise_position_m, noise_rotation_rad, encoder_resolution_m})
     if (!(v >= 0.0) || !std::isfinite(v)) return fail("control: noise and resolution must be >= 0");
   if (!sampled && (noise_length_m > 0 || noise_position_m > 0 || noise_rotation_rad > 0 ||

@@ -6,6 +6,18 @@ namespace cdpr {
 
 const char* to_string(RunStatus s) { return s == RunStatus::Ok ? "ok" : "diverged"; }
 
+const char* to_string(StabilityClass c) {
+  switch (c) {
+    case StabilityClass::Stable:
+      return "stable";
+    case StabilityClass::LimitCycle:
+      return "limit_cycle";
+    case StabilityClass::Diverged:
+      return "diverged";
+  }
+  return "?";
+}
+
 const char* to_string(DivergenceReason r) {
   switch (r) {
     case DivergenceReason::None:
@@ -25,9 +37,15 @@ std::string SimResult::report() const {
   if (status == RunStatus::Diverged)
     std::snprintf(buf, sizeof buf, "diverged at t = %.4g s (%s) after %ld steps", t_diverged_s,
                   to_string(diverged_reason), steps);
+  else if (stability.cls == StabilityClass::LimitCycle)
+    std::snprintf(buf, sizeof buf,
+                  "limit_cycle (%s): %ld steps, max |e_p| = %.3e m, max |e_R| = %.3e deg, "
+                  "tensions [%.2f, %.2f] N",
+                  stability.reason.c_str(), steps, metrics.max_position_m, metrics.max_rotation_deg,
+                  metrics.min_tension_N, metrics.max_tension_N);
   else
     std::snprintf(buf, sizeof buf,
-                  "ok: %ld steps, max |e_p| = %.3e m, max |e_R| = %.3e deg, tensions [%.2f, "
+                  "stable: %ld steps, max |e_p| = %.3e m, max |e_R| = %.3e deg, tensions [%.2f, "
                   "%.2f] N",
                   steps, metrics.max_position_m, metrics.max_rotation_deg, metrics.min_tension_N,
                   metrics.max_tension_N);

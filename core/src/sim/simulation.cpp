@@ -14,26 +14,14 @@
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/model/so3.hpp"
+#include "cdpr/sim/stability.hpp"
+#include "measure.hpp"
 
 namespace cdpr {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 }
-
-namespace {
-
-// What the encoders and the pose sensor report from the true state.
-void measure_exact(const RobotModel& truth, const PlantState& s, KinematicsData& kin,
-                   Measurement& y) {
-  y.pose = s.pose();
-  y.twist = s.twist();
-  inverse_kinematics(truth, y.pose, kin);
-  y.L = kin.L;
-  y.Ldot.noalias() = kin.J * y.twist;
-}
-
-}  // namespace
 
 SimResult simulate(const Scenario& sc) {
   std::string why;
@@ -65,14 +53,31 @@ SimResult simulate(const Scenario& sc) {
       o.log_rate_hz > 0 ? std::max(1L, static_cast<long>(std::lround(1.0 / (o.log_rate_hz * h))))
                         : 0;
 
+  // gain_scale "auto": the rule of docs/MODEL.md §Stability at this run's rate. Continuous
+  // control has no rate limit, so it keeps the configured gains.
+  ControllerConfig cfg = sc.controller;
+  if (cfg.gain_scale_auto) {
+    cfg.gain_scale = o.sampled ? auto_gain_scale(sc, o.rate_hz, cfg.gain_margin) : 1.0;
+    cfg.gain_scale_auto = false;
+  }
+  SimResult r;
+  if (o.linear_analysis && o.sampled) {
+    Scenario fixed = sc;
+    fixed.controller = cfg;
+    r.spectral_radius = analyse_sampled(fixed, o.rate_hz).spectral_radius;
+  }
   Plant plant(truth, sc.plant.cables);
-  const std::unique_ptr<Controller> ctrl = make_controller(*sc.controller_robot, sc.controller);
+  const std::unique_ptr<Controller> ctrl = make_controller(*sc.controller_robot, cfg);
   const std::unique_ptr<Disturbance> dist = make_disturbance(sc.plant.disturbance);
   DynamicsData dyn(truth);
   KinematicsData kin_meas(truth);
   Measurement y;
   y.L.setZero(m);
   y.Ldot.setZero(m);
+  // Sampled control with a delay of d samples: a ring of the last d + 1 measurements.
+  const int delay = o.sampled ? o.delay_samples : 0;
+  std::vector<Measurement> ring(static_cast<std::size_t>(delay + 1), y);
+  long sample_index = 0;
   Reference ref;
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -92,7 +97,7 @@ SimResult simulate(const Scenario& sc) {
   // Continuous control measures with dyn.kin, which the plant derivative then reuses.
   auto command_at = [&](double t, const StateVec& xs) -> const ControlOutput& {
     const PlantState s = unpack(xs);
-    measure_exact(truth, s, dyn.kin, y);
+    detail::measure_exact(truth, s, dyn.kin, y);
     traj.evaluate(t, ref);
     ref.t_s = t;
     return ctrl->compute(y, ref);
@@ -114,7 +119,6 @@ SimResult simulate(const Scenario& sc) {
     plant.derivative(xs, applied, dist->at(t), dyn, dx, /*kinematics_ready=*/!o.sampled);
   };
 
-  SimResult r;
   Metrics& M = r.metrics;
   M.min_tension_N = INFINITY;
   M.max_tension_N = -INFINITY;
@@ -158,6 +162,36 @@ SimResult simulate(const Scenario& sc) {
     return std::make_pair(ep, e.tail<3>().norm());
   };
 
+  // Tail statistics for the stability class (docs/MODEL.md §Stability), at the control samples
+  // (every step in continuous control).
+  StabilityVerdict& V = r.stability;
+  V.tail_start_s = (1.0 - kStabilityTailFraction) * t_end;
+  V.tail_min_tension_N = INFINITY;
+  Vec6 e_prev1 = Vec6::Zero(), e_prev2 = Vec6::Zero();
+  int e_have = 0;
+  double tail_e_p = 0, tail_e_r = 0, tail_d2_p = 0, tail_d2_r = 0;
+  long tail_n = 0, tail_d2_n = 0;
+  auto tail_sample = [&](double t, const StateVec& xs, const ControlOutput& out) {
+    if (t < V.tail_start_s - 1e-12) return;
+    traj.evaluate(t, ref);
+    const Vec6 e = pose_error(ref.pose, unpack(xs).pose());
+    const double tmin = out.tensions_N.minCoeff();
+    V.tail_min_tension_N = std::min(V.tail_min_tension_N, tmin);
+    if (tmin < 0.0) ++V.tail_negative_samples;
+    tail_e_p += e.head<3>().squaredNorm();
+    tail_e_r += e.tail<3>().squaredNorm();
+    ++tail_n;
+    if (e_have >= 2) {
+      const Vec6 d2 = e - 2.0 * e_prev1 + e_prev2;
+      tail_d2_p += d2.head<3>().squaredNorm();
+      tail_d2_r += d2.tail<3>().squaredNorm();
+      ++tail_d2_n;
+    }
+    e_prev2 = e_prev1;
+    e_prev1 = e;
+    e_have = std::min(e_have + 1, 2);
+  };
+
   auto next_progress = wall0 + std::chrono::seconds(1);
   long k = 0;
   for (; k <= n_steps; ++k) {
@@ -166,7 +200,7 @@ SimResult simulate(const Scenario& sc) {
     if (o.sampled) {
       if (k % steps_per_sample == 0) {
         const PlantState s = unpack(x);
-        measure_exact(truth, s, kin_meas, y);
+        detail::measure_exact(truth, s, kin_meas, y);
         if (o.noise_position_m > 0)
           for (int a = 0; a < 3; ++a) y.pose.p_world[a] += o.noise_position_m * gauss(rng);
         if (o.noise_rotation_rad > 0) {
@@ -178,9 +212,13 @@ SimResult simulate(const Scenario& sc) {
           if (o.encoder_resolution_m > 0)
             y.L[i] = o.encoder_resolution_m * std::round(y.L[i] / o.encoder_resolution_m);
         }
+        const std::size_t slots = ring.size();
+        ring[static_cast<std::size_t>(sample_index) % slots] = y;
+        const long seen = std::max(0L, sample_index - delay);  // before d samples: the first
+        ++sample_index;
         traj.evaluate(t, ref);
         ref.t_s = t;
-        first = ctrl->compute(y, ref);
+        first = ctrl->compute(ring[static_cast<std::size_t>(seen) % slots], ref);
         held = first.tensions_N;
         apply(held);
       }
@@ -193,6 +231,7 @@ SimResult simulate(const Scenario& sc) {
       first = command_at(t, x_prev);
     }
     const auto [ep, er] = record(k, t, x_prev, first);
+    if (!o.sampled || k % steps_per_sample == 0) tail_sample(t, x_prev, first);
     if (!x_prev.allFinite() || !std::isfinite(ep) || !std::isfinite(er) ||
         ep > o.diverge_position_m || er > o.diverge_rotation_rad) {
       r.status = RunStatus::Diverged;
@@ -216,6 +255,43 @@ SimResult simulate(const Scenario& sc) {
     M.rms = (sum_sq / weight_total).cwiseSqrt();
     M.rms_position_m = std::sqrt(sum_p2 / weight_total);
     M.rms_rotation_deg = std::sqrt(sum_r2 / weight_total);
+  }
+  r.plant_step_s = h;
+  r.substeps_per_sample = steps_per_sample;
+  r.gain_scale = cfg.gain_scale;
+  // The class.
+  if (tail_n > 0) {
+    V.tail_rms_position_m = std::sqrt(tail_e_p / static_cast<double>(tail_n));
+    V.tail_rms_rotation_rad = std::sqrt(tail_e_r / static_cast<double>(tail_n));
+  }
+  if (tail_d2_n > 0) {
+    // An error below 1e-12 (m, rad) has no oscillation worth the name (exact tracking).
+    auto ratio = [&](double d2_sum, double rms) {
+      const double d2 = std::sqrt(d2_sum / static_cast<double>(tail_d2_n));
+      return rms > 1e-12 ? d2 / rms : 0.0;
+    };
+    V.oscillation_position = ratio(tail_d2_p, V.tail_rms_position_m);
+    V.oscillation_rotation = ratio(tail_d2_r, V.tail_rms_rotation_rad);
+  }
+  if (!std::isfinite(V.tail_min_tension_N)) V.tail_min_tension_N = 0.0;
+  char reason_buf[160];
+  if (r.status == RunStatus::Diverged) {
+    V.cls = StabilityClass::Diverged;
+    V.reason = to_string(r.diverged_reason);
+  } else if (V.tail_negative_samples > 0) {
+    V.cls = StabilityClass::LimitCycle;
+    std::snprintf(reason_buf, sizeof reason_buf,
+                  "commanded tension down to %.4g N in %ld tail samples", V.tail_min_tension_N,
+                  V.tail_negative_samples);
+    V.reason = reason_buf;
+  } else if (tail_d2_n >= 8 &&
+             std::max(V.oscillation_position, V.oscillation_rotation) > kOscillationRatio) {
+    V.cls = StabilityClass::LimitCycle;
+    std::snprintf(reason_buf, sizeof reason_buf,
+                  "high-frequency oscillation (second-difference ratio %.3g position, %.3g "
+                  "rotation)",
+                  V.oscillation_position, V.oscillation_rotation);
+    V.reason = reason_buf;
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;

@@ -41,6 +41,12 @@ struct ControllerConfig {
   /// anisotropic inertia or an offset centre of mass.
   bool coriolis_feedforward = false;
   OptionValues options;  ///< the type's own options; empty: the entry's defaults
+  /// Multiplies K_pw, K_vw, K_pj and K_vj when the controller is built (the gains above stay
+  /// as configured). "auto" in a scenario sets gain_scale_auto: the simulator then picks the
+  /// scale of docs/MODEL.md §Stability for the run's control rate, with gain margin gain_margin.
+  double gain_scale = 1.0;
+  bool gain_scale_auto = false;
+  double gain_margin = 2.0;
 
   /// True if usable; otherwise `why` says which field is wrong. Checks the names against the
   /// registries and the options against the entry's schema.

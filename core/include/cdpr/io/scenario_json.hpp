@@ -6,6 +6,7 @@
 //   "controller": {"type": "integrated", "Kpw": 1e4, "Kvw": 1e3, "Kpj": 2e5, "Kvj": 2e4,
 //                  "tension_distribution": "exact", "tension_guard": "none",
 //                  "coriolis_feedforward": false,
+//                  "gain_scale": 1 | "auto", "gain_margin": 2,   // docs/MODEL.md §Stability
 //                  "model": {"robot": path | object (default: the plant's robot),
 //                            "mass_scale": 1, "inertia_scale": 1, "cable_density_scale": 1,
 //                            "anchor_error_m": 0, "anchor_seed": 1,
@@ -19,12 +20,15 @@
 //                             "amplitude": number or [6], "frequency_hz": 1, "start_s": 0,
 //                             "bandwidth_hz": 5, "seed": 1}},
 //   "simulator": {"dt_s": 5e-5, "t_end_s": (trajectory end + 0.5 s),
-//                 "control": {"mode": "continuous" | "sampled", "rate_hz": 1000,
+//                 "control": {"mode": "continuous" | "sampled",
+//                             "rate_hz": 1000 | "continuous",  // a rate alone: sampled
+//                             "delay_samples": 0,              // measurement delay (samples)
 //                             "noise_length_m": 0, "noise_position_m": 0,
 //                             "noise_rotation_rad": 0, "encoder_resolution_m": 0, "seed": 1},
 //                 "initial_offset": {"position_m": [0, 0, 0], "rotation_rad": [0, 0, 0]},
 //                 "divergence": {"position_m": 0.05, "rotation_rad": 0.5},
-//                 "log_rate_hz": 1000}
+//                 "log_rate_hz": 1000,
+//                 "linear_analysis": false}   // also the linearised spectral radius
 // }
 #pragma once
 

@@ -16,13 +16,18 @@ struct PlantOptions {
   DisturbanceSpec disturbance;       ///< registry name and options (cdpr/dynamics/disturbance.hpp)
 };
 
+/// The shortest control period and plant step accepted (s): below it the step counts of a
+/// second of motion leave the range where double time stamps stay exact to the step.
+inline constexpr double kMinControlPeriod_s = 1e-7;
+
 struct SimOptions {
-  double dt_s = 5e-5;    ///< RK4 step (continuous control); upper bound when sampled
-  double t_end_s = -1;   ///< < 0: the trajectory's recommended end (helix: T + 0.5 s)
-  bool sampled = false;  ///< false: controller at every RK4 stage
-  double rate_hz = 1000.0;
-  double noise_length_m = 0.0;        ///< Gaussian sigma on measured lengths (sampled only)
-  double noise_position_m = 0.0;      ///< sigma per axis on measured position (sampled only)
+  double dt_s = 5e-5;             ///< RK4 step (continuous control); upper bound when sampled
+  double t_end_s = -1;            ///< < 0: the trajectory's recommended end (helix: T + 0.5 s)
+  bool sampled = false;           ///< false: controller at every RK4 stage
+  double rate_hz = 1000.0;        ///< sampled: control rate; the plant step is h = T/ceil(T/dt_s)
+  int delay_samples = 0;          ///< sampled: the controller sees the measurement of d samples ago
+  double noise_length_m = 0.0;    ///< Gaussian sigma on measured lengths (sampled only)
+  double noise_position_m = 0.0;  ///< sigma per axis on measured position (sampled only)
   double noise_rotation_rad = 0.0;    ///< sigma per axis of a world-frame rotation (sampled only)
   double encoder_resolution_m = 0.0;  ///< length quantum (sampled only), 0: none
   std::uint64_t seed = 1;
@@ -32,6 +37,10 @@ struct SimOptions {
   double diverge_rotation_rad = 0.5;
   double log_rate_hz = 1000.0;  ///< <= 0: no log rows
   bool progress = false;        ///< progress on stderr
+  /// Also compute the linearised spectral radius of the sampled loop at this rate and gains
+  /// (cdpr/sim/stability.hpp) into SimResult::spectral_radius: a study over gain scale x rate
+  /// then maps the linear verdict beside the simulated class.
+  bool linear_analysis = false;
 
   bool validate(std::string* why) const;
 };

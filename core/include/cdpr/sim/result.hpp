@@ -1,6 +1,7 @@
 // What a simulation returns: status, metrics (paper Figs. 5 and 7) and the decimated log.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,36 @@ enum class DivergenceReason { None, NonFiniteState, PositionBound, RotationBound
 /// "non-finite state", "position error above bound", "rotation error above bound", "".
 const char* to_string(DivergenceReason r);
 
+/// The stability class of a run (docs/MODEL.md §Stability):
+///   diverged     the state left the divergence bounds or became non-finite;
+///   limit_cycle  bounded, but over the tail (the last quarter of the run) some commanded
+///                tension is below 0 N (a cable the plant lets go slack, or pushes), or the
+///                error is dominated by a high-frequency oscillation;
+///   stable       neither.
+enum class StabilityClass { Stable, LimitCycle, Diverged };
+/// "stable", "limit_cycle", "diverged".
+const char* to_string(StabilityClass c);
+
+/// The class and the tail statistics it was decided on.
+struct StabilityVerdict {
+  StabilityClass cls = StabilityClass::Stable;
+  std::string reason;               ///< why limit_cycle or diverged; empty when stable
+  double tail_start_s = 0.0;        ///< the tail is [tail_start_s, end]
+  double tail_min_tension_N = 0.0;  ///< lowest command in the tail
+  long tail_negative_samples = 0;   ///< samples in the tail with a command below 0 N
+  /// RMS of the second difference of the pose error between control samples over the RMS of
+  /// the error, position and rotation: (2 pi f T)^2 for a smooth error at frequency f, 4 for
+  /// an oscillation at the Nyquist frequency. Above kOscillationRatio: an oscillation.
+  double oscillation_position = 0.0, oscillation_rotation = 0.0;
+  double tail_rms_position_m = 0.0, tail_rms_rotation_rad = 0.0;
+};
+/// The share of high-frequency content that makes a bounded run a limit cycle: an oscillation
+/// at the Nyquist frequency of at least a fortieth of the error (and, at a tenth of the
+/// Nyquist frequency, about a quarter of it).
+inline constexpr double kOscillationRatio = 0.1;
+/// The tail over which the class is decided: the last quarter of the simulated time.
+inline constexpr double kStabilityTailFraction = 0.25;
+
 struct LogRow {
   double t_s;
   Pose desired, actual;
@@ -45,6 +76,13 @@ struct SimResult {
   std::vector<LogRow> log;
   long steps = 0;
   double wall_s = 0.0;
+  StabilityVerdict stability;
+  double plant_step_s = 0.0;    ///< h: dt_s, or T/k with k = ceil(T/dt_s) when sampled
+  int substeps_per_sample = 1;  ///< k (1 in continuous control)
+  double gain_scale = 1.0;      ///< the scale the controller's gains were built with
+  /// With SimOptions::linear_analysis and sampled control: the linearised spectral radius of
+  /// the one-period map at this rate (worst over the frozen poses); NaN otherwise.
+  double spectral_radius = std::numeric_limits<double>::quiet_NaN();
 
   /// One line in the style of Ceres' Summary::BriefReport(): status, why, when, main errors.
   std::string report() const;

@@ -1,0 +1,98 @@
+// Linearised stability of a scenario's closed loop (docs/MODEL.md §Stability).
+//
+// Sampled control: the zero-order-hold loop over one control period T, linearised about a
+// frozen reference (a pose of the path held still, twist and acceleration zero). The state of
+// the one-period map is the pose error and twist (12 numbers: dp, dphi, v, w in the world
+// frame) plus, with a measurement delay of d samples, the d pending measured states. Its
+// Jacobian is taken by central differences of the simulator's own nonlinear step (the same
+// plant, cable model, RK4 sub-steps h = T/k and slack clipping), so the linear verdict and the
+// simulation describe the same discrete system. The loop is stable when the spectral radius is
+// below 1 at every frozen pose.
+//
+// Continuous control: the eigenvalues of the closed loop's Jacobian (controller evaluated at the
+// state), and from them the largest RK4 step h with |R(h lambda)| <= 1 for every eigenvalue,
+// R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24.
+#pragma once
+
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "cdpr/sim/scenario.hpp"
+
+namespace cdpr {
+
+struct StabilityOptions {
+  int poses = 9;             ///< frozen poses at t_k = k t_end / (poses - 1), k = 0..poses-1
+  double rel_tol = 0.01;     ///< bisection tolerance on the rate (and on the gain scale)
+  double rate_min_hz = 1.0;  ///< bracket of the search for the lowest stable rate
+  double rate_max_hz = 1e6;  ///< where the search starts (must be stable there)
+  double fd_step = 1e-7;     ///< central-difference step on each state coordinate (m, rad, /s)
+  double gain_scale = 1.0;   ///< multiplies the scenario's gain scale
+  int delay_samples = -1;    ///< < 0: the scenario's simulator.control.delay_samples
+};
+
+/// The dominant mode of a one-period map (the eigenvalue of largest modulus).
+struct Mode {
+  std::complex<double> z{0.0, 0.0};  ///< eigenvalue of the one-period map
+  double frequency_hz = 0.0;         ///< |arg z| / (2 pi T)
+  int dof = 0;                       ///< 0..5: x, y, z, theta_x, theta_y, theta_z
+};
+/// "x", "y", "z", "theta_x", "theta_y", "theta_z".
+const char* dof_name(int dof);
+
+/// One frozen pose of the path: where the loop is linearised.
+struct FrozenPose {
+  double t_s = 0.0;
+  Pose pose;
+};
+/// The frozen poses along the scenario's trajectory (evenly in time over [0, end]).
+std::vector<FrozenPose> frozen_poses(const Scenario& sc, int count);
+
+struct SampledAnalysis {
+  double rate_hz = 0.0;
+  double period_s = 0.0;
+  int substeps = 1;              ///< plant steps per period, k = ceil(T / h_max)
+  double spectral_radius = 0.0;  ///< worst over the frozen poses
+  int worst_pose = 0;            ///< index into the frozen poses
+  double worst_t_s = 0.0;        ///< its time on the path
+  Mode dominant;                 ///< at the worst pose
+};
+
+/// The sampled loop at `rate_hz` (h_max = the scenario's simulator.dt_s). Throws ConfigError
+/// on a bad rate or scenario.
+SampledAnalysis analyse_sampled(const Scenario& sc, double rate_hz,
+                                const StabilityOptions& opt = {});
+
+struct ContinuousAnalysis {
+  std::vector<std::complex<double>> eigenvalues;  ///< at the worst pose (1/s)
+  double max_real_part = 0.0;                     ///< worst over the poses (1/s); < 0: stable
+  double rk4_max_step_s = 0.0;  ///< largest stable RK4 step, worst over the poses (0: unstable)
+  int worst_pose = 0;           ///< the pose that limits the RK4 step
+};
+ContinuousAnalysis analyse_continuous(const Scenario& sc, const StabilityOptions& opt = {});
+
+/// Largest h with |R(h lambda)| <= 1 on (0, h] for RK4 (infinity for lambda = 0, 0 if
+/// Re lambda > 0). On the real axis 2.7853/|lambda|, on the imaginary axis 2 sqrt(2)/|lambda|.
+double rk4_max_stable_step(std::complex<double> lambda);
+
+struct RateBoundary {
+  bool found = false;               ///< false: stable at rate_min_hz, or unstable at rate_max_hz
+  bool stable_at_max = true;        ///< false: no rate in the bracket is stable
+  double min_stable_rate_hz = 0.0;  ///< the lowest stable rate, to rel_tol (bisection)
+  SampledAnalysis above;            ///< at min_stable_rate_hz
+  SampledAnalysis below;            ///< at the highest rate found unstable
+  int evaluations = 0;              ///< one-period Jacobians computed
+};
+/// The lowest stable ZOH rate: a scan of 8 rates per decade from rate_max_hz down to the first
+/// unstable one, then bisection (geometric) in that bracket to rel_tol.
+RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt = {});
+
+/// The gain rule of docs/MODEL.md §Stability: s = min(1, s* / margin), s* the gain scale at
+/// which the sampled loop at `rate_hz` reaches spectral radius 1 (a gain margin of `margin`,
+/// 2 = 6 dB). Every gain of the controller (K_pw, K_vw, K_pj, K_vj) is scaled together, so
+/// the paper's ratios are kept. Throws ConfigError if the loop is unstable at every scale.
+double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
+                       const StabilityOptions& opt = {});
+
+}  // namespace cdpr

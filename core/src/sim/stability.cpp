@@ -1,0 +1,428 @@
+// Linearised sampled-data and continuous stability (docs/MODEL.md §Stability).
+//
+// The simple case, derived so the numerical boundary can be checked (tests/test_stability.cpp):
+// a mass m under a PD force u = -K_p x - K_v v held over T (ZOH) has the exact one-period map
+//   [x'; v'] = [[1 - a, T (1 - b/2)], [-K_p T/m, 1 - b]] [x; v],  a = K_p T^2/(2m), b = K_v T/m,
+// with trace 2 - a - b and determinant 1 + a - b. Jury's conditions for both roots inside the
+// unit circle: 1 - tr + det = 2a > 0 (always), 1 + tr + det = 4 - 2b > 0, i.e. T < 2m/K_v, and
+// |det| < 1, i.e. a < b, i.e. T < 2K_v/K_p. So T* = min(2m/K_v, 2K_v/K_p): for the paper's
+// ratio K_v/K_p = 0.1 s the damping bound 2m/K_v is the one that binds, and the unstable root
+// leaves through z = -1 (an oscillation at the Nyquist frequency). A rotation with inertia I
+// is the same with m -> I.
+#include "cdpr/sim/stability.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "cdpr/dynamics/plant.hpp"
+#include "cdpr/model/errors.hpp"
+#include "cdpr/model/so3.hpp"
+#include "measure.hpp"
+
+namespace cdpr {
+
+namespace {
+
+constexpr int kN = 12;  // dp, dphi, v, w
+
+ControllerConfig analysed_config(const Scenario& sc, const StabilityOptions& opt) {
+  ControllerConfig c = sc.controller;
+  if (c.gain_scale_auto) {
+    // The gains the rule gives at the scenario's own rate: what a run of it would use.
+    c.gain_scale = auto_gain_scale(sc, sc.sim.rate_hz, c.gain_margin, opt);
+    c.gain_scale_auto = false;
+  }
+  c.gain_scale *= opt.gain_scale;
+  return c;
+}
+
+int substeps_for(double period_s, double h_max_s) {
+  return std::max(1, static_cast<int>(std::ceil(period_s / h_max_s - 1e-9)));
+}
+
+void check_rate(double rate_hz) {
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
+    throw ConfigError("stability: rate_hz: expected a positive rate, got " +
+                      format_shortest(rate_hz));
+  if (1.0 / rate_hz < kMinControlPeriod_s)
+    throw ConfigError("stability: rate_hz: the period 1/rate is below " +
+                      format_shortest(kMinControlPeriod_s) + " s, got " + format_shortest(rate_hz) +
+                      " Hz");
+}
+
+// The closed loop about one frozen reference, in the 12 error coordinates.
+class Loop {
+ public:
+  Loop(const Scenario& sc, const ControllerConfig& cfg)
+      : truth_(*sc.plant_robot),
+        plant_(truth_, sc.plant.cables),
+        ctrl_(make_controller(*sc.controller_robot, cfg)),
+        dyn_(truth_),
+        kin_(truth_),
+        slack_(sc.plant.slack_cables) {
+    y_.L.setZero(truth_.num_cables());
+    y_.Ldot.setZero(truth_.num_cables());
+    u_.setZero(truth_.num_cables());
+  }
+
+  void freeze(const FrozenPose& f) {
+    ref_ = Reference{};
+    ref_.pose = f.pose;
+    ref_.t_s = f.t_s;
+  }
+
+  StateVec state_of(const double* d) const {
+    PlantState s;
+    s.p_world = ref_.pose.p_world + Vec3(d[0], d[1], d[2]);
+    s.q_world_platform = Quat(exp_so3(Vec3(d[3], d[4], d[5])) * ref_.pose.R_world_platform);
+    s.v_world = Vec3(d[6], d[7], d[8]);
+    s.w_world = Vec3(d[9], d[10], d[11]);
+    return pack(s);
+  }
+  void coords_of(const StateVec& x, double* d) const {
+    const PlantState s = unpack(x);
+    const Vec3 dp = s.p_world - ref_.pose.p_world;
+    const Vec3 dphi =
+        log_so3(s.q_world_platform.toRotationMatrix() * ref_.pose.R_world_platform.transpose());
+    for (int a = 0; a < 3; ++a) {
+      d[a] = dp[a];
+      d[3 + a] = dphi[a];
+      d[6 + a] = s.v_world[a];
+      d[9 + a] = s.w_world[a];
+    }
+  }
+
+  // The command the controller computes from an exact measurement of `x`.
+  const VecM& command(const StateVec& x) {
+    detail::measure_exact(truth_, unpack(x), kin_, y_);
+    ctrl_->reset();
+    u_ = ctrl_->compute(y_, ref_).tensions_N;
+    if (slack_) u_ = u_.cwiseMax(0.0);
+    return u_;
+  }
+
+  // x after `k` RK4 steps of h under the held tensions u (no disturbance).
+  void advance(StateVec& x, const VecM& u, int k, double h) {
+    const Vec6 no_disturbance = Vec6::Zero();
+    auto rhs = [&](double, const StateVec& xs, StateVec& dx) {
+      plant_.derivative(xs, u, no_disturbance, dyn_, dx);
+    };
+    for (int i = 0; i < k; ++i) rk4_step(x, 0.0, h, rhs);
+  }
+
+  // d/dt of the 12 coordinates at `x` under continuous control. dphi/dt = J_l(dphi)^-1 w,
+  // which equals w to first order about dphi = 0: the linearisation needs no more.
+  void continuous_rate(const StateVec& x, double* dd) {
+    const VecM& u = command(x);
+    StateVec dx;
+    plant_.derivative(x, u, Vec6::Zero(), dyn_, dx);
+    for (int a = 0; a < 3; ++a) {
+      dd[a] = x[7 + a];
+      dd[3 + a] = x[10 + a];
+      dd[6 + a] = dx[7 + a];
+      dd[9 + a] = dx[10 + a];
+    }
+  }
+
+  double platform_radius_m() const {
+    const Mat3M& b = truth_.platform_anchors();
+    double r = 0.0;
+    for (int i = 0; i < b.cols(); ++i) r += b.col(i).norm();
+    return b.cols() > 0 && r > 0 ? r / static_cast<double>(b.cols()) : 1.0;
+  }
+
+ private:
+  const RobotModel& truth_;
+  Plant plant_;
+  std::unique_ptr<Controller> ctrl_;
+  DynamicsData dyn_;
+  KinematicsData kin_;
+  Measurement y_;
+  Reference ref_;
+  VecM u_;
+  bool slack_;
+};
+
+// The one-period map of the delayed loop, z = [x_k, x_{k-1}, .., x_{k-d}] (each 12 coordinates):
+// u_k = C(x_{k-d}), x_{k+1} = Phi(x_k, u_k), z' = [x_{k+1}, x_k, .., x_{k-d+1}].
+void period_map(Loop& loop, const Eigen::VectorXd& z, int delay, int k, double h,
+                Eigen::VectorXd& out) {
+  StateVec x = loop.state_of(z.data());
+  const StateVec x_meas = loop.state_of(z.data() + kN * delay);
+  const VecM u = loop.command(x_meas);
+  loop.advance(x, u, k, h);
+  out.resize(z.size());
+  loop.coords_of(x, out.data());
+  for (int j = 0; j < delay; ++j) out.segment<kN>(kN * (j + 1)) = z.segment<kN>(kN * j);
+}
+
+Mode dominant_mode(const Eigen::EigenSolver<Eigen::MatrixXd>& es, double period_s,
+                   double radius_m) {
+  const auto& ev = es.eigenvalues();
+  int best = 0;
+  for (int i = 1; i < ev.size(); ++i)
+    if (std::abs(ev[i]) > std::abs(ev[best])) best = i;
+  Mode m;
+  m.z = ev[best];
+  m.frequency_hz = std::abs(std::arg(m.z)) / (2.0 * M_PI * period_s);
+  // The DOF that moves most, a rotation counted as the motion it gives an anchor at the mean
+  // platform radius (so metres compare with metres).
+  const Eigen::VectorXcd v = es.eigenvectors().col(best);
+  double big = -1.0;
+  for (int a = 0; a < 6; ++a) {
+    const double mag = std::abs(v[a]) * (a < 3 ? 1.0 : radius_m);
+    if (mag > big) {
+      big = mag;
+      m.dof = a;
+    }
+  }
+  return m;
+}
+
+struct PoseResult {
+  double rho = 0.0;
+  Mode mode;
+};
+
+PoseResult analyse_pose(Loop& loop, const FrozenPose& f, double period_s, int k, int delay,
+                        double eps, double radius_m) {
+  loop.freeze(f);
+  const int n = kN * (1 + delay);
+  Eigen::MatrixXd A(n, n);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(n), fp, fm;
+  const double h = period_s / k;
+  for (int j = 0; j < n; ++j) {
+    z[j] = eps;
+    period_map(loop, z, delay, k, h, fp);
+    z[j] = -eps;
+    period_map(loop, z, delay, k, h, fm);
+    z[j] = 0.0;
+    A.col(j) = (fp - fm) / (2.0 * eps);
+  }
+  if (!A.allFinite()) return {std::numeric_limits<double>::infinity(), Mode{}};
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A);
+  PoseResult r;
+  r.mode = dominant_mode(es, period_s, radius_m);
+  r.rho = std::abs(r.mode.z);
+  return r;
+}
+
+double end_of_path_s(const Scenario& sc) { return sc.trajectory->duration_s(); }
+
+int delay_of(const Scenario& sc, const StabilityOptions& opt) {
+  return opt.delay_samples >= 0 ? opt.delay_samples : sc.sim.delay_samples;
+}
+
+void check_scenario(const Scenario& sc, const StabilityOptions& opt) {
+  if (!sc.plant_robot || !sc.controller_robot || !sc.trajectory)
+    throw ConfigError("stability: the scenario needs a robot, a controller model and a path");
+  if (opt.poses < 1) throw ConfigError("stability: poses: expected >= 1");
+  if (!(opt.fd_step > 0.0)) throw ConfigError("stability: fd_step: expected > 0");
+  if (!(opt.gain_scale > 0.0) || !std::isfinite(opt.gain_scale))
+    throw ConfigError("stability: gain_scale: expected a positive scale");
+  if (!(sc.sim.dt_s >= kMinControlPeriod_s))
+    throw ConfigError(
+        "stability: simulator.dt_s: expected >= " + format_shortest(kMinControlPeriod_s) + " s");
+}
+
+SampledAnalysis analyse_with(const Scenario& sc, const ControllerConfig& cfg,
+                             const std::vector<FrozenPose>& poses, double rate_hz, int delay,
+                             double eps) {
+  check_rate(rate_hz);
+  SampledAnalysis a;
+  a.rate_hz = rate_hz;
+  a.period_s = 1.0 / rate_hz;
+  a.substeps = substeps_for(a.period_s, sc.sim.dt_s);
+  Loop loop(sc, cfg);
+  const double radius = loop.platform_radius_m();
+  a.spectral_radius = -1.0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const PoseResult r = analyse_pose(loop, poses[i], a.period_s, a.substeps, delay, eps, radius);
+    if (r.rho > a.spectral_radius) {
+      a.spectral_radius = r.rho;
+      a.worst_pose = static_cast<int>(i);
+      a.worst_t_s = poses[i].t_s;
+      a.dominant = r.mode;
+    }
+  }
+  return a;
+}
+
+}  // namespace
+
+const char* dof_name(int dof) {
+  static const char* names[] = {"x", "y", "z", "theta_x", "theta_y", "theta_z"};
+  return dof >= 0 && dof < 6 ? names[dof] : "?";
+}
+
+std::vector<FrozenPose> frozen_poses(const Scenario& sc, int count) {
+  std::vector<FrozenPose> out;
+  const double t_end = end_of_path_s(sc);
+  Reference r;
+  for (int k = 0; k < count; ++k) {
+    const double t = count > 1 ? t_end * k / (count - 1) : 0.0;
+    sc.trajectory->evaluate(t, r);
+    out.push_back({t, r.pose});
+  }
+  return out;
+}
+
+SampledAnalysis analyse_sampled(const Scenario& sc, double rate_hz, const StabilityOptions& opt) {
+  check_scenario(sc, opt);
+  return analyse_with(sc, analysed_config(sc, opt), frozen_poses(sc, opt.poses), rate_hz,
+                      delay_of(sc, opt), opt.fd_step);
+}
+
+double rk4_max_stable_step(std::complex<double> lambda) {
+  const double mag = std::abs(lambda);
+  if (mag < 1e-300) return std::numeric_limits<double>::infinity();
+  if (lambda.real() > 0.0) return 0.0;
+  const std::complex<double> dir = lambda / mag;
+  auto amp = [&](double r) {
+    const std::complex<double> z = r * dir;
+    return std::abs(1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0))));
+  };
+  // |R| first exceeds 1 before |z| = 3 on every ray of the left half-plane (the region's
+  // farthest point, on the real axis, is 2.785). Scan, then bisect the first crossing.
+  const int n = 3000;
+  double lo = 0.0, hi = -1.0;
+  for (int i = 1; i <= n; ++i) {
+    const double r = 3.0 * i / n;
+    if (amp(r) > 1.0 + 1e-12) {
+      hi = r;
+      break;
+    }
+    lo = r;
+  }
+  if (hi < 0) return 3.0 / mag;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (amp(mid) > 1.0 + 1e-12 ? hi : lo) = mid;
+  }
+  return lo / mag;
+}
+
+ContinuousAnalysis analyse_continuous(const Scenario& sc, const StabilityOptions& opt) {
+  check_scenario(sc, opt);
+  Loop loop(sc, analysed_config(sc, opt));
+  ContinuousAnalysis out;
+  out.max_real_part = -std::numeric_limits<double>::infinity();
+  out.rk4_max_step_s = std::numeric_limits<double>::infinity();
+  const std::vector<FrozenPose> poses = frozen_poses(sc, opt.poses);
+  const double eps = opt.fd_step;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    loop.freeze(poses[i]);
+    Eigen::Matrix<double, kN, kN> A;
+    double d[kN] = {0};
+    double fp[kN], fm[kN];
+    for (int j = 0; j < kN; ++j) {
+      d[j] = eps;
+      loop.continuous_rate(loop.state_of(d), fp);
+      d[j] = -eps;
+      loop.continuous_rate(loop.state_of(d), fm);
+      d[j] = 0.0;
+      for (int r = 0; r < kN; ++r) A(r, j) = (fp[r] - fm[r]) / (2.0 * eps);
+    }
+    Eigen::EigenSolver<Eigen::Matrix<double, kN, kN>> es(A, false);
+    double worst_re = -std::numeric_limits<double>::infinity(), h = out.rk4_max_step_s;
+    for (int r = 0; r < kN; ++r) {
+      worst_re = std::max(worst_re, es.eigenvalues()[r].real());
+      h = std::min(h, rk4_max_stable_step(es.eigenvalues()[r]));
+    }
+    out.max_real_part = std::max(out.max_real_part, worst_re);
+    if (h < out.rk4_max_step_s || out.eigenvalues.empty()) {
+      out.rk4_max_step_s = h;
+      out.worst_pose = static_cast<int>(i);
+      out.eigenvalues.assign(es.eigenvalues().data(), es.eigenvalues().data() + kN);
+    }
+  }
+  return out;
+}
+
+RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt) {
+  check_scenario(sc, opt);
+  if (!(opt.rate_min_hz > 0.0) || !(opt.rate_max_hz > opt.rate_min_hz))
+    throw ConfigError("stability: expected 0 < rate_min_hz < rate_max_hz");
+  if (!(opt.rel_tol > 0.0)) throw ConfigError("stability: rel_tol: expected > 0");
+  const ControllerConfig cfg = analysed_config(sc, opt);
+  const std::vector<FrozenPose> poses = frozen_poses(sc, opt.poses);
+  const int delay = delay_of(sc, opt);
+  RateBoundary b;
+  auto at = [&](double rate) {
+    ++b.evaluations;
+    return analyse_with(sc, cfg, poses, rate, delay, opt.fd_step);
+  };
+  SampledAnalysis hi = at(opt.rate_max_hz);
+  if (!(hi.spectral_radius < 1.0)) {
+    b.stable_at_max = false;
+    b.below = hi;
+    return b;
+  }
+  // Scan down 8 rates per decade to the first unstable rate.
+  const double factor = std::pow(10.0, 1.0 / 8.0);
+  SampledAnalysis lo;
+  bool bracketed = false;
+  for (double r = opt.rate_max_hz / factor; r >= opt.rate_min_hz * (1 - 1e-12); r /= factor) {
+    SampledAnalysis a = at(r);
+    if (!(a.spectral_radius < 1.0)) {
+      lo = a;
+      bracketed = true;
+      break;
+    }
+    hi = a;
+  }
+  b.above = hi;
+  b.min_stable_rate_hz = hi.rate_hz;
+  if (!bracketed) return b;  // stable down to the bracket's bottom
+  while (hi.rate_hz / lo.rate_hz - 1.0 > opt.rel_tol) {
+    SampledAnalysis mid = at(std::sqrt(hi.rate_hz * lo.rate_hz));
+    (mid.spectral_radius < 1.0 ? hi : lo) = mid;
+  }
+  b.found = true;
+  b.above = hi;
+  b.below = lo;
+  b.min_stable_rate_hz = hi.rate_hz;
+  return b;
+}
+
+double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
+                       const StabilityOptions& opt) {
+  check_scenario(sc, opt);
+  check_rate(rate_hz);
+  if (!(margin >= 1.0) || !std::isfinite(margin))
+    throw ConfigError("controller: gain_margin: expected a number >= 1, got " +
+                      format_shortest(margin));
+  ControllerConfig base = sc.controller;
+  base.gain_scale_auto = false;
+  base.gain_scale *= opt.gain_scale;
+  const std::vector<FrozenPose> poses = frozen_poses(sc, opt.poses);
+  const int delay = delay_of(sc, opt);
+  auto rho = [&](double s) {
+    ControllerConfig c = base;
+    c.gain_scale *= s;
+    return analyse_with(sc, c, poses, rate_hz, delay, opt.fd_step).spectral_radius;
+  };
+  // s* by bisection on log s: stable at s_lo, unstable at s_hi. Scales above `margin` are not
+  // searched: the rule never raises the gains above the scenario's.
+  double s_hi = margin;
+  if (rho(s_hi) < 1.0) return 1.0;
+  double s_lo = s_hi;
+  for (int i = 0; i < 40; ++i) {
+    s_lo /= 2.0;
+    if (rho(s_lo) < 1.0) break;
+    s_hi = s_lo;
+    if (i == 39)
+      throw ConfigError("controller: gain_scale \"auto\": the loop at " + format_shortest(rate_hz) +
+                        " Hz is unstable down to a scale of " + format_shortest(s_lo));
+  }
+  while (s_hi / s_lo - 1.0 > opt.rel_tol) {
+    const double mid = std::sqrt(s_hi * s_lo);
+    (rho(mid) < 1.0 ? s_lo : s_hi) = mid;
+  }
+  return std::min(1.0, s_lo / margin);
+}
+
+}  // namespace cdpr

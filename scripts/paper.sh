@@ -28,9 +28,16 @@ if ((PAPER_ONLY == 0)); then
   "$PY" plots/study_plots.py results/workspace --workspace results/workspace/position_scan.csv \
     --workspace results/workspace/orientation_scan.csv
   for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
-           sensitivity_disturbance sensitivity_rate sensitivity_poses; do
+           sensitivity_disturbance sensitivity_rate sensitivity_poses \
+           realistic_rates realistic_rates_poses; do
     build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
     "$PY" plots/study_plots.py "results/$s"
   done
+  # Sampled-data stability of the paper's loop (docs/MODEL.md §Stability): boundaries, the
+  # spectral radius against rate, a gain-scale x rate map; then the realistic-rate comparison.
+  build/studies/cdpr stability studies/scenarios/paper_helix.json --out results/stability \
+    --map-scales 0.01 0.02 0.05 0.1 0.2 0.5 1 2
+  "$PY" plots/stability_plots.py results/stability
+  "$PY" plots/stability_plots.py --realistic results/realistic_rates results/realistic_rates_poses
 fi
 echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

@@ -10,6 +10,7 @@
 
 #include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/scenario_json.hpp"
+#include "cdpr/model/errors.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "cdpr/sim/stability.hpp"
 #include "cli.hpp"
@@ -66,6 +67,19 @@ SimResult simulate_at(const Scenario& base, const Pose& pose, double rate_hz) {
   return simulate(sc);
 }
 
+// The command that reproduces this output (for the report).
+std::string command_of(const StabilityArgs& a) {
+  std::string c = "build/studies/cdpr stability " + a.scenario;
+  for (const std::string& n : a.controllers) c += " --controller " + n;
+  if (!a.out.empty()) c += " --out " + a.out;
+  if (a.poses != 9) c += " --poses " + std::to_string(a.poses);
+  if (!a.map_scales.empty()) {
+    c += " --map-scales";
+    for (double s : a.map_scales) c += " " + format_shortest(s);
+  }
+  return c;
+}
+
 int run_stability(const StabilityArgs& a) {
   const Scenario loaded = load_scenario(a.scenario);
   std::vector<std::string> names = a.controllers;
@@ -90,6 +104,10 @@ int run_stability(const StabilityArgs& a) {
   std::printf("%s: %zu frozen poses at t = 0 .. %.3g s, h_max = %.3g s, delay %d samples\n",
               a.scenario.c_str(), poses.size(), poses.back().t_s, loaded.sim.dt_s,
               loaded.sim.delay_samples);
+  std::string md =
+      "| controller | gain scale | lowest stable rate (Hz) | rho there | simulated at 0.95x | "
+      "simulated at 1.05x | unstable mode just below | RK4 largest stable step (s) |\n"
+      "| --- | ---: | ---: | ---: | --- | --- | --- | ---: |\n";
   std::printf("%-12s %12s %8s %22s %22s %18s %12s %7s\n", "controller", "min rate Hz", "rho",
               "sim below", "sim above", "unstable mode", "RK4 h_max s", "wall s");
   for (const std::string& name : names) {
@@ -172,6 +190,11 @@ int run_stability(const StabilityArgs& a) {
       std::snprintf(rate, sizeof rate, "%s", b.stable_at_max ? "< bracket" : "none");
     std::snprintf(mode, sizeof mode, "%.4g Hz %s", b.below.dominant.frequency_hz,
                   dof_name(b.below.dominant.dof));
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %.4g | %s | %.4f | %s | %s | %s | %.3g |\n",
+                  name.c_str(), sc.controller.gain_scale, rate, b.above.spectral_radius,
+                  below.c_str(), above.c_str(), b.found ? mode : "-", c.rk4_max_step_s);
+    md += line;
     std::printf("%-12s %12s %8.4f %22s %22s %18s %12.3g %7.2f\n", name.c_str(), rate,
                 b.above.spectral_radius, below.c_str(), above.c_str(), b.found ? mode : "-",
                 c.rk4_max_step_s, wall);
@@ -179,7 +202,13 @@ int run_stability(const StabilityArgs& a) {
   if (!a.out.empty()) {
     std::filesystem::create_directories(a.out);
     write_file_atomic(a.out + "/stability.json", doc.dump(2) + "\n");
-    std::printf("wrote %s/stability.json\n", a.out.c_str());
+    std::string head = "# Sampled-data stability of `" + a.scenario + "`\n\nMade by `" +
+                       command_of(a) + "`. Method: docs/MODEL.md §Stability. " +
+                       std::to_string(poses.size()) +
+                       " frozen poses; the simulated checks run 0.5 s at the worst pose held "
+                       "still. Data: `stability.json`.\n\n";
+    write_file_atomic(a.out + "/stability.md", head + md);
+    std::printf("wrote %s/stability.json and stability.md\n", a.out.c_str());
   }
   return 0;
 }

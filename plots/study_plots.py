@@ -68,6 +68,11 @@ HEAT_METRICS = [("rms_position_m", "RMS position error (µm)", 1e6),
 REQUIRED = ["run_id", "controller", "status"] + [m[0] for m in METRICS]
 WS_REQUIRED = ["x_m", "y_m", "z_m", "feasible", "margin_N"]
 LOG_SPAN_DECADES = 1.0  # a log scale when the positive values span more than this
+CLASSES = ("stable", "limit_cycle", "diverged")
+CONTINUOUS_TEXT = "continuous"  # the rate axis value of continuous control
+CONTINUOUS = math.inf  # its internal key: sorts last, never drawn at a number
+# marker per class: stable filled, limit cycle open, diverged x
+CLASS_LABEL = {"stable": "stable", "limit_cycle": "limit cycle", "diverged": "diverged"}
 
 
 def slug(text):
@@ -86,7 +91,12 @@ def axis_label(path):
 
 # ---------------------------------------------------------------------------------------------
 class Runs:
-    """runs.csv: the axis columns, numeric axes and the rows."""
+    """runs.csv: the axis columns, numeric axes, the stability class and the rows.
+
+    A rate axis may hold "continuous" next to numbers (continuous control, a mode of its own):
+    such an axis is still numeric; its continuous runs have the axis value CONTINUOUS (inf,
+    never drawn as a number) and are drawn apart from the numeric rates.
+    """
 
     def __init__(self, path):
         self.path = path
@@ -97,21 +107,50 @@ class Runs:
         self.tab = tab
         self.controller = tab["controller"]
         self.status = tab["status"]
+        # Class of every run: the stability column when present (stable | limit_cycle |
+        # diverged), else from the older status (ok -> stable, diverged -> diverged).
+        self.has_stability = "stability" in header
+        self.cls = []
+        for i in range(self.n):
+            st = self.status[i]
+            if st not in ("ok", "diverged"):
+                self.cls.append("failed")
+            elif self.has_stability:
+                c = tab["stability"][i]
+                if c not in CLASSES:
+                    raise C.InputError(f"{C.display_path(path)}: line {i + 2}: column "
+                                       f"'stability': expected one of {', '.join(CLASSES)}, "
+                                       f"got '{c}'")
+                self.cls.append(c)
+            else:
+                self.cls.append("stable" if st == "ok" else "diverged")
         self.metric = {}
         for m, _, _ in METRICS:
             self.metric[m] = C.floats(tab, m, path)
+        self.spectral = (C.floats(tab, "spectral_radius", path) if "spectral_radius" in header
+                         else None)
         self.numeric_axes = []
         self.axis_values = {}
+        self.axis_continuous = {}
         for a in self.axes:
             if a == "controller.type":
                 continue
             vals = tab[a]
-            if C.is_numeric_column(vals):
-                v = C.floats(tab, a, path)
+            cont = [v == CONTINUOUS_TEXT for v in vals]
+            nums = [v for v, c in zip(vals, cont) if not c]
+            if nums and C.is_numeric_column(nums):
+                v = np.array([CONTINUOUS if c else C.to_float(x) for x, c in zip(vals, cont)])
                 if len(set(v.tolist())) >= 2:
                     self.numeric_axes.append(a)
                     self.axis_values[a] = v
+                    self.axis_continuous[a] = any(cont)
         self.controllers = sorted(set(self.controller), key=C.controller_sort_key)
+
+    def stable(self, i):
+        return self.cls[i] == "stable"
+
+    def not_stable(self, i):
+        return self.cls[i] in ("limit_cycle", "diverged")
 
 
 def _agg(values):
@@ -126,30 +165,96 @@ def _use_log(values):
     return bool(v) and min(v) > 0 and C.decades(v) > LOG_SPAN_DECADES
 
 
+def _panels(fig, nrow, ncol, continuous, sharex=False):
+    """nrow x ncol panels; with `continuous` (a bool, or one per panel) a panel has a narrow
+    panel to its right (same y axis) for the continuous-control runs.
+    Returns [(ax, cont_ax or None)]."""
+    outer = fig.add_gridspec(nrow, ncol)
+    out = []
+    first = None
+    flags = continuous if isinstance(continuous, list) else [continuous] * (nrow * ncol)
+    for r in range(nrow):
+        for c in range(ncol):
+            if flags[r * ncol + c]:
+                inner = outer[r, c].subgridspec(1, 2, width_ratios=[7, 1], wspace=0.06)
+                ax = fig.add_subplot(inner[0], sharex=first if sharex else None)
+                cax = fig.add_subplot(inner[1], sharey=ax)
+                cax.set_xlim(-1, 1)
+                cax.set_xticks([0])
+                cax.set_xticklabels([CONTINUOUS_TEXT], fontsize=7)
+                cax.tick_params(axis="y", labelleft=False)
+                cax.grid(False, axis="x")
+            else:
+                ax = fig.add_subplot(outer[r, c], sharex=first if sharex else None)
+                cax = None
+            first = first or ax
+            out.append((ax, cax))
+    return out
+
+
+def _cont_offset(k, n):
+    """x position of controller k of n in a continuous panel (x from -1 to 1)."""
+    return 0.0 if n <= 1 else -0.6 + 1.2 * k / (n - 1)
+
+
+def _headroom(ax, frac=0.14):
+    """Room above the data for the class markers along the top (log or linear y)."""
+    lo, hi = ax.get_ylim()
+    if ax.get_yscale() == "log" and lo > 0:
+        ax.set_ylim(lo, hi * (hi / lo) ** frac)
+    else:
+        ax.set_ylim(lo, hi + (hi - lo) * frac)
+
+
+def _mark_not_stable(ax, x, cls, color):
+    """Class markers along the top of a panel: limit cycle open circle, diverged x."""
+    if not x:
+        return
+    if cls == "diverged":
+        ax.plot(x, [0.97] * len(x), transform=ax.get_xaxis_transform(), linestyle="none",
+                marker="x", markersize=7, color=color, clip_on=False)
+    else:
+        ax.plot(x, [0.91] * len(x), transform=ax.get_xaxis_transform(), linestyle="none",
+                marker="o", markersize=6, markerfacecolor="none", markeredgecolor=color,
+                clip_on=False)
+
+
 def sweep_figure(runs, axis):
     xs_all = runs.axis_values[axis]
-    xvals = sorted(set(xs_all.tolist()))
-    fig, axes = plt.subplots(2, 3, figsize=(12, 7))
-    any_div = False
+    cont = runs.axis_continuous.get(axis, False)
+    xvals = sorted(set(x for x in xs_all.tolist() if x != CONTINUOUS))
+    fig = plt.figure(figsize=(13 if cont else 12, 7))
+    panels = _panels(fig, 2, 3, cont)
+    seen = set()
+    nctrl = len(runs.controllers)
     for p, (m, label, scale) in enumerate(METRICS):
-        ax = axes.flat[p]
+        ax, cax = panels[p]
         plotted = []
-        for c in runs.controllers:
+        for k, c in enumerate(runs.controllers):
             st = C.controller_style(c)
-            med, lo, hi, xok, xdiv = [], [], [], [], []
-            for x in xvals:
+            med, lo, hi, xok = [], [], [], []
+            bad = {"limit_cycle": [], "diverged": []}
+            for x in xvals + ([CONTINUOUS] if cont else []):
                 sel = [i for i in range(runs.n) if runs.controller[i] == c and xs_all[i] == x]
-                ok = [runs.metric[m][i] * scale for i in sel if runs.status[i] == "ok"]
-                div = [i for i in sel if runs.status[i] == "diverged"]
-                if ok:
-                    a, b, d = _agg(ok)
-                    if np.isfinite(a):
-                        xok.append(x)
-                        med.append(a)
-                        lo.append(b)
-                        hi.append(d)
-                if div:
-                    xdiv.append(x)
+                ok = [runs.metric[m][i] * scale for i in sel if runs.stable(i)]
+                a, b, d = _agg(ok)
+                for cls in bad:
+                    if any(runs.cls[i] == cls for i in sel):
+                        bad[cls].append(x)
+                        seen.add(cls)
+                if not np.isfinite(a):
+                    continue
+                if x == CONTINUOUS:
+                    xo = _cont_offset(k, nctrl)
+                    cax.errorbar([xo], [a], yerr=[[a - b], [d - a]], color=st["color"],
+                                 marker=st["marker"], markersize=5, capsize=2, linestyle="none")
+                    plotted += [a, b, d]
+                    seen.add("continuous")
+                    continue
+                xok.append(x)
+                med.append(a)
+                lo.append(b)
+                hi.append(d)
             if xok:
                 ax.plot(xok, med, color=st["color"], linestyle=st["linestyle"],
                         marker=st["marker"], markersize=4, label=C.controller_name(c))
@@ -157,14 +262,17 @@ def sweep_figure(runs, axis):
                     ax.fill_between(xok, lo, hi, color=st["color"], alpha=0.12, linewidth=0,
                                     hatch=st["hatch"] or None)
                 plotted += med + lo + hi
-            if xdiv:
-                any_div = True
-                ax.plot(xdiv, [0.97] * len(xdiv), transform=ax.get_xaxis_transform(),
-                        linestyle="none", marker="x", markersize=7, color=st["color"])
+            for cls, xb in bad.items():
+                num = [x for x in xb if x != CONTINUOUS]
+                _mark_not_stable(ax, num, cls, st["color"])
+                if cax is not None and CONTINUOUS in xb:
+                    _mark_not_stable(cax, [_cont_offset(k, nctrl)], cls, st["color"])
         if _use_log(xvals):
             ax.set_xscale("log")
         if plotted and _use_log(plotted):
             ax.set_yscale("log")
+        if seen & {"limit_cycle", "diverged"}:
+            _headroom(ax)
         ax.set_xlabel(axis_label(axis))
         ax.set_ylabel(label)
         ax.set_title(label.split(" (")[0])
@@ -172,15 +280,29 @@ def sweep_figure(runs, axis):
                       linestyle=C.controller_style(c)["linestyle"],
                       marker=C.controller_style(c)["marker"], markersize=4,
                       label=C.controller_name(c)) for c in runs.controllers]
-    if any_div:
+    if "limit_cycle" in seen:
+        handles.append(Line2D([], [], color="k", marker="o", markerfacecolor="none",
+                              linestyle="none", label="limit cycle (some runs)"))
+    if "diverged" in seen:
         handles.append(Line2D([], [], color="k", marker="x", linestyle="none",
                               label="diverged (some runs)"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
     others = [a for a in runs.axes if a not in (axis, "controller.type")]
     sub = f"; median over {', '.join(others)} (band: min..max)" if others else ""
-    fig.suptitle(f"Sweep of {axis}{sub}")
+    what = "stable runs" if runs.has_stability else "runs that did not diverge"
+    right = "; right: continuous control" if cont else ""
+    fig.suptitle(f"Sweep of {axis}{sub}; lines: {what}{right}")
     fig.tight_layout(rect=(0, 0.05, 1, 0.96))
     return fig
+
+
+NOT_STABLE_TEXT = {True: "some runs not stable (limit cycle or diverged)",
+                   False: "some runs diverged"}
+
+
+def _tick(v):
+    """Tick label of an axis value; continuous control is named, not numbered."""
+    return CONTINUOUS_TEXT if v == CONTINUOUS else f"{v:.3g}"
 
 
 def heatmap_figure(runs, ax_a, ax_b, metric):
@@ -196,9 +318,9 @@ def heatmap_figure(runs, ax_a, ax_b, metric):
             for i, a in enumerate(xa):
                 sel = [k for k in range(runs.n) if runs.controller[k] == c and va[k] == a
                        and vb[k] == b]
-                ok = [runs.metric[m][k] * scale for k in sel if runs.status[k] == "ok"]
+                ok = [runs.metric[m][k] * scale for k in sel if runs.stable(k)]
                 g[j, i] = _agg(ok)[0]
-                d[j, i] = any(runs.status[k] == "diverged" for k in sel)
+                d[j, i] = any(runs.not_stable(k) for k in sel)
         grids[c], divs[c] = g, d
     finite = np.concatenate([g[np.isfinite(g)] for g in grids.values()]) if grids else []
     if len(finite) and finite.min() > 0 and C.decades(finite) > LOG_SPAN_DECADES:
@@ -230,9 +352,9 @@ def heatmap_figure(runs, ax_a, ax_b, metric):
                     ax.text(i, j, f"{v:.2g}", ha="center", va="center", fontsize=6,
                             color="k" if bright else "w")
         ax.set_xticks(range(len(xa)))
-        ax.set_xticklabels([f"{v:.3g}" for v in xa], rotation=45, fontsize=7)
+        ax.set_xticklabels([_tick(v) for v in xa], rotation=45, fontsize=7)
         ax.set_yticks(range(len(xb)))
-        ax.set_yticklabels([f"{v:.3g}" for v in xb], fontsize=7)
+        ax.set_yticklabels([_tick(v) for v in xb], fontsize=7)
         ax.set_xlabel(axis_label(ax_a))
         ax.set_ylabel(axis_label(ax_b))
         ax.set_title(C.controller_name(c))
@@ -240,7 +362,7 @@ def heatmap_figure(runs, ax_a, ax_b, metric):
     for k in range(len(ctrls), nrow * ncol):
         axes.flat[k].set_visible(False)
     legend = [Patch(facecolor="white", edgecolor="#b91c1c", hatch="xxx",
-                    label="some runs diverged"),
+                    label=NOT_STABLE_TEXT[runs.has_stability]),
               Patch(facecolor="white", edgecolor="0.5", label="blank: no stable run")]
     _colorbar_layout(fig, mesh, label, legend, nrow)
     fig.suptitle(f"{label.split(' (')[0]}: {ax_a} × {ax_b} (median over other axes)")
@@ -262,41 +384,180 @@ def _colorbar_layout(fig, mesh, label, legend, nrow):
                fontsize=8, bbox_to_anchor=(0.5, 0.0))
 
 
+def _class_marker_kw(cls, st):
+    """Marker of a run by its class: stable filled, limit cycle open, diverged x."""
+    if cls == "stable":
+        return dict(marker=st["marker"], markerfacecolor=st["color"], markeredgecolor=st["color"])
+    if cls == "limit_cycle":
+        return dict(marker=st["marker"], markerfacecolor="white", markeredgecolor=st["color"])
+    return dict(marker="x", markeredgecolor=st["color"], markerfacecolor=st["color"])
+
+
+def lowest_rate(rates, verdict):
+    """The lowest rate r with verdict(rate) True at r and at every rate above it (rates with
+    verdict None have no runs and are skipped); None if the highest rate fails."""
+    low = None
+    for r in sorted(rates, reverse=True):
+        v = verdict(r)
+        if v is None:
+            continue
+        if not v:
+            break
+        low = r
+    return low
+
+
 def stability_figure(runs, axis):
+    """Per controller: max position error against the rate, marker by class, and (with a
+    spectral_radius column) the linearised one-period map's spectral radius with rho = 1.
+
+    Returns (fig, info): info[c] = dict(lowest, lowest_linear, continuous, disagree)."""
     xs = runs.axis_values[axis]
-    rates = sorted(set(xs.tolist()))
-    fig, ax = plt.subplots(figsize=(8, 4.8))
-    lowest = {}
-    for c in runs.controllers:
+    cont = runs.axis_continuous.get(axis, False)
+    rates = sorted(set(x for x in xs.tolist() if x != CONTINUOUS))
+    has_rho = runs.spectral is not None
+    ncol = 2 if has_rho else 1
+    fig = plt.figure(figsize=(6.2 * ncol + (1.0 if cont else 0.0), 5.2))
+    panels = _panels(fig, 1, ncol, [cont, False][:ncol])
+    ax, cax = panels[0]
+    info = {}
+    nctrl = len(runs.controllers)
+    seen = set()
+    ys = []
+    for k, c in enumerate(runs.controllers):
         st = C.controller_style(c)
-        frac = []
+        mine = [i for i in range(runs.n) if runs.controller[i] == c and runs.cls[i] != "failed"]
+
+        def at(r):
+            return [i for i in mine if xs[i] == r]
+
+        def all_stable(r):
+            sel = at(r)
+            return all(runs.stable(i) for i in sel) if sel else None
+
+        def all_rho_below_one(r):
+            sel = [i for i in at(r) if np.isfinite(runs.spectral[i])]
+            return all(runs.spectral[i] < 1 for i in sel) if sel else None
+
+        low = lowest_rate(rates, all_stable)
+        low_lin = lowest_rate(rates, all_rho_below_one) if has_rho else None
+        disagree = []
+        if has_rho:
+            for i in mine:
+                rho = runs.spectral[i]
+                if xs[i] != CONTINUOUS and np.isfinite(rho) and (rho < 1) != runs.stable(i):
+                    disagree.append((xs[i], rho, runs.cls[i]))
+        info[c] = dict(lowest=low, lowest_linear=low_lin,
+                       continuous=all_stable(CONTINUOUS) if cont else None, disagree=disagree)
+        # median line over every run with a value, markers per run by class
+        med = []
         for r in rates:
-            sel = [i for i in range(runs.n) if runs.controller[i] == c and xs[i] == r
-                   and runs.status[i] in ("ok", "diverged")]
-            frac.append(sum(runs.status[i] == "diverged" for i in sel) / len(sel) if sel
-                        else math.nan)
-        low = None
-        for r, f in zip(reversed(rates), reversed(frac)):
-            if np.isfinite(f) and f == 0:
-                low = r
-            elif np.isfinite(f):
-                break
-        lowest[c] = low
-        txt = f"lowest stable {low:.3g} Hz" if low is not None else "no stable rate"
-        ax.plot(rates, frac, color=st["color"], linestyle=st["linestyle"], marker=st["marker"],
-                markersize=5, label=f"{C.controller_name(c)} ({txt})")
+            v = [runs.metric["max_position_m"][i] * 1e6 for i in at(r)]
+            med.append(_agg(v)[0])
+        ok = [(r, m) for r, m in zip(rates, med) if np.isfinite(m)]
+        if ok:
+            ax.plot([r for r, _ in ok], [m for _, m in ok], color=st["color"],
+                    linestyle=st["linestyle"], linewidth=1.0, alpha=0.8)
+        for i in mine:
+            y = runs.metric["max_position_m"][i] * 1e6
+            seen.add(runs.cls[i])
+            target = cax if xs[i] == CONTINUOUS else ax
+            x = _cont_offset(k, nctrl) if xs[i] == CONTINUOUS else xs[i]
+            if not np.isfinite(y):  # no value (e.g. a run stopped at once): top strip
+                _mark_not_stable(target, [x], runs.cls[i], st["color"])
+                continue
+            ys.append(y)
+            target.plot([x], [y], linestyle="none", markersize=6, **_class_marker_kw(runs.cls[i],
+                                                                                     st))
         if low is not None:
             ax.axvline(low, color=st["color"], linestyle=st["linestyle"], linewidth=0.8,
                        alpha=0.6)
     if _use_log(rates):
         ax.set_xscale("log")
-    ax.set_ylim(-0.05, 1.05)
+    if ys and _use_log(ys):
+        ax.set_yscale("log")
+    _headroom(ax)
     ax.set_xlabel(axis_label(axis))
-    ax.set_ylabel("fraction of runs diverged (-)")
-    ax.set_title(f"Stability boundary against {axis} (vertical lines: lowest stable rate)")
-    ax.legend(loc="best")
-    fig.tight_layout()
-    return fig, lowest
+    ax.set_ylabel("max position error (µm)")
+    ax.set_title("Max position error by class (vertical lines: lowest all-stable rate)")
+    if has_rho:
+        rax = panels[1][0]
+        for k, c in enumerate(runs.controllers):
+            st = C.controller_style(c)
+            mine = [i for i in range(runs.n) if runs.controller[i] == c
+                    and runs.cls[i] != "failed" and xs[i] != CONTINUOUS
+                    and np.isfinite(runs.spectral[i])]
+            med = []
+            for r in rates:
+                med.append(_agg([runs.spectral[i] for i in mine if xs[i] == r])[0])
+            ok = [(r, m) for r, m in zip(rates, med) if np.isfinite(m)]
+            if ok:
+                rax.plot([r for r, _ in ok], [m for _, m in ok], color=st["color"],
+                         linestyle=st["linestyle"], linewidth=1.0, alpha=0.8)
+            for i in mine:
+                rax.plot([xs[i]], [runs.spectral[i]], linestyle="none", markersize=6,
+                         **_class_marker_kw(runs.cls[i], st))
+        rax.axhline(1.0, color="#b91c1c", linewidth=1.0, linestyle="-")
+        rax.text(0.01, 1.0, " ρ = 1", color="#b91c1c", fontsize=8, va="bottom",
+                 transform=rax.get_yaxis_transform())
+        vals = runs.spectral[np.isfinite(runs.spectral)]
+        if vals.size and vals.min() > 0 and C.decades(vals) > 0.3:
+            rax.set_yscale("log")
+        if _use_log(rates):
+            rax.set_xscale("log")
+        rax.set_xlabel(axis_label(axis))
+        rax.set_ylabel("spectral radius ρ of the one-period map (-)")
+        rax.set_title("Linearised sampled-data map (ρ < 1: stable)")
+    handles = [Line2D([], [], color=C.controller_style(c)["color"],
+                      linestyle=C.controller_style(c)["linestyle"],
+                      marker=C.controller_style(c)["marker"], markersize=5,
+                      label=C.controller_name(c)) for c in runs.controllers]
+    for cls, kw in (("stable", dict(marker="o", markerfacecolor="k")),
+                    ("limit_cycle", dict(marker="o", markerfacecolor="white")),
+                    ("diverged", dict(marker="x"))):
+        if cls in seen:
+            handles.append(Line2D([], [], color="k", linestyle="none", markersize=6,
+                                  label=CLASS_LABEL[cls], **kw))
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 7), frameon=False)
+    src = "class of each run" if runs.has_stability else "status of each run (no stability column)"
+    fig.suptitle(f"Stability against {axis}: {src}" + ("; right: continuous" if cont else ""))
+    fig.tight_layout(rect=(0, 0.08, 1, 0.95))
+    return fig, info
+
+
+def _hz(v):
+    return f"{v:.3g} Hz" if v is not None else "none"
+
+
+def stability_caption(runs, axis, info):
+    cls = "class" if runs.has_stability else "status (no stability column)"
+    parts = [f"Stability against {axis}: max position error per run, marker by {cls} "
+             "(filled stable, open limit cycle, × diverged)"]
+    if runs.spectral is not None:
+        parts[0] += ", and the linearised one-period map's spectral radius with ρ = 1"
+    low = "; ".join(f"{C.controller_name(c)} {_hz(v['lowest'])}" for c, v in info.items())
+    parts.append(f"lowest rate from which on every run is stable: {low} (the simulated "
+                 f"{'class' if runs.has_stability else 'status'} decides, not a divergence "
+                 "bound)")
+    if runs.spectral is not None:
+        lin = "; ".join(f"{C.controller_name(c)} {_hz(v['lowest_linear'])}"
+                        for c, v in info.items())
+        parts.append(f"lowest rate from which on ρ < 1 in every run: {lin}")
+        dis = [(c, d) for c, v in info.items() for d in v["disagree"]]
+        if dis:
+            shown = "; ".join(f"{C.controller_name(c)} at {_tick(r)} Hz (ρ = {rho:.4g}, "
+                              f"{CLASS_LABEL.get(k, k)})" for c, (r, rho, k) in dis[:8])
+            more = f" and {len(dis) - 8} more" if len(dis) > 8 else ""
+            parts.append(f"linear (ρ < 1) and simulated (class stable) verdicts disagree in "
+                         f"{len(dis)} run{'s' if len(dis) > 1 else ''}: "
+                         f"{shown}{more}")
+        else:
+            parts.append("linear and simulated verdicts agree in every run")
+    if runs.axis_continuous.get(axis):
+        bad = [C.controller_name(c) for c, v in info.items() if v["continuous"] is False]
+        parts.append("continuous control: " + ("every run stable" if not bad
+                                               else "not stable for " + ", ".join(bad)))
+    return "; ".join(parts) + "."
 
 
 # ---------------------------------------------------------------------------------------------
@@ -441,8 +702,10 @@ def main(argv):
     if runs is not None:
         for a in runs.numeric_axes:
             outs.add(sweep_figure(runs, a), f"sweep_{slug(a)}",
-                     f"Sweep of {a}: errors and tensions per controller (median over the other "
-                     "axes, band min..max, × diverged).")
+                     f"Sweep of {a}: errors and tensions per controller (median over the "
+                     "stable runs of the other axes, band min..max; open circle: limit cycle, "
+                     "×: diverged" + ("; continuous control in its own panel at the right"
+                                      if runs.axis_continuous.get(a) else "") + ").")
         na = runs.numeric_axes
         for i in range(len(na)):
             for j in range(i + 1, len(na)):
@@ -450,16 +713,11 @@ def main(argv):
                     outs.add(heatmap_figure(runs, na[i], na[j], metric),
                              f"heatmap_{slug(na[i])}__{slug(na[j])}_{metric[0]}",
                              f"Heat map of {metric[1]} over {na[i]} × {na[j]} per controller "
-                             "(hatched: some runs diverged).")
+                             f"(hatched: {NOT_STABLE_TEXT[runs.has_stability]}).")
         for a in na:
             if a.endswith("rate_hz"):
-                fig, lowest = stability_figure(runs, a)
-                low = "; ".join(f"{C.controller_name(c)} "
-                                + (f"{v:.3g} Hz" if v is not None else "none")
-                                for c, v in lowest.items())
-                outs.add(fig, f"stability_{slug(a)}",
-                         f"Stability boundary: fraction of diverged runs against {a}; lowest "
-                         f"stable rate: {low}.")
+                fig, info = stability_figure(runs, a)
+                outs.add(fig, f"stability_{slug(a)}", stability_caption(runs, a, info))
         if not runs.numeric_axes:
             notes.append(f"{C.display_path(runs_path)}: no numeric sweep axis, no sweep plots")
     for f, ws in workspaces:

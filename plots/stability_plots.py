@@ -400,8 +400,7 @@ def bars_figure(study, poses):
                     if bad:
                         seen.add("poses")
                         ax.text(x, 0.985, f"{len(bad)}✗", transform=ax.get_xaxis_transform(),
-                                ha="center", va="top", fontsize=6.5, color="#b91c1c",
-                                rotation=90)
+                                ha="center", va="top", fontsize=7, color="#b91c1c")
                 else:
                     i = sel[0]
                     v = study.metric[m][i] * scale

@@ -1,15 +1,20 @@
 #!/usr/bin/python3
-"""Tests of plots/paper_figures.py and plots/study_plots.py (run by CTest as test "plots").
+"""Tests of plots/paper_figures.py, plots/study_plots.py and plots/stability_plots.py (run by
+CTest as test "plots").
 
     /usr/bin/python3 tests/plots/test_plots.py [-v]
 
 Builds small synthetic result folders in a temporary directory (runs.csv, norms.csv,
-manifest.json, logs/run_<id>.csv, a robot JSON, a workspace scan CSV, all with the documented
-columns), runs each script as a subprocess with /usr/bin/python3, and checks:
+manifest.json, logs/run_<id>.csv, a robot JSON, a workspace scan CSV, a rate sweep with
+"continuous" and the stability / spectral_radius columns, a stability.json, realistic-rate
+studies on a helix and at start poses, all with the documented columns and fields), runs each
+script as a subprocess with /usr/bin/python3, and checks:
 - every expected image exists as PNG (signature bytes, > 5 kB) and SVG, and FIGURES.md;
 - re-running gives the same file list and byte-identical images;
-- a missing column or file gives exit code 2, one line on stderr naming the file and the
-  column, and leaves no image behind.
+- a missing column, field or file gives exit code 2, one line on stderr naming the file and the
+  column or field, and leaves no image behind;
+- the numbers the scripts derive (lowest all-stable rate, ranking ratios and fractions) against
+  the values built into the synthetic data.
 Exits non-zero on failure; the closing line is unittest's ("OK" or "FAILED (...)").
 """
 
@@ -147,6 +152,115 @@ def make_study_folder(root):
               ["x_m", "y_m", "z_m", "rx_rad", "ry_rad", "rz_rad", "full_rank", "wrench_closure",
                "feasible", "margin_N"], ws)
     return res
+
+
+RATE_AXIS = "simulator.control.rate_hz"
+STAB_RATES = ["1000", "3000", "10000", "30000", "continuous"]
+# class per controller and rate (the last: continuous); lowest all-stable rate by construction:
+# joint 1e4, workspace 3e3, idc none (limit cycle at the top rate), integrated 3e4
+STAB_CLASSES = {
+    "joint": ["diverged", "limit_cycle", "stable", "stable", "stable"],
+    "workspace": ["limit_cycle", "stable", "stable", "stable", "stable"],
+    "idc": ["diverged", "stable", "stable", "limit_cycle", "stable"],
+    "integrated": ["diverged", "diverged", "limit_cycle", "stable", "stable"],
+}
+
+
+def make_rate_folder(root, with_rho=True):
+    """A rate sweep with "continuous", the stability column and (optionally) spectral_radius:
+    rho = 1.5 where not stable, 0.99 where stable, except joint at 1e4 Hz (rho 1.02 but
+    stable: the one run where the linear and simulated verdicts disagree)."""
+    res = os.path.join(root, "results", "rate")
+    header = (["run_id", RATE_AXIS, "controller.type", "controller", "status", "stability",
+               "t_diverged_s"] + RUN_METRICS + (["spectral_radius"] if with_rho else [])
+              + ["error"])
+    rows = []
+    rid = 0
+    for j, rate in enumerate(STAB_RATES):
+        for c in CONTROLLERS:
+            cls = STAB_CLASSES[c][j]
+            status = "diverged" if cls == "diverged" else "ok"
+            r = run_row(rid, [rate, c], c, status, scale=1.0 + j)
+            rho = "nan" if rate == "continuous" else (
+                "1.02" if (c, rate) == ("joint", "10000") else
+                "0.99" if cls == "stable" else "1.5")
+            rows.append(r[:4] + [status, cls] + r[5:-1] + ([rho] if with_rho else []) + [""])
+            rid += 1
+    write_csv(os.path.join(res, "runs.csv"), header, rows)
+    return res
+
+
+def make_stability_json(root):
+    """stability.json with the documented fields: rho(f) = max(0.999, f_b / f) per controller
+    (so min_stable_rate_hz = f_b), a 4 x 5 map with f_b proportional to the gain scale."""
+    folder = os.path.join(root, "stab")
+    os.makedirs(folder, exist_ok=True)
+    bounds = {"joint": 12000.0, "idc": 15000.0, "integrated": 26000.0}
+    rates = [1e3 * 2 ** k for k in range(7)]
+    map_rates = [500.0, 2e3, 8e3, 3.2e4, 1.28e5]
+    ctrls = []
+    for c, fb in bounds.items():
+        curve = [{"rate_hz": f, "spectral_radius": max(0.999, fb / f)} for f in rates]
+        rows = []
+        for g in (0.1, 0.5, 1.0, 2.0):
+            rho = [max(0.995, g * fb / f) for f in map_rates]
+            rho[0] = None if g == 0.1 else rho[0]  # a cell that was not computed
+            rows.append({"gain_scale": g, "spectral_radius": rho, "min_stable_rate_hz": g * fb})
+        ctrls.append({
+            "controller": c, "found": True, "gain_scale": 1.0, "min_stable_rate_hz": fb,
+            "rate_below_hz": fb * 0.99, "spectral_radius_above": 0.999,
+            "spectral_radius_below": 1.01,
+            "simulated_below": {"class": "limit_cycle", "rate_hz": 0.95 * fb},
+            "simulated_above": {"class": "stable", "rate_hz": 1.05 * fb},
+            "unstable_mode": {"dof": "theta_z", "frequency_hz": fb / 2, "modulus": 1.01},
+            "continuous": {"max_real_part_per_s": -10.0, "rk4_max_step_s": 1e-4},
+            "curve": curve, "map": {"rates_hz": map_rates, "rows": rows}})
+    with open(os.path.join(folder, "stability.json"), "w") as f:
+        json.dump({"scenario": "test.json", "controllers": ctrls}, f)
+    return folder
+
+
+REAL_RATES = ["1000", "2000", "4000"]
+POSES = [f"[{0.1 * k:.1f};0;0]" for k in range(10)]
+
+
+def make_realistic_folders(root):
+    """Helix study: integrated = 0.5 x IDC in max position and 0.8 x in max rotation, but the
+    integrated run diverges at 1 kHz. Poses study: integrated / IDC = 0.5 at poses 0..6, 2.0 at
+    7..9 (both errors); at 1 kHz the IDC run of pose 9 is a limit cycle (that pose is left
+    out). Expected ranking: helix 1 kHz none, 2 and 4 kHz 0.5 / 0.8; poses median 0.5, fraction
+    integrated < IDC 7/9 at 1 kHz and 7/10 at 2 and 4 kHz."""
+    helix = os.path.join(root, "results", "realistic_rates")
+    poses = os.path.join(root, "results", "realistic_rates_poses")
+    base = {"joint": 3e-3, "workspace": 2e-2, "idc": 1e-3, "integrated": 5e-4}
+    header = (["run_id", RATE_AXIS, "controller.type", "controller", "status", "stability",
+               "t_diverged_s", "max_position_m", "max_rotation_deg", "error"])
+    rows = []
+    for j, r in enumerate(REAL_RATES):
+        for c in CONTROLLERS:
+            cls = "diverged" if (c, r) == ("integrated", "1000") else "stable"
+            pos = base[c] / (j + 1)
+            rot = (0.008 if c == "integrated" else 0.01) / (j + 1)
+            rows.append([len(rows), r, c, c, "diverged" if cls == "diverged" else "ok", cls,
+                         "", f"{pos:.9g}", f"{rot:.9g}", ""])
+    write_csv(os.path.join(helix, "runs.csv"), header, rows)
+    header = (["run_id", RATE_AXIS, "trajectory.p0_m", "controller.type", "controller",
+               "status", "stability", "t_diverged_s", "max_position_m", "max_rotation_deg",
+               "error"])
+    rows = []
+    for r in REAL_RATES:
+        for k, p in enumerate(POSES):
+            for c in CONTROLLERS:
+                cls = "limit_cycle" if (c, r, k) == ("idc", "1000", 9) else "stable"
+                v = 1e-3 * (1 + k)
+                if c == "integrated":
+                    v *= 0.5 if k < 7 else 2.0
+                elif c != "idc":
+                    v *= 3.0
+                rows.append([len(rows), r, p, c, c, "ok", cls, "", f"{v:.9g}",
+                             f"{10 * v:.9g}", ""])
+    write_csv(os.path.join(poses, "runs.csv"), header, rows)
+    return helix, poses
 
 
 def run_script(name, *args):
@@ -316,6 +430,203 @@ class StudyPlotsTest(PlotTestBase):
         self.assertEqual(r.returncode, 2)
         self.assertIn("runs.csv: file not found", r.stderr)
         self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+
+
+class RateStabilityTest(PlotTestBase):
+    """study_plots.py on a rate axis with "continuous" and the stability column."""
+    STEMS = ["sweep_simulator_control_rate_hz", "stability_simulator_control_rate_hz"]
+
+    def figures_md(self, res):
+        with open(os.path.join(res, "FIGURES.md"), encoding="utf-8") as f:
+            return f.read()
+
+    def test_continuous_and_classes(self):
+        res = make_rate_folder(self.tmp)
+        r = run_script("study_plots.py", res)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        # "continuous" keeps the rate axis numeric: a sweep and a stability figure, no others
+        self.check_images(res, self.STEMS)
+        self.assertEqual(images(res), sorted(s + e for s in self.STEMS for e in (".png", ".svg")))
+        text = self.figures_md(res)
+        # lowest all-stable rates by construction (limit cycles count as not stable)
+        self.assertIn("every run is stable: Joint-space PD 1e+04 Hz; Workspace PD 3e+03 Hz; "
+                      "IDC none; Integrated (cascade) 3e+04 Hz", text)
+        self.assertIn("the simulated class decides, not a divergence bound", text)
+        # rho < 1 from: joint 3e4 (rho 1.02 at 1e4), workspace 3e3, idc none, integrated 3e4
+        self.assertIn("ρ < 1 in every run: Joint-space PD 3e+04 Hz; Workspace PD 3e+03 Hz; "
+                      "IDC none; Integrated (cascade) 3e+04 Hz", text)
+        self.assertIn("disagree in 1 run: Joint-space PD at 1e+04 Hz (ρ = 1.02, stable)", text)
+        self.assertIn("continuous control: every run stable", text)
+        self.assertIn("continuous control in its own panel", text)
+        self.check_rerun("study_plots.py", res)
+
+    def test_without_spectral_radius(self):
+        res = make_rate_folder(self.tmp, with_rho=False)
+        r = run_script("study_plots.py", res)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.check_images(res, self.STEMS)
+        text = self.figures_md(res)
+        self.assertIn("Workspace PD 3e+03 Hz", text)
+        self.assertNotIn("ρ < 1", text)
+
+    def test_bad_stability_value(self):
+        res = make_rate_folder(self.tmp)
+        path = os.path.join(res, "runs.csv")
+        with open(path) as f:
+            text = f.read()
+        with open(path, "w") as f:
+            f.write(text.replace(",limit_cycle,", ",wobbly,", 1))
+        r = run_script("study_plots.py", res)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertIn("runs.csv: line", r.stderr)
+        self.assertIn("column 'stability'", r.stderr)
+        self.assertIn("'wobbly'", r.stderr)
+        self.assertEqual(images(res), [])
+
+    def test_missing_metric_column(self):
+        res = make_rate_folder(self.tmp)
+        self.check_missing("study_plots.py", res, "runs.csv", "max_position_m")
+
+    def test_lowest_rate(self):
+        sys.path.insert(0, PLOTS)
+        try:
+            import study_plots
+        finally:
+            sys.path.remove(PLOTS)
+        table = {1: True, 2: False, 3: True, 4: None, 5: True}
+        self.assertEqual(study_plots.lowest_rate(list(table), table.get), 3)
+        self.assertIsNone(study_plots.lowest_rate([1, 2], {1: True, 2: False}.get))
+        self.assertEqual(study_plots.lowest_rate([1, 2], {1: True, 2: True}.get), 1)
+
+
+class StabilityPlotsTest(PlotTestBase):
+    STEMS = ["stability_curve", "stability_map"]
+
+    def test_figures_and_rerun(self):
+        folder = make_stability_json(self.tmp)
+        r = run_script("stability_plots.py", folder)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.check_images(folder, self.STEMS)
+        self.assertEqual(images(folder),
+                         sorted(s + e for s in self.STEMS for e in (".png", ".svg")))
+        with open(os.path.join(folder, "FIGURES.md"), encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("<!-- begin stability_plots -->", text)
+        self.assertIn("Joint-space PD 12 kHz (simulated 0.95×: limit cycle, 1.05×: stable)", text)
+        self.assertIn("Integrated (cascade) 26 kHz", text)
+        before = {f: read_bytes(os.path.join(folder, f)) for f in images(folder)}
+        r = run_script("stability_plots.py", folder)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for f, data in before.items():
+            self.assertEqual(read_bytes(os.path.join(folder, f)), data, f"{f} differs on re-run")
+
+    def check_bad(self, folder, edit, message):
+        path = os.path.join(folder, "stability.json")
+        with open(path) as f:
+            d = json.load(f)
+        edit(d)
+        with open(path, "w") as f:
+            json.dump(d, f)
+        r = run_script("stability_plots.py", folder)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        lines = r.stderr.strip().splitlines()
+        self.assertEqual(len(lines), 1, r.stderr)
+        self.assertIn(f"stability.json: {message}", lines[0])
+        self.assertEqual(images(folder), [])
+        self.assertFalse(os.path.exists(os.path.join(folder, "FIGURES.md")))
+
+    def test_missing_field(self):
+        folder = make_stability_json(self.tmp)
+        self.check_bad(folder, lambda d: d["controllers"][1]["map"]["rows"][0].pop("gain_scale"),
+                       "missing field 'controllers[1].map.rows[0].gain_scale'")
+
+    def test_missing_curve(self):
+        folder = make_stability_json(self.tmp)
+        self.check_bad(folder, lambda d: d["controllers"][2].pop("curve"),
+                       "missing field 'controllers[2].curve'")
+
+    def test_map_row_length(self):
+        folder = make_stability_json(self.tmp)
+        self.check_bad(folder,
+                       lambda d: d["controllers"][0]["map"]["rows"][1]["spectral_radius"].pop(),
+                       "field 'controllers[0].map.rows[1].spectral_radius': 4 values for 5 "
+                       "rates_hz")
+
+    def test_missing_file(self):
+        folder = os.path.join(self.tmp, "none")
+        os.makedirs(folder)
+        r = run_script("stability_plots.py", folder)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("stability.json: file not found", r.stderr)
+
+
+class RealisticTest(PlotTestBase):
+    STEMS = ["realistic_helix", "realistic_poses"]
+
+    def read_ranking(self, helix):
+        with open(os.path.join(helix, "ranking.csv"), newline="") as f:
+            return {r["rate_hz"]: r for r in csv.DictReader(f)}
+
+    def test_figures_and_ranking(self):
+        helix, poses = make_realistic_folders(self.tmp)
+        r = run_script("stability_plots.py", "--realistic", helix, poses)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.check_images(helix, self.STEMS)
+        rank = self.read_ranking(helix)
+        self.assertEqual(sorted(rank), sorted(REAL_RATES))
+        # helix: no ratio where the integrated run diverged, else the built-in 0.5 and 0.8
+        self.assertEqual(rank["1000"]["helix_integrated_class"], "diverged")
+        self.assertEqual(rank["1000"]["helix_ratio_max_position"], "")
+        for rate in ("2000", "4000"):
+            self.assertAlmostEqual(float(rank[rate]["helix_ratio_max_position"]), 0.5, places=6)
+            self.assertAlmostEqual(float(rank[rate]["helix_ratio_max_rotation"]), 0.8, places=6)
+        # poses: pose 9 left out at 1 kHz (IDC limit cycle)
+        self.assertEqual(rank["1000"]["poses_both_stable"], "9")
+        self.assertEqual(rank["2000"]["poses_both_stable"], "10")
+        for rate, frac in (("1000", 7 / 9), ("2000", 0.7), ("4000", 0.7)):
+            for q in ("position", "rotation"):
+                self.assertAlmostEqual(
+                    float(rank[rate][f"poses_fraction_integrated_below_idc_{q}"]), frac, places=5)
+                self.assertAlmostEqual(float(rank[rate][f"poses_median_ratio_max_{q}"]), 0.5,
+                                       places=6)
+        with open(os.path.join(helix, "ranking.md"), encoding="utf-8") as f:
+            md = f.read()
+        self.assertIn("| 1 kHz | diverged / stable | – | – | 9 of 10 | 0.5 | 0.5 | 78 % | 78 % |",
+                      md)
+        with open(os.path.join(helix, "FIGURES.md"), encoding="utf-8") as f:
+            self.assertIn("<!-- begin stability_plots_realistic -->", f.read())
+        before = {f: read_bytes(os.path.join(helix, f))
+                  for f in images(helix) + ["ranking.csv", "ranking.md"]}
+        r = run_script("stability_plots.py", "--realistic", helix, poses)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for f, data in before.items():
+            self.assertEqual(read_bytes(os.path.join(helix, f)), data, f"{f} differs on re-run")
+
+    def test_helix_only(self):
+        helix, _ = make_realistic_folders(self.tmp)
+        r = run_script("stability_plots.py", "--realistic", helix)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.check_images(helix, ["realistic_helix"])
+        self.assertNotIn("poses_total", self.read_ranking(helix)["2000"])
+
+    def test_missing_column(self):
+        helix, poses = make_realistic_folders(self.tmp)
+        path = os.path.join(poses, "runs.csv")
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        k = rows[0].index("max_rotation_deg")
+        with open(path, "w", newline="") as f:
+            csv.writer(f).writerows([r[:k] + r[k + 1:] for r in rows])
+        r = run_script("stability_plots.py", "--realistic", helix, poses)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        lines = r.stderr.strip().splitlines()
+        self.assertEqual(len(lines), 1, r.stderr)
+        self.assertIn("runs.csv: missing column 'max_rotation_deg'", lines[0])
+        self.assertIn("realistic_rates_poses", lines[0])
+        self.assertEqual(images(helix), [])
+        for f in ("ranking.csv", "ranking.md", "FIGURES.md"):
+            self.assertFalse(os.path.exists(os.path.join(helix, f)), f)
 
 
 if __name__ == "__main__":

@@ -542,8 +542,9 @@ def ranking_md(rows, helix, poses, helix_dir, poses_dir):
             "| --- | --- | ---: | ---: |" + (" ---: | ---: | ---: | ---: | ---: |" if poses
                                             else "")]
     for r in rows:
-        line = (f"| {_rate_label(r['rate_hz'])} | {CLASS_LABEL.get(r['helix_integrated_class'], '–')}"
-                f" / {CLASS_LABEL.get(r['helix_idc_class'], '–')} | "
+        ci = CLASS_LABEL.get(r["helix_integrated_class"], "–")
+        cd = CLASS_LABEL.get(r["helix_idc_class"], "–")
+        line = (f"| {_rate_label(r['rate_hz'])} | {ci} / {cd} | "
                 f"{_fmt(r['helix_ratio_max_position'])} | {_fmt(r['helix_ratio_max_rotation'])} |")
         if poses is not None:
             line += (f" {r['poses_both_stable']} of {r['poses_total']} | "

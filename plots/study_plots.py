@@ -10,16 +10,23 @@ RESULTS_DIR/FIGURES.md:
                                 or more values: six panels (RMS and max position error in µm, RMS
                                 and max rotation error in deg, lowest tension in N, time below
                                 t_min in s) against the axis, one line per controller; the line
-                                is the median over the other axes' values and the band their
-                                min..max; diverged points are marked ×; log scales where values
-                                span decades
+                                is the median over the stable runs of the other axes' values
+                                and the band their min..max; limit cycles are marked by an open
+                                circle, diverged runs by ×; log scales where values span
+                                decades; a rate axis holding "continuous" keeps its numbers on
+                                the x axis and shows continuous control in a narrow panel of
+                                its own at the right
     heatmap_<a>__<b>_<metric>   for every pair of numeric axes: median rms_position_m (µm) and
                                 rms_rotation_deg (deg) over the grid, one panel per controller,
-                                diverged cells hatched
-    stability_<axis>            for an axis whose path ends with "rate_hz": the fraction of
-                                diverged runs against the rate, one line per controller, and
-                                the lowest stable rate (the lowest rate at and above which no
-                                run of that controller diverged)
+                                cells with a non-stable run hatched ("continuous" a named
+                                column)
+    stability_<axis>            for an axis whose path ends with "rate_hz": max position error
+                                of every run against the rate, marker by class (filled stable,
+                                open limit cycle, × diverged), and with a spectral_radius column
+                                the linearised one-period map's spectral radius with rho = 1;
+                                the caption names per controller the lowest rate from which on
+                                every run is stable (the class decides, not a divergence bound)
+                                and the lowest rate from which on rho < 1
     workspace_<csv stem>        for every --workspace CSV and every RESULTS_DIR/workspace*.csv:
                                 the wrench-feasible region and its margin as a map (2 varying
                                 coordinates: one map; 3: slices along the last one)
@@ -28,7 +35,9 @@ Reads:
     RESULTS_DIR/runs.csv   columns run_id, <axis paths> (the columns between run_id and
                            controller), controller, status, rms_position_m, max_position_m,
                            rms_rotation_deg, max_rotation_deg, min_tension_N, time_below_min_s
-                           (status: ok | diverged | failed; a failed run is left out)
+                           (status: ok | diverged | failed; a failed run is left out), and
+                           optionally stability (stable | limit_cycle | diverged; without it
+                           the class is taken from status) and spectral_radius
     workspace CSV          columns x_m, y_m, z_m, feasible (0/1), margin_N (N; -inf when
                            rank-deficient), and optionally rx_rad, ry_rad, rz_rad: the output of
                            `cdpr workspace ROBOT.json --out FILE.csv` (write_scan_csv in

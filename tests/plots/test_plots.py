@@ -488,6 +488,21 @@ class RateStabilityTest(PlotTestBase):
         res = make_rate_folder(self.tmp)
         self.check_missing("study_plots.py", res, "runs.csv", "max_position_m")
 
+    def test_heatmap_with_continuous(self):
+        res = make_study_folder(self.tmp)  # no stability column: status decides
+        path = os.path.join(res, "runs.csv")
+        with open(path) as f:
+            text = f.read()
+        with open(path, "w") as f:
+            f.write(text.replace(",100000,", ",continuous,"))
+        r = run_script("study_plots.py", res)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.check_images(res, StudyPlotsTest.STEMS)
+        text = self.figures_md(res)
+        self.assertIn("(the simulated status decides, not a divergence bound)", text)
+        # the highest numeric rate is now 1e4: joint and integrated stable from there
+        self.assertIn("Joint-space PD 1e+04 Hz", text)
+
     def test_lowest_rate(self):
         sys.path.insert(0, PLOTS)
         try:
@@ -592,8 +607,8 @@ class RealisticTest(PlotTestBase):
                                        places=6)
         with open(os.path.join(helix, "ranking.md"), encoding="utf-8") as f:
             md = f.read()
-        self.assertIn("| 1 kHz | diverged / stable | – | – | 9 of 10 | 0.5 | 0.5 | 78 % | 78 % |",
-                      md)
+        row = "| 1 kHz | diverged / stable | – | – | 9 of 10 | 0.5 | 0.5 | 78 % | 78 % |"
+        self.assertIn(row, md)
         with open(os.path.join(helix, "FIGURES.md"), encoding="utf-8") as f:
             self.assertIn("<!-- begin stability_plots_realistic -->", f.read())
         before = {f: read_bytes(os.path.join(helix, f))

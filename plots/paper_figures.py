@@ -14,8 +14,10 @@ and the section "paper_figures" of RESULTS_DIR/FIGURES.md (images with one-line 
 
 Reads:
     RESULTS_DIR/runs.csv        columns run_id, controller, status
-    RESULTS_DIR/norms.csv       columns group, controller, norm, status, x_m, y_m, z_m,
-                                theta_x_deg, theta_y_deg, theta_z_deg (rows with group == "base")
+    RESULTS_DIR/norms.csv       columns group, controller, norm, stability (stable |
+                                limit_cycle | diverged; older tables: status ok | diverged),
+                                x_m, y_m, z_m, theta_x_deg, theta_y_deg, theta_z_deg (rows with
+                                group == "base")
     RESULTS_DIR/logs/run_<id>.csv   of the integrated run (or --run-id): columns t_s, xd_m, yd_m,
                                 zd_m, x_m, y_m, z_m, qw, qx, qy, qz, ex_m, ey_m, ez_m, erx_deg,
                                 ery_deg, erz_deg, t1_N .. t<m>_N (m = number of cables)
@@ -245,7 +247,16 @@ def fig6_tensions(robot, log, run_label):
 
 def load_norms(results):
     path = os.path.join(results, "norms.csv")
-    _, tab = C.read_csv(path, ["group", "controller", "norm", "status"] + DOFS)
+    header, tab = C.read_csv(path, ["group", "controller", "norm"] + DOFS)
+    # newer tables carry the run's stability class (stable | limit_cycle | diverged), older
+    # ones its status (ok | diverged); "ok" below stands for either good verdict
+    if "stability" in header:
+        verdict = ["ok" if v == "stable" else v.replace("_", " ") for v in tab["stability"]]
+    elif "status" in header:
+        verdict = tab["status"]
+    else:
+        raise C.InputError(f"{C.display_path(path)}: missing column 'stability' (or the older "
+                           "'status')")
     rows = {}
     for i in range(C.nrows(tab)):
         if tab["group"][i] != "base":
@@ -257,7 +268,7 @@ def load_norms(results):
             except ValueError:
                 raise C.InputError(f"{C.display_path(path)}: column '{d}': not a number: "
                                    f"'{tab[d][i]}'")
-        rows[(tab["controller"][i], tab["norm"][i])] = (np.array(vals), tab["status"][i])
+        rows[(tab["controller"][i], tab["norm"][i])] = (np.array(vals), verdict[i])
     if not rows:
         raise C.InputError(f"{C.display_path(path)}: column 'group': no rows with group 'base'")
     return rows

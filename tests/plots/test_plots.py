@@ -362,6 +362,32 @@ class PaperFiguresTest(PlotTestBase):
         res = make_paper_folder(self.tmp)
         self.check_missing("paper_figures.py", res, os.path.join("logs", "run_3.csv"), "t8_N")
 
+    def test_norms_with_stability_column(self):
+        res = make_paper_folder(self.tmp)
+        path = os.path.join(res, "norms.csv")
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        k = rows[0].index("status")
+        rows[0][k] = "stability"
+        for r in rows[1:]:
+            r[k] = "limit_cycle" if r[1] == "joint" else "stable"
+        write_csv(path, rows[0], rows[1:])
+        r = run_script("paper_figures.py", res)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.check_images(res, self.STEMS)
+
+    def test_norms_without_verdict(self):
+        res = make_paper_folder(self.tmp)
+        path = os.path.join(res, "norms.csv")
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        k = rows[0].index("status")
+        write_csv(path, rows[0][:k] + rows[0][k + 1:], [r[:k] + r[k + 1:] for r in rows[1:]])
+        r = run_script("paper_figures.py", res)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("norms.csv: missing column 'stability' (or the older 'status')", r.stderr)
+        self.assertEqual(images(res), [])
+
     def test_missing_log_file(self):
         res = make_paper_folder(self.tmp)
         os.remove(os.path.join(res, "logs", "run_3.csv"))

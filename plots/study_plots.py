@@ -554,12 +554,20 @@ def stability_caption(runs, axis, info):
         parts.append(f"lowest rate from which on ρ < 1 in every run: {lin}")
         dis = [(c, d) for c, v in info.items() for d in v["disagree"]]
         if dis:
-            shown = "; ".join(f"{C.controller_name(c)} at {_tick(r)} Hz (ρ = {rho:.4g}, "
-                              f"{CLASS_LABEL.get(k, k)})" for c, (r, rho, k) in dis[:8])
-            more = f" and {len(dis) - 8} more" if len(dis) > 8 else ""
+            groups = {}  # (controller, rate, class) -> rho values, in order of appearance
+            for c, (r, rho, k) in dis:
+                groups.setdefault((c, r, k), []).append(rho)
+            shown = []
+            for (c, r, k), rhos in list(groups.items())[:8]:
+                lo, hi = min(rhos), max(rhos)
+                rr = f"ρ = {lo:.5g}" if lo == hi else f"ρ {lo:.5g}..{hi:.5g}"
+                n = f"{len(rhos)} runs, " if len(rhos) > 1 else ""
+                shown.append(f"{C.controller_name(c)} at {_tick(r)} Hz ({n}{rr}, "
+                             f"{CLASS_LABEL.get(k, k)})")
+            more = f" and {len(groups) - 8} more groups" if len(groups) > 8 else ""
             parts.append(f"linear (ρ < 1) and simulated (class stable) verdicts disagree in "
                          f"{len(dis)} run{'s' if len(dis) > 1 else ''}: "
-                         f"{shown}{more}")
+                         f"{'; '.join(shown)}{more}")
         else:
             parts.append("linear and simulated verdicts agree in every run")
     if runs.axis_continuous.get(axis):

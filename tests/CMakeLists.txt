@@ -18,8 +18,11 @@ foreach(src ${CDPR_TEST_SOURCES})
 endforeach()
 
 # The plot scripts, on a small synthetic study (Debian's system Python has matplotlib).
-add_test(NAME plots COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py)
-set_tests_properties(plots PROPERTIES TIMEOUT 900)
+# One CTest test per test class, so that `ctest -j` runs them side by side.
+foreach(cls PaperFiguresTest StudyPlotsTest RateStabilityTest StabilityPlotsTest RealisticTest)
+  add_test(NAME plots.${cls} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py ${cls})
+  set_tests_properties(plots.${cls} PROPERTIES TIMEOUT 900)
+endforeach()
 
 # Every result figure README.md quotes, against the committed files in results/ (no build needed).
 add_test(NAME readme COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_numbers.py)

@@ -309,46 +309,98 @@ if m:
         n = sum(1 for r_ in poses if r_["controller"] == ctrl and r_["status"] == "diverged")
         check(m, grp, float(n), POSES_RUNS, what=f"diverged {ctrl} runs")
 
-rate, RATE = read_norms("sensitivity_rate")
-rates = {}
-for (g, c, n), r_ in rate.items():
-    mr = re.search(r"mode = (\w+), simulator.control.rate_hz = ([0-9]+)", g)
-    if n == "inf" and mr:
-        rates.setdefault(c, {})[(mr.group(1), float(mr.group(2)))] = r_
+STAB = "results/stability/stability.json"
+with open(os.path.join(REPO, STAB), encoding="utf-8") as f:
+    stab = json.load(f)
+stab_by = {c["controller"]: c for c in stab["controllers"]}
+m = find(rf"linearised about {NUM} poses of the\s+path, the lowest stable rate is {NUM} kHz \(joint\), "
+         rf"{NUM} kHz \(workspace, IDC\) and {NUM} kHz\s+\(integrated\)", "stability boundaries")
+check(m, 1, float(len(stab["frozen_poses_t_s"])), STAB, what="frozen poses")
+check(m, 2, stab_by["joint"]["min_stable_rate_hz"], STAB, 1e-3, "lowest stable rate, joint, kHz")
+for c in ("workspace", "idc"):
+    check(m, 3, stab_by[c]["min_stable_rate_hz"], STAB, 1e-3, f"lowest stable rate, {c}, kHz")
+check(m, 4, stab_by["integrated"]["min_stable_rate_hz"], STAB, 1e-3,
+      "lowest stable rate, integrated, kHz")
+m = find(rf"flips from limit\s+cycle to stable between {NUM} and {NUM} times it, for every controller",
+         "stability bracket")
+check(m, 1, 1.0 - stab["bracket"], STAB, what="lower bracket factor")
+check(m, 2, 1.0 + stab["bracket"], STAB, what="upper bracket factor")
+check_true(m, all(c["simulated_below"]["class"] == "limit_cycle" and
+                  c["simulated_above"]["class"] == "stable" for c in stab["controllers"]),
+           STAB, "limit cycle below and stable above the boundary, every controller")
 
+RATE_RUNS = "results/sensitivity_rate/runs.csv"
+with open(os.path.join(REPO, RATE_RUNS), newline="", encoding="utf-8") as f:
+    rate_runs = list(csv.DictReader(f))
+rate_report, RATE_REPORT = read_text("results", "sensitivity_rate", "REPORT.md")
+sampled = [r_ for r_ in rate_runs if r_["simulator.control.rate_hz"] != "continuous"]
+agree = [r_ for r_ in sampled
+         if (float(r_["spectral_radius"]) < 1.0) == (r_["stability"] == "stable")]
+m = find(rf"On a {NUM} s helix\s+\(`results/sensitivity_rate/`\) the simulated class agrees with the "
+         rf"linearised spectral\s+radius in {NUM} of {NUM} sampled runs", "rate study agreement")
+check(m, 1, source_number(rate_report, rf"on a (?P<v>{NUM}) s helix", RATE_REPORT, "helix duration"),
+      RATE_REPORT, what="helix duration, s")
+check(m, 2, float(len(agree)), RATE_RUNS, what="sampled runs where class and spectral radius agree")
+check(m, 3, float(len(sampled)), RATE_RUNS, what="sampled runs")
+m = find(rf"which the old {NUM} cm divergence bound called stable", "divergence bound")
+check(m, 1, source_number(read_text("docs", "MODEL.md")[0],
+                          rf"divergence bound \((?P<v>{NUM}) cm", "docs/MODEL.md", "bound"),
+      "docs/MODEL.md", what="divergence bound, cm")
 
-def lowest_stable(ctrl):
-    """Lowest sampled rate from which every higher sampled rate stays stable."""
-    sampled = sorted((hz, r_) for (mode, hz), r_ in rates.get(ctrl, {}).items() if mode == "sampled")
-    low = None
-    for hz, r_ in reversed(sampled):
-        if r_["status"] != "ok":
-            break
-        low = hz
-    return low
-
-
-m = find(rf"sampled control at the paper's gains needs >= {NUM} kHz \(joint, workspace, IDC\) and\s+"
-         rf">= {NUM} kHz \(integrated\) to stay stable, {NUM} kHz for the integrated accuracy of "
-         rf"continuous\s+control", "control rate")
-for ctrl in ("joint", "workspace", "idc"):
-    low = lowest_stable(ctrl)
-    check(m, 1, low / 1e3 if low else None, RATE, what=f"lowest stable rate, {ctrl}, kHz")
-low = lowest_stable("integrated")
-check(m, 2, low / 1e3 if low else None, RATE, what="lowest stable rate, integrated, kHz")
+REAL_RUNS = "results/realistic_rates/runs.csv"
+with open(os.path.join(REPO, REAL_RUNS), newline="", encoding="utf-8") as f:
+    real_runs = list(csv.DictReader(f))
+RANK = "results/realistic_rates/ranking.csv"
+with open(os.path.join(REPO, RANK), newline="", encoding="utf-8") as f:
+    rank = {float(r_["rate_hz"]): r_ for r_ in csv.DictReader(f)}
+with open(os.path.join(REPO, "results/realistic_rates/manifest.json"), encoding="utf-8") as f:
+    real_spec = json.load(f)["spec"]
+REAL_MAN = "results/realistic_rates/manifest.json"
+real_rates = sorted(rank)
+m = find(rf"at the rates real controllers run, {NUM}, {NUM} and {NUM} kHz, with the paper's gains "
+         rf"scaled to a\s+gain margin of {NUM} \(by {NUM} to {NUM}; one sample of delay, {NUM} µm "
+         rf"encoders;", "realistic rates set-up")
+for g, hz in zip((1, 2, 3), real_rates):
+    check(m, g, hz, RANK, 1e-3, "rate, kHz")
+check(m, 4, real_spec["base"]["controller"]["gain_margin"], REAL_MAN, what="gain margin")
+scales = [float(r_["gain_scale"]) for r_ in real_runs]
+check(m, 5, min(scales), REAL_RUNS, what="smallest gain scale")
+check(m, 6, max(scales), REAL_RUNS, what="largest gain scale")
+check(m, 7, real_spec["base"]["simulator"]["control"]["encoder_resolution_m"], REAL_MAN, 1e6,
+      "encoder resolution, µm")
+check_true(m, real_spec["base"]["simulator"]["control"]["delay_samples"] == 1, REAL_MAN,
+           "one sample of delay")
+m = find(rf"stays below IDC in position \(helix\s+ratio {NUM}, {NUM}, {NUM}; below it at every pose "
+         rf"where both are stable, {NUM} to {NUM} of {NUM}\)\s+but hardly in orientation \({NUM}, "
+         rf"{NUM}, {NUM}; below it at {NUM} to {NUM} % of the poses\), and\s+its helix error at "
+         rf"{NUM} kHz is {NUM} µm, far from the paper's {NUM} µm", "realistic rates ranking")
 if m:
-    cont = [r_ for (mode, hz), r_ in rates.get("integrated", {}).items() if mode == "continuous"]
-    acc = None
-    if cont:
-        n = 2  # "the accuracy of continuous control": its position ∞-norm to 2 significant digits
-        ref = rounded(fl(cont[0], "position_m"), n)
-        for hz, r_ in sorted(((hz, r_) for (mode, hz), r_ in rates["integrated"].items()
-                              if mode == "sampled"), reverse=True):
-            if r_["status"] != "ok" or rounded(fl(r_, "position_m"), n) != ref:
-                break
-            acc = hz
-    check(m, 3, acc / 1e3 if acc else None, RATE,
-          what="lowest rate with the continuous position ∞-norm (2 digits), integrated, kHz")
+    for g, hz in zip((1, 2, 3), real_rates):
+        check(m, g, float(rank[hz]["helix_ratio_max_position"]), RANK, what=f"helix ratio, position, {hz} Hz")
+    both = [float(rank[hz]["poses_both_stable"]) for hz in real_rates]
+    check(m, 4, min(both), RANK, what="fewest poses where both are stable")
+    check(m, 5, max(both), RANK, what="most poses where both are stable")
+    check(m, 6, float(rank[real_rates[0]]["poses_total"]), RANK, what="poses")
+    check_true(m, all(float(rank[hz]["poses_fraction_integrated_below_idc_position"]) == 1.0
+                      for hz in real_rates), RANK, "integrated below IDC at every pose, position")
+    for g, hz in zip((7, 8, 9), real_rates):
+        check(m, g, float(rank[hz]["helix_ratio_max_rotation"]), RANK, what=f"helix ratio, rotation, {hz} Hz")
+    fr = [100 * float(rank[hz]["poses_fraction_integrated_below_idc_rotation"]) for hz in real_rates]
+    check(m, 10, min(fr), RANK, what="lowest % of poses integrated below IDC, rotation")
+    check(m, 11, max(fr), RANK, what="highest % of poses integrated below IDC, rotation")
+    check(m, 12, real_rates[0], RANK, 1e-3, "rate of the quoted error, kHz")
+    e1 = [r_ for r_ in real_runs if r_["controller"] == "integrated"
+          and float(r_["simulator.control.rate_hz"]) == real_rates[0]]
+    check(m, 13, float(e1[0]["max_position_m"]) if e1 else None, REAL_RUNS, 1e6,
+          "integrated max position error at the lowest rate, µm")
+    check(m, 14, BOUND_P_UM, "results/paper/claims.csv", what="the paper's position bound, µm")
+m = find(r"The workspace PD's\s+\"diverged\" runs there are lag beyond the 5 cm bound, not instability "
+         r"\(spectral radius\s+below 1\)", "workspace lag")
+if m:
+    ws = [r_ for r_ in real_runs if r_["controller"] == "workspace" and r_["stability"] == "diverged"]
+    check_true(m, bool(ws) and all(float(r_["spectral_radius"]) < 1 and
+                                   r_["stability_reason"] == "position error above bound" for r_ in ws),
+               REAL_RUNS, "workspace diverged runs have spectral radius < 1")
 
 # ---------------------------------------------------------------- identification
 ident, IDENT = read_norms(os.path.join("identification", "study"))

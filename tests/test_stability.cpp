@@ -10,7 +10,10 @@
 //  - simulations 5 % above and 5 % below the linear boundary are classed stable and not
 //    stable, on the analytic case and on the paper's robot with cable inertia (not tuned on);
 //  - the gain rule puts the gains a factor `margin` below the boundary;
-//  - the plant step divides the control period: h = T / ceil(T / dt_s).
+//  - the plant step divides the control period: h = T / ceil(T / dt_s);
+//  - the oscillation criterion: a workspace PD plus a force oscillating at a quarter of the
+//    sample rate (bounded, all tensions positive) is a limit cycle for A > 0, stable for A = 0;
+//  - simulator.linear_analysis reports the spectral radius that analyse_sampled computes.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -221,6 +224,81 @@ TEST(Stability, PlantStepDividesTheControlPeriod) {
   sc.sim.rate_hz = 100000;
   const double e100 = simulate(sc).metrics.rms_position_m;
   EXPECT_NE(e50, e100);
+}
+
+// Workspace PD plus a force amplitude_N cos(pi k / 2) along x at sample k: an oscillation at a
+// quarter of the sample rate. (At exactly the Nyquist frequency the ZOH double integrator has a
+// zero, z = -1: the position at the samples would not move, only the velocity.)
+class QuarterRate final : public Controller {
+ public:
+  QuarterRate(const RobotModel& m, const ControllerConfig& c)
+      : Controller(m, c), amplitude_(c.options.number("amplitude_N")) {}
+  const ControlOutput& compute(const Measurement& y, const Reference& ref) override {
+    begin_step(y, ref, true);
+    Vec6 F = gravity_wrench(y, ref, true);
+    add_workspace_pd(y, ref, F);
+    static const double pattern[4] = {1.0, 0.0, -1.0, 0.0};
+    F[0] += amplitude_ * pattern[k_++ % 4];
+    distribute(F);
+    return finish();
+  }
+  void reset() override { k_ = 0; }
+
+ private:
+  double amplitude_;
+  unsigned k_ = 0;
+};
+
+TEST(Stability, HighFrequencyOscillationIsALimitCycle) {
+  static const bool registered = [] {
+    ControllerEntry e;
+    e.name = "test_quarter_rate";
+    e.description = "workspace PD plus a force oscillating at a quarter of the sample rate";
+    e.options = {{"amplitude_N", OptionValue::of_number(0.0), "force amplitude, N"}};
+    e.make = [](const RobotModel& m, const ControllerConfig& c) {
+      return std::unique_ptr<Controller>(new QuarterRate(m, c));
+    };
+    controller_registry().add(e);
+    return true;
+  }();
+  ASSERT_TRUE(registered);
+  // Gains stable at 1 kHz with fast poles (translation a = 0.01, b = 0.4; rotation K_v/(2I) =
+  // 150 Hz), so the start-up transient is gone before the tail.
+  Vec6 kp, kv;
+  kp << 1e5, 1e5, 1e5, 100, 100, 100;
+  kv << 2000, 2000, 2000, 10, 10, 10;
+  Scenario sc = rigid_pd(kp, kv, "test_quarter_rate");
+  sc.sim.sampled = true;
+  sc.sim.rate_hz = 1000;
+  sc.sim.t_end_s = 0.4;
+  sc.sim.log_rate_hz = 0;
+  for (double a : {0.0, 1.0}) {
+    sc.controller.options.set("amplitude_N", OptionValue::of_number(a));
+    const SimResult r = simulate(sc);
+    EXPECT_GT(r.stability.tail_min_tension_N, 0.0);  // not the slack criterion
+    if (a == 0.0) {
+      EXPECT_EQ(r.stability.cls, StabilityClass::Stable) << r.stability.reason;
+    } else {
+      EXPECT_EQ(r.stability.cls, StabilityClass::LimitCycle);
+      // A sinusoid at f_s/4: the second difference is 2 - 2 cos(pi/2) = 2 times the signal.
+      EXPECT_NEAR(r.stability.oscillation_position, 2.0, 0.1);
+      EXPECT_NE(r.stability.reason.find("oscillation"), std::string::npos) << r.stability.reason;
+    }
+  }
+}
+
+TEST(Stability, LinearAnalysisInARun) {
+  Scenario sc = rigid_pd(Vec6::Constant(1e4), Vec6::Constant(1e3), "integrated");
+  sc.plant.cables = CableOptions{true, false};
+  sc.controller.gain_scale = 0.05;
+  sc.sim.sampled = true;
+  sc.sim.rate_hz = 2000;
+  sc.sim.t_end_s = 0.05;
+  sc.sim.linear_analysis = true;
+  const SimResult r = simulate(sc);
+  EXPECT_DOUBLE_EQ(r.spectral_radius, analyse_sampled(sc, 2000).spectral_radius);
+  sc.sim.sampled = false;
+  EXPECT_TRUE(std::isnan(simulate(sc).spectral_radius));
 }
 
 // A scenario JSON with the simulator block `sim` and controller fields `ctrl`.

@@ -12,7 +12,9 @@ RESULTS_DIR/FIGURES.md:
                                 t_min in s) against the axis, one line per controller; the line
                                 is the median over the other axes' values and the band their
                                 min..max; diverged points are marked ×; log scales where values
-                                span decades
+                                span decades; a seventh panel, the max internal force in N
+                                (docs/MODEL.md §Metrics), when runs.csv has max_internal_force_N
+                                and some value is > 0 (runs at 0 left out)
     heatmap_<a>__<b>_<metric>   for every pair of numeric axes: median rms_position_m (µm) and
                                 rms_rotation_deg (deg) over the grid, one panel per controller,
                                 diverged cells hatched
@@ -63,6 +65,9 @@ METRICS = [
     ("min_tension_N", "lowest tension (N)", 1.0),
     ("time_below_min_s", "time below t_min (s)", 1.0),
 ]
+# Plotted as a seventh panel when runs.csv has the column and some run a value > 0 (older
+# results have no such column); zeros (controllers without a joint term) are left out.
+OPTIONAL_METRICS = [("max_internal_force_N", "max internal force (N)", 1.0)]
 HEAT_METRICS = [("rms_position_m", "RMS position error (µm)", 1e6),
                 ("rms_rotation_deg", "RMS rotation error (deg)", 1.0)]
 REQUIRED = ["run_id", "controller", "status"] + [m[0] for m in METRICS]
@@ -100,6 +105,13 @@ class Runs:
         self.metric = {}
         for m, _, _ in METRICS:
             self.metric[m] = C.floats(tab, m, path)
+        self.panels = list(METRICS)
+        for m, label, scale in OPTIONAL_METRICS:
+            if m in header:
+                v = C.floats(tab, m, path)
+                if np.any(np.nan_to_num(v) > 0):
+                    self.metric[m] = np.where(v > 0, v, np.nan)
+                    self.panels.append((m, label, scale))
         self.numeric_axes = []
         self.axis_values = {}
         for a in self.axes:
@@ -129,9 +141,12 @@ def _use_log(values):
 def sweep_figure(runs, axis):
     xs_all = runs.axis_values[axis]
     xvals = sorted(set(xs_all.tolist()))
-    fig, axes = plt.subplots(2, 3, figsize=(12, 7))
+    ncol = (len(runs.panels) + 1) // 2
+    fig, axes = plt.subplots(2, ncol, figsize=(4 * ncol, 7))
+    for ax in axes.flat[len(runs.panels):]:
+        ax.set_visible(False)
     any_div = False
-    for p, (m, label, scale) in enumerate(METRICS):
+    for p, (m, label, scale) in enumerate(runs.panels):
         ax = axes.flat[p]
         plotted = []
         for c in runs.controllers:

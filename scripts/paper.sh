@@ -28,9 +28,13 @@ if ((PAPER_ONLY == 0)); then
   "$PY" plots/study_plots.py results/workspace --workspace results/workspace/position_scan.csv \
     --workspace results/workspace/orientation_scan.csv
   for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
-           sensitivity_disturbance sensitivity_rate sensitivity_poses; do
+           sensitivity_disturbance sensitivity_rate sensitivity_poses sensitivity_anchor_error; do
     build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
     "$PY" plots/study_plots.py "results/$s"
   done
+  # Anchor errors (issue 18): calibrated anchors against 3 mm, then the thresholds, which
+  # results/sensitivity_anchor_error/REPORT.md and README.md quote.
+  scripts/anchor_calibration.sh "$THREADS"
+  "$PY" scripts/anchor_threshold.py results/sensitivity_anchor_error
 fi
 echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

@@ -6,10 +6,16 @@
 //   coriolis_feedforward adds exactly the rigid body's gyroscopic term w x I w (the plant's H
 //     at the reference state) to the IDC wrench;
 //   cable weight ("weight_only"): G gains, per cable, the axial weight and half the transverse
-//     weight rho L ((g.s) s + (g - (g.s) s) / 2) at B_i, and nothing else changes.
-// The first two use controllers registered by this test (a program may add entries).
+//     weight rho L ((g.s) s + (g - (g.s) s) / 2) at B_i, and nothing else changes;
+//   internal force (docs/MODEL.md §Metrics): a push c n along a unit null-space vector of the
+//     true W is reported at its full size c and changes no motion; a push in range(W^T) is
+//     reported as 0; with the exact model and no joint-loop error the metric vanishes; with an
+//     exact model the joint term's null-space part is second order in the pose error.
+// Slack, recording and pushes use controllers registered by this test (a program may add
+// entries).
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <vector>
 
@@ -57,8 +63,43 @@ class TestController final : public Controller {
   double cable0_ = 0.0;
 };
 
+// IDC plus a fixed push: null_N along the null-space vector of W (at the measured pose, from an
+// SVD, independent of the simulator's projector) or range_N along W^T (1, ..., 1) / |.|.
+class PushController final : public Controller {
+ public:
+  PushController(const RobotModel& m, const ControllerConfig& c)
+      : Controller(m, c),
+        null_N_(c.options.number("null_N")),
+        range_N_(c.options.number("range_N")) {}
+  const ControlOutput& compute(const Measurement& y, const Reference& ref) override {
+    begin_step(y, ref, true);
+    Vec6 F = gravity_wrench(y, ref, true);
+    add_workspace_pd(y, ref, F);
+    add_idc_feedforward(y, ref, F);
+    distribute(F);
+    const Eigen::MatrixXd W = W_;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(W, Eigen::ComputeFullV);
+    const Eigen::VectorXd n = svd.matrixV().col(W.cols() - 1);  // |n| = 1, W n = 0
+    const Eigen::VectorXd r = W.transpose() * Vec6::Ones();
+    out_.tensions_N += null_N_ * n + range_N_ * r / r.norm();
+    return finish();
+  }
+
+ private:
+  double null_N_, range_N_;
+};
+
 void register_test_controllers() {
   static const bool done = [] {
+    ControllerEntry push;
+    push.name = "test_push";
+    push.description = "IDC plus a push along null(W) and along range(W^T)";
+    push.options = {{"null_N", OptionValue::of_number(0.0), "size of the null-space push"},
+                    {"range_N", OptionValue::of_number(0.0), "size of the range-space push"}};
+    push.make = [](const RobotModel& m, const ControllerConfig& c) {
+      return std::unique_ptr<Controller>(new PushController(m, c));
+    };
+    controller_registry().add(push);
     ControllerEntry rec;
     rec.name = "test_recorder";
     rec.description = "IDC, recording its measurements";
@@ -153,6 +194,60 @@ TEST(SimFeatures, SlackCablesTreatANegativeCommandAsZero) {
   for (std::size_t k = 0; k < std::min(neg.log.size(), pushing.log.size()); ++k)
     diff = std::max(diff, (neg.log[k].actual.p_world - pushing.log[k].actual.p_world).norm());
   EXPECT_GT(diff, 1e-6);
+}
+
+TEST(SimFeatures, InternalForceOfANullSpacePushIsItsSize) {
+  auto run = [](double null_N, double range_N) {
+    Scenario sc = hold_scenario("test_push", 0.2);
+    sc.controller.options.set("null_N", OptionValue::of_number(null_N));
+    sc.controller.options.set("range_N", OptionValue::of_number(range_N));
+    sc.plant.slack_cables = false;  // a push may take a tension below 0: keep it linear
+    return simulate(sc);
+  };
+  const SimResult plain = run(0.0, 0.0), pushed = run(25.0, 0.0), ranged = run(0.0, 5.0);
+  ASSERT_EQ(pushed.status, RunStatus::Ok) << pushed.report();
+  EXPECT_EQ(plain.metrics.max_internal_force_N, 0.0);  // t_cmd = t_TD: nothing beyond TD
+  EXPECT_NEAR(pushed.metrics.max_internal_force_N, 25.0, 1e-9);
+  EXPECT_NEAR(pushed.metrics.rms_internal_force_N, 25.0, 1e-9);
+  // An internal force moves nothing (W n = 0): the same motion to rounding.
+  ASSERT_EQ(plain.log.size(), pushed.log.size());
+  for (std::size_t k = 0; k < plain.log.size(); ++k)
+    EXPECT_LT((plain.log[k].actual.p_world - pushed.log[k].actual.p_world).norm(), 1e-12) << k;
+  // A push in range(W^T) is a wrench, not an internal force.
+  ASSERT_EQ(ranged.status, RunStatus::Ok) << ranged.report();
+  EXPECT_LT(ranged.metrics.max_internal_force_N, 1e-9);
+}
+
+TEST(SimFeatures, InternalForceVanishesWithTheExactModelAndNoJointError) {
+  // Started on the hold pose at rest with the exact model: t_j = K_pj (L - L_d) + ... = 0 up to
+  // rounding, for every controller.
+  for (const std::string type : {"joint", "workspace", "idc", "integrated"}) {
+    Scenario sc = hold_scenario(type, 0.2);
+    sc.sim.offset_position_m.setZero();
+    sc.sim.offset_rotation_rad.setZero();
+    const SimResult r = simulate(sc);
+    ASSERT_EQ(r.status, RunStatus::Ok) << type;
+    EXPECT_LT(r.metrics.max_internal_force_N, 1e-6) << type;
+    if (type == "workspace" || type == "idc") {
+      EXPECT_EQ(r.metrics.max_internal_force_N, 0.0);
+    }
+  }
+}
+
+TEST(SimFeatures, InternalForceOfTheExactModelIsSecondOrderInThePoseError) {
+  // On a hold (xdot_d = 0) N^T t_j = K_pj N^T (L(x) - L(x_d)) + K_vj N^T J(x) xdot, and
+  // N^T J(x) = 0: only the second-order part of L(x) - L(x_d) remains. Doubling the initial
+  // offset doubles the motion to first order, so the metric grows 4x.
+  auto run = [](double scale) {
+    Scenario sc = hold_scenario("integrated", 0.2);
+    sc.sim.offset_position_m *= scale;
+    sc.sim.offset_rotation_rad *= scale;
+    return simulate(sc);
+  };
+  const SimResult a = run(0.25), b = run(0.5);
+  ASSERT_EQ(a.status, RunStatus::Ok);
+  ASSERT_GT(a.metrics.max_internal_force_N, 1e-6);
+  EXPECT_NEAR(b.metrics.max_internal_force_N / a.metrics.max_internal_force_N, 4.0, 0.1);
 }
 
 TEST(SimFeatures, CoriolisFeedforwardIsTheGyroscopicTerm) {

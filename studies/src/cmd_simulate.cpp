@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
@@ -18,6 +19,7 @@ struct SimulateArgs {
   std::string scenario;
   std::string out = "results/simulate";
   std::string controller;  ///< empty: the scenario's
+  std::string model_out;   ///< non-empty: write the controller's model there as a robot file
   double dt = 0;           ///< 0: the scenario's
   bool no_log = false, quiet = false;
 };
@@ -39,6 +41,9 @@ int run_simulate(const SimulateArgs& a) {
   metrics["controller"] = sc.controller.type;
   if (!a.no_log) write_log_csv(r, sc.plant_robot->num_cables(), a.out + "/log.csv");
   write_file_atomic(a.out + "/metrics.json", metrics.dump(2) + "\n");
+  // E.g. the anchors perturbed by controller.model.anchor_error_m: a calibration's start.
+  if (!a.model_out.empty())
+    write_file_atomic(a.model_out, robot_to_json(*sc.controller_robot).dump(2) + "\n");
   std::printf(
       "%s: %s, max |e_p| = %.3e m, max |e_R| = %.3e deg, rms |e_p| = %.3e m, "
       "tensions [%.2f, %.2f] N, %.2f s wall\n",
@@ -61,17 +66,21 @@ Action configure(CLI::App& app) {
       ->check(number(Bound::Positive))
       ->default_str("");
   app.add_flag("--no-log", a->no_log, "write only metrics.json");
+  app.add_option("--model-out", a->model_out,
+                 "also write the controller's model (controller.model applied) as a robot file")
+      ->type_name("FILE");
   app.add_flag("--quiet", a->quiet, "no progress on stderr");
   return [a] { return run_simulate(*a); };
 }
 
-const CommandRegistrar reg({"simulate", "run one closed-loop simulation from a scenario JSON",
-                            "cdpr simulate SCENARIO.json [--out DIR] [--controller NAME]",
-                            "The scenario schema is documented in core/include/cdpr/scenario.hpp.\n"
-                            "Writes DIR/log.csv (decimated time series) and DIR/metrics.json.\n"
-                            "Exit status: 0 ok, 3 the run diverged, 2 bad command line, 1 bad "
-                            "input.",
-                            configure});
+const CommandRegistrar reg(
+    {"simulate", "run one closed-loop simulation from a scenario JSON",
+     "cdpr simulate SCENARIO.json [--out DIR] [--controller NAME] [--model-out FILE]",
+     "The scenario schema is documented in core/include/cdpr/scenario.hpp.\n"
+     "Writes DIR/log.csv (decimated time series) and DIR/metrics.json.\n"
+     "Exit status: 0 ok, 3 the run diverged, 2 bad command line, 1 bad "
+     "input.",
+     configure});
 
 }  // namespace
 }  // namespace cdpr::cli

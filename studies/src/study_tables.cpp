@@ -149,7 +149,8 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
   for (const char* g : {"rms", "max"})
     for (const char* d : kDofs) csv << "," << g << "_" << d;
   csv << ",rms_position_m,max_position_m,rms_rotation_deg,max_rotation_deg,min_tension_N,"
-         "max_tension_N,time_below_min_s,td_infeasible_steps,simulated_s,error\n";
+         "max_tension_N,time_below_min_s,td_infeasible_steps,simulated_s,max_internal_force_N,"
+         "rms_internal_force_N,error\n";
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);
     if (it == records.end()) continue;  // not run yet (interrupted)
@@ -167,7 +168,9 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
         << fmt(metric(rec, "", "min_tension_N")) << "," << fmt(metric(rec, "", "max_tension_N"))
         << "," << fmt(metric(rec, "", "time_below_min_s")) << ","
         << fmt(metric(rec, "", "td_infeasible_steps")) << "," << fmt(metric(rec, "", "simulated_s"))
-        << "," << csv_field(rec.value("error", std::string())) << "\n";
+        << "," << fmt(metric(rec, "", "max_internal_force_N")) << ","
+        << fmt(metric(rec, "", "rms_internal_force_N")) << ","
+        << csv_field(rec.value("error", std::string())) << "\n";
   }
   write_file_atomic(out + "/runs.csv", csv.str());
 }

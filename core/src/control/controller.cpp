@@ -81,6 +81,7 @@ Controller::Controller(const RobotModel& model, const ControllerConfig& config)
   td_ = tension_method_registry().at(config_.tension_distribution).solve;
   W_.setZero(6, model.num_cables());
   out_.tensions_N.setZero(model.num_cables());
+  out_.td_tensions_N.setZero(model.num_cables());
   out_.wrench_request.setZero();
 }
 
@@ -124,6 +125,7 @@ void Controller::distribute(const Vec6& F) {
   if (out_.td.status == TdStatus::Infeasible) out_.flags |= kTdInfeasible;
   if (out_.td.status == TdStatus::Degenerate || out_.td.status == TdStatus::InvalidInput)
     out_.flags |= kTdDegenerate;
+  out_.td_tensions_N = out_.tensions_N;
 }
 
 void Controller::add_joint_pd(const Measurement& y, const Reference& ref) {

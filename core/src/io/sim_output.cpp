@@ -57,6 +57,8 @@ nlohmann::json metrics_to_json(const SimResult& r) {
   j["max_tension_N"] = M.max_tension_N;
   j["time_below_min_s"] = M.time_below_min_s;
   j["td_infeasible_steps"] = M.td_infeasible_steps;
+  j["max_internal_force_N"] = M.max_internal_force_N;
+  j["rms_internal_force_N"] = M.rms_internal_force_N;
   j["simulated_s"] = M.simulated_s;
   j["steps"] = r.steps;
   j["wall_s"] = r.wall_s;

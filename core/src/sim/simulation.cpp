@@ -19,7 +19,8 @@ namespace cdpr {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
-}
+constexpr double kInternalForceRate_Hz = 2000.0;  // docs/MODEL.md §Metrics
+}  // namespace
 
 namespace {
 
@@ -31,6 +32,20 @@ void measure_exact(const RobotModel& truth, const PlantState& s, KinematicsData&
   inverse_kinematics(truth, y.pose, kin);
   y.L = kin.L;
   y.Ldot.noalias() = kin.J * y.twist;
+}
+
+// Internal force of a command (docs/MODEL.md §Metrics): |P d|, d = t_cmd - t_TD, P the
+// orthogonal projector on null(W) of the true robot at `pose`. With W = -J^T,
+// P d = d - J (J^T J)^-1 J^T d. Zero without evaluating anything when d = 0 (no joint term).
+double internal_force_N(const RobotModel& truth, const Pose& pose, const ControlOutput& out,
+                        KinematicsData& kin) {
+  const VecM d = out.tensions_N - out.td_tensions_N;
+  if ((d.array() == 0.0).all()) return 0.0;
+  inverse_kinematics(truth, pose, kin);
+  const Mat6 JtJ = kin.J.transpose() * kin.J;
+  const Vec6 c = JtJ.ldlt().solve(kin.J.transpose() * d);
+  const VecM d_null = d - kin.J * c;
+  return d_null.norm();
 }
 
 }  // namespace
@@ -70,6 +85,7 @@ SimResult simulate(const Scenario& sc) {
   const std::unique_ptr<Disturbance> dist = make_disturbance(sc.plant.disturbance);
   DynamicsData dyn(truth);
   KinematicsData kin_meas(truth);
+  KinematicsData kin_true(truth);  // the internal-force metric's
   Measurement y;
   y.L.setZero(m);
   y.Ldot.setZero(m);
@@ -119,7 +135,12 @@ SimResult simulate(const Scenario& sc) {
   M.min_tension_N = INFINITY;
   M.max_tension_N = -INFINITY;
   Vec6 sum_sq = Vec6::Zero();
-  double sum_p2 = 0.0, sum_r2 = 0.0, weight_total = 0.0;
+  double sum_p2 = 0.0, sum_r2 = 0.0, sum_f2 = 0.0, weight_total = 0.0;
+  // The internal force at kInternalForceRate_Hz (every step costs ~8 % of a run): the joint
+  // loop's modes are near 100 Hz, so the max over 2 kHz samples is within a few % of it.
+  const long force_every =
+      std::max(1L, static_cast<long>(std::lround(1.0 / (kInternalForceRate_Hz * h))));
+  long force_samples = 0;
   if (log_every > 0) r.log.reserve(static_cast<std::size_t>(n_steps / log_every + 2));
 
   auto record = [&](long k, double t, const StateVec& xs, const ControlOutput& out) {
@@ -143,6 +164,12 @@ SimResult simulate(const Scenario& sc) {
     M.max_tension_N = std::max(M.max_tension_N, out.tensions_N.maxCoeff());
     if (k < n_steps && tmin_cmd < tmin_limit - kTensionTolerance_N) M.time_below_min_s += h;
     if (k < n_steps && (out.flags & kTdInfeasible)) ++M.td_infeasible_steps;
+    if (k % force_every == 0 || k == n_steps) {
+      const double f_int = internal_force_N(truth, s.pose(), out, kin_true);
+      sum_f2 += f_int * f_int;
+      ++force_samples;
+      M.max_internal_force_N = std::max(M.max_internal_force_N, f_int);
+    }
     if (log_every > 0 && (k % log_every == 0 || k == n_steps)) {
       LogRow row;
       row.t_s = t;
@@ -217,6 +244,8 @@ SimResult simulate(const Scenario& sc) {
     M.rms_position_m = std::sqrt(sum_p2 / weight_total);
     M.rms_rotation_deg = std::sqrt(sum_r2 / weight_total);
   }
+  if (force_samples > 0)
+    M.rms_internal_force_N = std::sqrt(sum_f2 / static_cast<double>(force_samples));
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

@@ -69,6 +69,7 @@ enum ControlFlag : unsigned {
 
 struct ControlOutput {
   VecM tensions_N;      ///< m, the command
+  VecM td_tensions_N;   ///< m, what TD returned (before t_j and the guard): internal-force metric
   Vec6 wrench_request;  ///< F passed to TD (N, N m)
   TdResult td;          ///< result of the tension distribution
   unsigned flags = 0;   ///< ControlFlag bits

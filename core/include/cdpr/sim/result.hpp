@@ -18,6 +18,10 @@ struct Metrics {
   double time_below_min_s = 0;                        ///< time with some command below t_min
   long td_infeasible_steps = 0;                       ///< steps whose wrench request was infeasible
   double simulated_s = 0;                             ///< time actually simulated
+  /// |P (t_cmd - t_TD)|, P the projector on null(W) of the true robot at the actual pose: the
+  /// internal force the command adds beyond the distribution's, sampled at 2 kHz
+  /// (docs/MODEL.md §Metrics).
+  double max_internal_force_N = 0, rms_internal_force_N = 0;
 };
 
 enum class RunStatus { Ok, Diverged };

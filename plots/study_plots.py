@@ -12,7 +12,7 @@ RESULTS_DIR/FIGURES.md:
                                 t_min in s) against the axis, one line per controller; the line
                                 is the median over the other axes' values and the band their
                                 min..max; diverged points are marked ×; log scales where values
-                                span decades; a seventh panel, the max internal force in N
+                                span decades (symlog when the axis also has a 0); a seventh panel, the max internal force in N
                                 (docs/MODEL.md §Metrics), when runs.csv has max_internal_force_N
                                 and some value is > 0 (runs at 0 left out)
     heatmap_<a>__<b>_<metric>   for every pair of numeric axes: median rms_position_m (µm) and
@@ -138,6 +138,14 @@ def _use_log(values):
     return bool(v) and min(v) > 0 and C.decades(v) > LOG_SPAN_DECADES
 
 
+def _zero_and_decades(values):
+    """Values >= 0 with a 0 and positive values spanning decades: a symlog axis (linear to the
+    smallest positive value), so that 0 and the small values both show."""
+    v = [x for x in values if np.isfinite(x)]
+    pos = [x for x in v if x > 0]
+    return bool(pos) and min(v) == 0 and len(pos) >= 2 and C.decades(pos) > LOG_SPAN_DECADES
+
+
 def sweep_figure(runs, axis):
     xs_all = runs.axis_values[axis]
     xvals = sorted(set(xs_all.tolist()))
@@ -178,6 +186,11 @@ def sweep_figure(runs, axis):
                         linestyle="none", marker="x", markersize=7, color=st["color"])
         if _use_log(xvals):
             ax.set_xscale("log")
+        elif _zero_and_decades(xvals):
+            lo, hi = min(x for x in xvals if x > 0), max(xvals)
+            ax.set_xscale("symlog", linthresh=lo, linscale=0.5)
+            ax.set_xticks([0.0] + [10.0 ** k for k in range(math.ceil(math.log10(lo)),
+                                                            math.floor(math.log10(hi)) + 1)])
         if plotted and _use_log(plotted):
             ax.set_yscale("log")
         ax.set_xlabel(axis_label(axis))

@@ -59,25 +59,25 @@ def medians(rows, key):
 
 
 def crossing(errors, ratios, level):
-    """(threshold or None, text): where ratios first reach level along increasing errors."""
+    """(threshold or None, text, [lower, upper] bracket): where ratios first reach level along increasing errors."""
     for k, (a, r) in enumerate(zip(errors, ratios)):
         if r >= level:
             if k == 0:
-                return 0.0, f"already at {fmt_mm(a)}"
+                return 0.0, f"already at {fmt_mm(a)}", [a, a]
             a0, r0 = errors[k - 1], ratios[k - 1]
             if math.isinf(r):
-                return None, f"between {fmt_mm(a0)} and {fmt_mm(a)} (diverged at {fmt_mm(a)})"
-            if a0 == 0:
-                t = a0 + (level - r0) / (r - r0) * (a - a0)
-            else:
-                u = (math.log(level) - math.log(r0)) / (math.log(r) - math.log(r0))
-                t = math.exp(math.log(a0) + u * (math.log(a) - math.log(a0)))
-            return t, f"{fmt_mm(t)} (between {fmt_mm(a0)} and {fmt_mm(a)})"
-    return None, f"not reached up to {fmt_mm(errors[-1])}"
+                return None, f"between {fmt_mm(a0)} and {fmt_mm(a)} (diverged at {fmt_mm(a)})", [a0, a]
+            if a0 == 0:  # no log scale below the smallest error: the bracket, and a linear guess
+                t = (level - r0) / (r - r0) * a
+                return t, f"below {fmt_mm(a)} (linear from 0: {fmt_mm(t)})", [a0, a]
+            u = (math.log(level) - math.log(r0)) / (math.log(r) - math.log(r0))
+            t = math.exp(math.log(a0) + u * (math.log(a) - math.log(a0)))
+            return t, f"{fmt_mm(t)} (between {fmt_mm(a0)} and {fmt_mm(a)})", [a0, a]
+    return None, f"not reached up to {fmt_mm(errors[-1])}", [errors[-1], None]
 
 
 def fmt_mm(a):
-    return f"{a * 1e3:.3g} mm"
+    return f"{a * 1e3:.3g} mm" if a >= 1e-5 or a == 0 else f"{a * 1e6:.3g} µm"
 
 
 def g3(x):
@@ -104,8 +104,9 @@ def main():
         result["ratio_integrated_to_idc"][col] = ratios
         cells = []
         for level, name in LEVELS:
-            t, text = crossing(errors, ratios, level)
-            result["thresholds_m"].setdefault(col, {})[f"{level:g}"] = {"value_m": t, "text": text}
+            t, text, bracket = crossing(errors, ratios, level)
+            result["thresholds_m"].setdefault(col, {})[f"{level:g}"] = {
+                "value_m": t, "bracket_m": bracket, "text": text}
             cells.append(text)
         lines.append(f"| {title} | " + " | ".join(cells) + " |")
     lines += ["", "Per anchor error (medians over the seeds; lowest tension: the minimum over the "
@@ -126,27 +127,30 @@ def main():
     if os.path.exists(cal_path):
         cal = read_runs(cal_path)
         for r in cal:
-            r["case"] = r["name"].split(",")[0]
+            r["case"] = "calibrated"  # one group: the medians over the seeds
         cm = medians(cal, "case")
-        result["calibrated"] = {"source": cal_path, "medians": {f"{k[0]}/{k[1]}": v
-                                                                for k, v in cm.items()}}
-        lines += ["", "### Calibrated anchors against the 3 mm error", "",
-                  f"`{cal_path}` (studies/sensitivity_anchor_calibration.json, "
-                  "scripts/anchor_calibration.sh): medians over the seeds; ratio = integrated / IDC.",
-                  "", "| model | controller | RMS ‖p‖ µm | max ‖p‖ µm | RMS ‖θ‖ deg | max ‖θ‖ deg "
+        worst = key[errors[-1]]
+        cases = [(f"{fmt_mm(errors[-1])} error", {c: med[(worst, c)] for c in ("idc", "integrated")}),
+                 ("calibrated", {c: cm[("calibrated", c)] for c in ("idc", "integrated")})]
+        result["calibrated"] = {"source": cal_path, "anchor_error_m": errors[-1], "cases": {}}
+        lines += ["", f"### Calibrated anchors against the {fmt_mm(errors[-1])} error", "",
+                  f"`{cal_path}` (studies/sensitivity_anchor_calibration.json, made by "
+                  "scripts/anchor_calibration.sh: the same erroneous models with their frame "
+                  "anchors calibrated from a log); medians over the seeds; ratio = integrated / "
+                  "IDC.", "",
+                  "| model | controller | RMS ‖p‖ µm | max ‖p‖ µm | RMS ‖θ‖ deg | max ‖θ‖ deg "
                   "| max internal force N | lowest tension N |", "|---|---|" + "---:|" * 6]
-        cases = sorted({k[0] for k in cm}, key=lambda s: s != "3 mm")
-        for case in cases:
+        for name, m2 in cases:
             for c in ("idc", "integrated"):
-                m = cm[(case, c)]
-                lines.append(f"| {case} | {c} | {g3(m['rms_position_m'] * 1e6)} | "
+                m = m2[c]
+                lines.append(f"| {name} | {c} | {g3(m['rms_position_m'] * 1e6)} | "
                              f"{g3(m['max_position_m'] * 1e6)} | {g3(m['rms_rotation_deg'])} | "
                              f"{g3(m['max_rotation_deg'])} | {g3(m['max_internal_force_N'])} | "
                              f"{g3(m['min_tension_N'])} |")
-            ratio = [cm[(case, "integrated")][col] / cm[(case, "idc")][col] for col, _ in METRICS]
-            result["calibrated"].setdefault("ratio_integrated_to_idc", {})[case] = dict(
-                zip([c for c, _ in METRICS], ratio))
-            lines.append(f"| {case} | ratio | " + " | ".join(g3(x) for x in ratio) + " | | |")
+            ratio = {col: m2["integrated"][col] / m2["idc"][col] for col, _ in METRICS}
+            result["calibrated"]["cases"][name] = {"medians": m2, "ratio_integrated_to_idc": ratio}
+            lines.append(f"| {name} | ratio | " + " | ".join(g3(ratio[c]) for c, _ in METRICS)
+                         + " | | |")
     text = "\n".join(lines) + "\n"
     with open(os.path.join(root, "threshold.json"), "w", encoding="utf-8") as f:
         json.dump(result, f, indent=2)

@@ -350,6 +350,54 @@ if m:
     check(m, 3, acc / 1e3 if acc else None, RATE,
           what="lowest rate with the continuous position ∞-norm (2 digits), integrated, kHz")
 
+# ---------------------------------------------------------------- anchor errors (issue 18)
+ANCHOR = "results/sensitivity_anchor_error/threshold.json"
+with open(os.path.join(REPO, ANCHOR), encoding="utf-8") as f:
+    anchor = json.load(f)
+m = find(rf"frame-anchor errors in the controller's model \(σ per axis, {NUM} seeds; true-pose feedback,"
+         rf"[\s\S]*?position advantage over IDC is gone at {NUM} mm \(2-norm\) and {NUM} mm\s+"
+         rf"\(∞-norm\), and the 80 % claim fails from {NUM} µm \(2-norm\) and {NUM} µm \(∞-norm\); its"
+         rf"\s+orientation ∞-norm edge \({NUM} %\) is gone below {NUM} µm\.[\s\S]*?{NUM} N of internal "
+         rf"force at {NUM} mm, {NUM} N at {NUM} mm, where\s+its position error is {NUM} times IDC's"
+         rf"[\s\S]*?restore {NUM} % below IDC in\s+position", "anchor errors")
+if m:
+    thr = anchor["thresholds_m"]
+    errs = anchor["anchor_error_m"]
+    check(m, 1, float(anchor["seeds"]), ANCHOR, what="anchor seeds")
+    check(m, 2, thr["rms_position_m"]["1"]["value_m"], ANCHOR, 1e3, "position 2-norm, ratio 1, mm")
+    check(m, 3, thr["max_position_m"]["1"]["value_m"], ANCHOR, 1e3, "position ∞-norm, ratio 1, mm")
+    check(m, 4, thr["rms_position_m"]["0.2"]["value_m"], ANCHOR, 1e6, "position 2-norm, ratio 0.2, µm")
+    check(m, 5, thr["max_position_m"]["0.2"]["value_m"], ANCHOR, 1e6, "position ∞-norm, ratio 0.2, µm")
+    r_rot = anchor["ratio_integrated_to_idc"]["max_rotation_deg"]
+    check(m, 6, 100 * (1 - r_rot[0]), ANCHOR, what="rotation ∞-norm reduction at 0 error, %")
+    br = thr["max_rotation_deg"]["1"]["bracket_m"]
+    check_true(m, errs[0] == 0 and br == [0.0, errs[1]], ANCHOR,
+               "rotation ∞-norm advantage lost between 0 and the smallest error")
+    check(m, 7, errs[1], ANCHOR, 1e6, "smallest nonzero anchor error, µm")
+    med = anchor["medians"]
+
+    def anchor_key(mm):
+        k = next((k for k in med if abs(float(k) - float(mm) * 1e-3) < 1e-12), None)
+        if k is None:
+            failures.append(f"{ANCHOR}: no anchor error {mm} mm")
+        return k
+
+    k1, k2 = anchor_key(m.group(9)), anchor_key(m.group(11))
+    if k1 and k2:
+        check(m, 8, med[k1]["integrated"]["max_internal_force_N"], ANCHOR,
+              what=f"integrated internal force at {m.group(9)} mm, N")
+        check(m, 10, med[k2]["integrated"]["max_internal_force_N"], ANCHOR,
+              what=f"integrated internal force at {m.group(11)} mm, N")
+        check(m, 12, med[k2]["integrated"]["rms_position_m"] / med[k2]["idc"]["rms_position_m"],
+              ANCHOR, what="integrated / IDC position 2-norm at the largest error")
+    cal = anchor.get("calibrated", {}).get("cases", {}).get("calibrated")
+    if cal is None:
+        failures.append(f"{ANCHOR}: no calibrated case")
+    else:
+        red = [100 * (1 - cal["ratio_integrated_to_idc"][c]) for c in ("rms_position_m", "max_position_m")]
+        for r_ in red:
+            check(m, 13, r_, ANCHOR, what="calibrated: position reduction vs IDC, %")
+
 # ---------------------------------------------------------------- identification
 ident, IDENT = read_norms(os.path.join("identification", "study"))
 true_g = "controller.model = {}"

@@ -15,7 +15,7 @@ RESULTS_DIR/FIGURES.md:
                                 circle, diverged runs by ×; log scales where values span
                                 decades; a rate axis holding "continuous" keeps its numbers on
                                 the x axis and shows continuous control in a narrow panel of
-                                its own at the right
+                                its own at the right; symlog x when the axis also has a 0
     heatmap_<a>__<b>_<metric>   for every pair of numeric axes: median rms_position_m (µm) and
                                 rms_rotation_deg (deg) over the grid, one panel per controller,
                                 cells with a non-stable run hatched ("continuous" a named
@@ -228,6 +228,14 @@ def _mark_not_stable(ax, x, cls, color):
                 clip_on=False)
 
 
+def _zero_and_decades(values):
+    """Values >= 0 with a 0 and positive values spanning decades: a symlog axis (linear up to the
+    smallest positive value), so that 0 and the small values both show."""
+    v = [x for x in values if np.isfinite(x)]
+    pos = [x for x in v if x > 0]
+    return bool(pos) and min(v) == 0 and len(pos) >= 2 and C.decades(pos) > LOG_SPAN_DECADES
+
+
 def sweep_figure(runs, axis):
     xs_all = runs.axis_values[axis]
     cont = runs.axis_continuous.get(axis, False)
@@ -278,6 +286,8 @@ def sweep_figure(runs, axis):
                     _mark_not_stable(cax, [_cont_offset(k, nctrl)], cls, st["color"])
         if _use_log(xvals):
             ax.set_xscale("log")
+        elif _zero_and_decades(xvals):
+            ax.set_xscale("symlog", linthresh=min(x for x in xvals if x > 0))
         if plotted and _use_log(plotted):
             ax.set_yscale("log")
         if seen & {"limit_cycle", "diverged"}:

@@ -29,7 +29,7 @@ if ((PAPER_ONLY == 0)); then
     --workspace results/workspace/orientation_scan.csv
   for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
            sensitivity_disturbance sensitivity_rate sensitivity_poses \
-           realistic_rates realistic_rates_poses; do
+           realistic_rates realistic_rates_poses sensitivity_anchor_error; do
     build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
     "$PY" plots/study_plots.py "results/$s"
   done
@@ -39,5 +39,9 @@ if ((PAPER_ONLY == 0)); then
     --map-scales 0.01 0.02 0.05 0.1 0.2 0.5 1 2
   "$PY" plots/stability_plots.py results/stability
   "$PY" plots/stability_plots.py --realistic results/realistic_rates results/realistic_rates_poses
+  # Anchor errors (issue 18): calibrated anchors against 3 mm, then the thresholds, which
+  # results/sensitivity_anchor_error/REPORT.md and README.md quote.
+  scripts/anchor_calibration.sh "$THREADS"
+  "$PY" scripts/anchor_threshold.py results/sensitivity_anchor_error
 fi
 echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

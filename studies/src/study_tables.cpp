@@ -159,7 +159,7 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
   csv << ",rms_position_m,max_position_m,rms_rotation_deg,max_rotation_deg,min_tension_N,"
          "max_tension_N,time_below_min_s,td_infeasible_steps,simulated_s,gain_scale,plant_step_s,"
          "spectral_radius,tail_min_tension_N,oscillation_position,oscillation_rotation,"
-         "stability_reason,error\n";
+         "max_internal_force_N,rms_internal_force_N,stability_reason,error\n";
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);
     if (it == records.end()) continue;  // not run yet (interrupted)
@@ -182,6 +182,8 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
         << fmt(metric(rec, "stability", "tail_min_tension_N")) << ","
         << fmt(metric(rec, "stability", "oscillation_position")) << ","
         << fmt(metric(rec, "stability", "oscillation_rotation")) << ","
+        << fmt(metric(rec, "", "max_internal_force_N")) << ","
+        << fmt(metric(rec, "", "rms_internal_force_N")) << ","
         << csv_field(rec.contains("metrics") && rec["metrics"].contains("stability")
                          ? rec["metrics"]["stability"].value("reason", std::string())
                          : std::string())

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "cdpr/ident/identification.hpp"
@@ -415,7 +416,10 @@ TEST(IdentificationLog, DifferentiatedLogRecoversTruth) {
   const auto samples = synthesize_dynamics(truth, cables, *traj, 1000.0);
   const std::string path = temp_path("dyn.csv");
   write_dyn_log(samples, path);
-  const IdentificationLog log = read_identification_log(path, 8, true, false, 2);
+  // The synthetic tensions are W^+ F's, negative ones included (no plant applies those): keep
+  // every sample here (the slack rule is tested in test_identification_honest.cpp).
+  const IdentificationLog log = read_identification_log(
+      path, 8, true, false, 2, std::numeric_limits<double>::infinity(), false);
   ASSERT_EQ(log.dynamics.size(), samples.size() - 4);
   // The local quadratic fit differentiates to O(h^2): close to the analytic values.
   EXPECT_LT((log.dynamics[500].accel - samples[502].accel).norm(), 1e-3);
@@ -478,7 +482,20 @@ TEST(IdentificationLog, SimulatorLogIsReadable) {
   write_log_csv(res, 8, path);
   const IdentificationLog log = read_identification_log(path, 8, true, true, 2);
   EXPECT_EQ(log.kinematics.size(), res.log.size());
-  EXPECT_EQ(log.dynamics.size(), res.log.size() - 4);
+  // This short, fast helix makes the controller command negative tensions: the samples whose
+  // +-2-row window holds a clipped row are excluded (and counted).
+  EXPECT_TRUE(log.applied_tensions);
+  int excluded = 0;
+  for (std::size_t k = 2; k + 2 < res.log.size(); ++k) {
+    bool slack = false;
+    for (std::size_t j = k - 2; j <= k + 2; ++j)
+      slack =
+          slack || res.log[j].tension_clipped || !(res.log[j].applied_tensions_N.minCoeff() > 0);
+    excluded += slack ? 1 : 0;
+  }
+  EXPECT_GT(excluded, 0);
+  EXPECT_EQ(log.excluded_slack, excluded);
+  EXPECT_EQ(log.dynamics.size(), res.log.size() - 4 - static_cast<std::size_t>(excluded));
   for (std::size_t k = 0; k < log.kinematics.size(); k += 50)
     EXPECT_LT((log.kinematics[k].L_m - cable_lengths(*sc.plant_robot, log.kinematics[k].pose))
                   .cwiseAbs()
@@ -491,6 +508,7 @@ TEST(IdentificationLog, SimulatorLogIsReadable) {
 
 TEST(IdentifiedModel, ScenarioSubstitutesEstimates) {
   IdResult r;
+  r.success = true;  // a scenario refuses unsuccessful estimates (test_identification_honest)
   r.params = truth_params();
   const std::string est = temp_path("estimates.json");
   { std::ofstream(est) << result_to_json(r, "dynamics").dump(2); }

@@ -1,5 +1,5 @@
 // `cdpr identify`: fit the dynamic parameters or calibrate the kinematics from a log CSV, or
-// generate an exciting trajectory. See core/include/cdpr/identification.hpp.
+// generate an exciting trajectory. See core/include/cdpr/ident/identification.hpp.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -25,6 +25,13 @@ void print_result(const IdResult& r, const char* what) {
               r.success ? "ok" : "FAILED", r.num_samples, r.iterations, r.time_s,
               r.identifiability.rank, r.identifiability.num_parameters,
               r.identifiability.condition_number);
+  if (!r.success) std::printf("  FAILED: %s\n", r.failure_reason.c_str());
+  if (r.excluded_slack + r.excluded_saturated > 0)
+    std::printf("  samples with slack / saturated cables: %d / %d (excluded unless --keep-slack)\n",
+                r.excluded_slack, r.excluded_saturated);
+  if (!r.solver_log.empty())
+    std::printf("  Ceres logged %zu messages (solver_log in the output); first: %.200s\n",
+                r.solver_log.size(), r.solver_log.front().c_str());
   for (const auto& e : r.estimates)
     std::printf("  %-24s %14.8g +- %-12.4g%s\n", e.name.c_str(), e.value, e.sigma,
                 e.identifiable ? "" : "  UNIDENTIFIABLE");
@@ -33,8 +40,11 @@ void print_result(const IdResult& r, const char* what) {
     for (const auto& n : r.identifiability.unidentifiable) std::printf(" %s", n.c_str());
     std::printf("\n");
   }
-  std::printf("  reduced chi2 %.4g (%s), outliers %d\n", r.reduced_chi2,
+  std::printf("  reduced chi2 %.4g (%s), outliers %d", r.reduced_chi2,
               r.sigma_from_residuals ? "sigma scaled by it" : "given sigma", r.num_outliers);
+  if (r.relative_residual > 0.0)
+    std::printf(", residual %.3g %% of the measured wrench", 100.0 * r.relative_residual);
+  std::printf("\n");
 }
 
 struct IdentifyArgs {
@@ -42,6 +52,7 @@ struct IdentifyArgs {
   std::string robot, fit = "dynamics", cable_model = "inertial", loss = "none";
   std::string out = "results/identification/estimates.json", excite;
   bool bias = false, no_density = false, platform_anchors = false, offsets = false;
+  bool keep_slack = false;
   double loss_scale = 3, tension_sigma = 0, length_sigma = 0;
   int window = 2, stride = 1, threads = 1;
   double duration = 12, base_frequency = 0.25, rate = 1000;
@@ -81,50 +92,79 @@ int run_identify(const IdentifyArgs& a) {
   const std::string& log_path = a.logs[0];
   const bool dyn = a.fit == "dynamics" || a.fit == "all";
   const bool kin = a.fit != "dynamics";
-  const IdentificationLog log =
-      read_identification_log(log_path, robot.num_cables(), dyn, kin, a.window);
+  const IdentificationLog log = read_identification_log(log_path, robot.num_cables(), dyn, kin,
+                                                        a.window, robot.t_max_N(), !a.keep_slack);
   const auto stride = static_cast<std::size_t>(a.stride);
 
   nlohmann::json out = {{"log", log_path},
                         {"robot", a.robot},
+                        {"fit", a.fit},
                         {"cable_model", to_string(cables)},
                         {"loss", to_string(loss)}};
-  if (dyn) {
-    DynIdOptions o;
-    o.cables = cables;
-    o.fit_bias = a.bias;
-    o.fit_density = !a.no_density;
-    o.loss = loss;
-    o.loss_scale = a.loss_scale;
-    o.tension_sigma_N = a.tension_sigma;
-    o.num_threads = a.threads;
-    std::vector<DynSample> s;
-    for (std::size_t k = 0; k < log.dynamics.size(); k += stride) s.push_back(log.dynamics[k]);
-    const IdResult r = identify_dynamics(robot, s, o);
+  DynIdOptions dopt;
+  dopt.cables = cables;
+  dopt.fit_bias = a.bias;
+  dopt.fit_density = !a.no_density;
+  dopt.loss = loss;
+  dopt.loss_scale = a.loss_scale;
+  dopt.tension_sigma_N = a.tension_sigma;
+  dopt.num_threads = a.threads;
+  KinCalOptions kopt;
+  kopt.mode = a.fit == "offsets" ? KinCalMode::OffsetsOnly : KinCalMode::MeasuredPoses;
+  kopt.fit_frame_anchors = a.fit != "offsets";
+  kopt.fit_platform_anchors = a.platform_anchors;
+  kopt.fit_offsets = a.offsets || a.fit == "offsets";
+  kopt.loss = loss;
+  kopt.loss_scale = a.loss_scale;
+  kopt.length_sigma_m = a.length_sigma;
+  kopt.num_threads = a.threads;
+  std::vector<DynSample> ds;
+  for (std::size_t k = 0; k < log.dynamics.size(); k += stride) ds.push_back(log.dynamics[k]);
+  std::vector<KinSample> ks;
+  for (std::size_t k = 0; k < log.kinematics.size(); k += stride) ks.push_back(log.kinematics[k]);
+  auto dynamics_json = [&](IdResult& r) {
+    r.excluded_slack = log.excluded_slack;
+    r.excluded_saturated = log.excluded_saturated;
     print_result(r, "dynamics");
     out["dynamics"] = result_to_json(r, "dynamics");
     out["dynamics"]["derivatives"] = log.had_derivatives ? "from the log" : "differentiated";
-  }
-  if (kin) {
-    KinCalOptions o;
-    o.mode = a.fit == "offsets" ? KinCalMode::OffsetsOnly : KinCalMode::MeasuredPoses;
-    o.fit_frame_anchors = a.fit != "offsets";
-    o.fit_platform_anchors = a.platform_anchors;
-    o.fit_offsets = a.offsets || a.fit == "offsets";
-    o.loss = loss;
-    o.loss_scale = a.loss_scale;
-    o.length_sigma_m = a.length_sigma;
-    o.num_threads = a.threads;
-    std::vector<KinSample> s;
-    for (std::size_t k = 0; k < log.kinematics.size(); k += stride) s.push_back(log.kinematics[k]);
-    const IdResult r = calibrate_kinematics(robot, s, o);
+    out["dynamics"]["tensions"] = log.applied_tensions ? "applied (ta<i>_N)" : "logged (t<i>_N)";
+  };
+  bool ok = true;
+  std::string reason;
+  if (dyn && ds.empty()) {
+    ok = false;
+    reason = "no dynamic sample left: " + std::to_string(log.excluded_slack) + " with slack and " +
+             std::to_string(log.excluded_saturated) + " with saturated cables excluded";
+  } else if (a.fit == "all") {
+    ChainResult c = identify_chain(robot, ks, ds, kopt, dopt);
+    print_result(c.kinematics, "kinematics");
+    out["kinematics"] = result_to_json(c.kinematics, "kinematics");
+    if (c.kinematics.success) dynamics_json(c.dynamics);
+    ok = c.success;
+    reason = c.failure_reason;
+  } else if (dyn) {
+    IdResult r = identify_dynamics(robot, ds, dopt);
+    dynamics_json(r);
+    ok = r.success;
+    reason = r.failure_reason;
+  } else {
+    const IdResult r = calibrate_kinematics(robot, ks, kopt);
     print_result(r, "kinematics");
     out["kinematics"] = result_to_json(r, "kinematics");
+    ok = r.success;
+    reason = r.failure_reason;
   }
+  out["success"] = ok;
+  out["failure_reason"] = reason;
   const std::filesystem::path parent = std::filesystem::path(a.out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
   write_file_atomic(a.out, out.dump(2) + "\n");
-  std::printf("wrote %s\n", a.out.c_str());
+  std::printf("wrote %s%s\n", a.out.c_str(), ok ? "" : " (marked \"success\": false)");
+  if (!ok) {
+    std::fprintf(stderr, "cdpr identify: the fit failed: %s\n", reason.c_str());
+    return 3;
+  }
   return 0;
 }
 
@@ -144,6 +184,9 @@ Action configure(CLI::App& app) {
       ->type_name("NAME")
       ->check(one_of(cable_model_registry().names()));
   app.add_flag("--bias", a->bias, "also fit a constant wrench bias");
+  app.add_flag("--keep-slack", a->keep_slack,
+               "fit the samples with slack or saturated cables too (diagnosis: the fit is then "
+               "expected to fail its residual check)");
   app.add_flag("--no-density", a->no_density, "keep the cable density at the nominal value");
   app.add_flag("--platform-anchors", a->platform_anchors,
                "calibration: also fit the platform anchors b_i");
@@ -197,19 +240,27 @@ const CommandRegistrar reg(
      "  t1_N .. tm_N                                      tensions (--fit dynamics)\n"
      "  L1_m .. Lm_m                                      measured lengths (calibration)\n"
      "  vx_m_s.. wz_rad_s, ax_m_s2.. alphaz_rad_s2        optional twist / acceleration\n"
-     "(all columns documented in core/include/cdpr/identification.hpp). Without derivative\n"
-     "columns the poses are differentiated by a local quadratic fit over +-WINDOW rows.\n"
+     "  ta1_N .. tam_N, clipped                           applied tensions, slack flag\n"
+     "(all columns documented in core/include/cdpr/ident/identification.hpp). Without\n"
+     "derivative columns the poses are differentiated by a local quadratic fit over +-WINDOW\n"
+     "rows. The fit uses the applied tensions when the log has them, and drops (and counts)\n"
+     "samples with a slack (<= 0 N, clipped) or saturated (> t_max) cable in their window.\n"
      "--fit dynamics: mass, centre of mass, inertia tensor (SPD), cable density [, bias].\n"
      "--fit calibration: frame anchors (and --platform-anchors, --offsets) from the lengths at\n"
      "  the logged (measured) poses. --fit offsets: encoder zero-length offsets with unknown\n"
-     "  poses. --fit all: dynamics and calibration.\n"
+     "  poses. --fit all: the chain: calibration first, then the dynamics with the\n"
+     "  calibrated anchors.\n"
      "ROBOT.json is the nominal model: the starting point, and the anchors and gravity of the\n"
      "dynamic fit. Writes OUT (JSON): estimates with 1-sigma, identifiability (rank, condition\n"
      "number, unidentifiable parameters by name), residual RMS, and a \"model\" object usable\n"
      "as {\"controller\": {\"model\": {\"identified\": OUT}}} in a scenario.\n"
      "--excite OUT.csv: writes a feasible multi-sine trajectory CSV (trajectory.hpp format, for\n"
      "{\"type\": \"csv\"}) and prints the condition number of the identification it gives.\n"
-     "Exit status: 0 ok, 2 bad command line, 1 bad input.",
+     "A fit that fails a check (Ceres failure, non-finite residual or Jacobian, rank below the\n"
+     "parameter count, failed covariance, residuals far above the noise: identification.hpp,\n"
+     "\"Honest status\") is written with \"success\": false and a \"failure_reason\", which a\n"
+     "scenario refuses. Ceres' messages go to \"solver_log\" in OUT, not to stderr.\n"
+     "Exit status: 0 ok, 3 the fit failed (OUT written), 2 bad command line, 1 bad input.",
      configure});
 
 }  // namespace

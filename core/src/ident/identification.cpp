@@ -2,10 +2,15 @@
 // calibration.
 #include "cdpr/ident/identification.hpp"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <mutex>
+#include <sstream>
 
 #include "cdpr/dynamics/rigid_body.hpp"
 #include "cdpr/io/json_view.hpp"
@@ -47,6 +52,107 @@ const Estimate* IdResult::find(const std::string& name) const {
 
 namespace detail {
 
+namespace {
+
+// One process-wide glog sink: forwards each message to the live captures, or to stderr when
+// no fit is running (so Ceres' messages outside a fit are not lost).
+class CaptureSink final : public google::LogSink {
+ public:
+  void send(google::LogSeverity severity, const char* /*full_filename*/, const char* base_filename,
+            int line, const google::LogMessageTime& /*time*/, const char* message,
+            std::size_t message_len) override {
+    std::ostringstream os;
+    os << "IWEF"[std::clamp(static_cast<int>(severity), 0, 3)] << ' ' << base_filename << ':'
+       << line << "] " << std::string(message, message_len);
+    std::lock_guard<std::mutex> lock(mu_);
+    if (live_.empty()) {
+      std::fprintf(stderr, "%s\n", os.str().c_str());
+      return;
+    }
+    for (SolverLogCapture* c : live_) c->add(os.str());
+  }
+  void attach(SolverLogCapture* c) {
+    std::lock_guard<std::mutex> lock(mu_);
+    live_.push_back(c);
+  }
+  void detach(SolverLogCapture* c) {
+    std::lock_guard<std::mutex> lock(mu_);
+    live_.erase(std::remove(live_.begin(), live_.end(), c), live_.end());
+  }
+
+ private:
+  std::mutex mu_;
+  std::vector<SolverLogCapture*> live_;
+};
+
+CaptureSink& capture_sink() {
+  static CaptureSink* sink = [] {
+    // Initialise glog once, with no log files and nothing below FATAL on stderr: the sink is
+    // the only consumer. An application that initialised glog itself keeps its destinations.
+    if (!google::IsGoogleLoggingInitialized()) {
+      google::InitGoogleLogging("cdpr");
+      for (int sev = google::GLOG_INFO; sev <= google::GLOG_FATAL; ++sev)
+        google::SetLogDestination(sev, "");
+    }
+    FLAGS_logtostderr = false;
+    FLAGS_alsologtostderr = false;
+    FLAGS_stderrthreshold = google::GLOG_FATAL;
+    auto* s = new CaptureSink;  // never destroyed: glog may log during static destruction
+    google::AddLogSink(s);
+    return s;
+  }();
+  return *sink;
+}
+
+}  // namespace
+
+SolverLogCapture::SolverLogCapture() { capture_sink().attach(this); }
+SolverLogCapture::~SolverLogCapture() { capture_sink().detach(this); }
+void SolverLogCapture::add(std::string line) {
+  std::lock_guard<std::mutex> lock(mu_);
+  lines_.push_back(std::move(line));
+}
+std::vector<std::string> SolverLogCapture::take() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return std::move(lines_);
+}
+
+void set_status(IdResult& r, bool finite, bool covariance_failed,
+                const std::string& residual_problem) {
+  std::vector<std::string> why;
+  if (!r.solver_usable) why.push_back("Ceres: " + r.message);
+  // Ceres rejects a step whose evaluation fails (it logs "Error in evaluating the
+  // ResidualBlock" with the NaN / Inf entries) and continues: the solve went through a region
+  // where the model is not finite.
+  int bad_evals = 0;
+  for (const auto& l : r.solver_log)
+    if (l.find("Error in evaluating") != std::string::npos ||
+        l.find("not finite") != std::string::npos || l.find("NaN") != std::string::npos)
+      ++bad_evals;
+  if (!finite) why.push_back("non-finite residual or Jacobian at the solution");
+  if (bad_evals > 0)
+    why.push_back("non-finite residual or Jacobian during the solve (" + std::to_string(bad_evals) +
+                  " Ceres messages in solver_log)");
+  const Identifiability& id = r.identifiability;
+  if (id.rank < id.num_parameters) {
+    std::string names;
+    for (const auto& n : id.unidentifiable) names += (names.empty() ? "" : ", ") + n;
+    why.push_back("rank " + std::to_string(id.rank) + "/" + std::to_string(id.num_parameters) +
+                  ": the data do not determine " + (names.empty() ? "some parameters" : names));
+  }
+  if (covariance_failed) why.push_back("ceres::Covariance failed on the full-rank problem");
+  if (!residual_problem.empty()) why.push_back(residual_problem);
+  r.failure_reason.clear();
+  for (const auto& w : why) r.failure_reason += (r.failure_reason.empty() ? "" : "; ") + w;
+  r.success = why.empty();
+}
+
+std::string format_g(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
 IdResult solve_and_summarise(ceres::Problem& problem, ceres::LinearSolverType solver,
                              int num_threads, int max_iterations, long num_samples,
                              long num_residuals) {
@@ -62,7 +168,8 @@ IdResult solve_and_summarise(ceres::Problem& problem, ceres::LinearSolverType so
   ceres::Solve(so, &problem, &summary);
 
   IdResult r;
-  r.success = summary.IsSolutionUsable();
+  r.solver_usable = summary.IsSolutionUsable();
+  r.success = r.solver_usable;  // until set_status
   r.message = summary.message;
   r.iterations = static_cast<int>(summary.iterations.size()) - 1;
   r.initial_cost = summary.initial_cost;
@@ -218,6 +325,8 @@ bool DynIdOptions::validate(std::string* why) const {
   if (max_iterations < 1) return no("max_iterations: expected at least 1");
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return no("rank_tolerance: expected (0, 1)");
   if (!(outlier_threshold > 0.0)) return no("outlier_threshold: expected > 0");
+  if (!(max_reduced_chi2 > 0.0)) return no("max_reduced_chi2: expected > 0");
+  if (!(max_relative_residual > 0.0)) return no("max_relative_residual: expected > 0");
   return true;
 }
 
@@ -326,8 +435,11 @@ IdResult identify_dynamics(const RobotModel& nominal, const std::vector<DynSampl
   const auto t0 = std::chrono::steady_clock::now();
   DynIdOptions plain = opt;
   plain.loss = RobustLoss::None;
-  const IdResult first =
-      identify_dynamics_from(nominal, samples, plain, nominal.params(), Vec6::Zero());
+  IdResult first = identify_dynamics_from(nominal, samples, plain, nominal.params(), Vec6::Zero());
+  if (!first.solver_usable || !first.params.inertia_kg_m2.allFinite()) {
+    first.failure_reason = "plain least-squares start of the robust fit: " + first.failure_reason;
+    return first;
+  }
   // Only the inertia's Cholesky factor must exist to start from it (it does: SPD by construction).
   IdResult r = identify_dynamics_from(nominal, samples, opt, first.params, first.bias);
   r.time_s = detail::seconds_since(t0);
@@ -341,6 +453,7 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
   const auto t0 = std::chrono::steady_clock::now();
   std::string why;
   if (!opt.validate(&why)) throw ConfigError("identify_dynamics: options: " + why);
+  detail::SolverLogCapture capture;
   const int m = nominal.num_cables();
   const bool use_rho = opt.fit_density && (opt.cables.inertia || opt.cables.weight);
   const int p = 1 + (opt.fit_com ? 3 : 0) + (opt.fit_inertia ? 6 : 0) + (use_rho ? 1 : 0) +
@@ -384,6 +497,7 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
   std::vector<DynCost*> costs;
   costs.reserve(static_cast<std::size_t>(n));
   std::vector<Mat6> Ps;
+  std::vector<double> measured_k;  // |P W t|^2 per sample: the scale of the residual check
   for (int k = 0; k < n; ++k) {
     const DynSample& s = samples[static_cast<std::size_t>(k)];
     if (s.tensions_N.size() != m)
@@ -417,6 +531,7 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
       res->P.bottomRightCorner<3, 3>() /= opt.torque_arm_m;
     }
     Ps.push_back(res->P);
+    measured_k.push_back((res->P * res->Wt).squaredNorm());
     auto* cost = new DynCost(res);
     costs.push_back(cost);
     problem.AddResidualBlock(cost, loss, mass, com, chol, rho, bias);
@@ -449,6 +564,8 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
   VecX raw(6 * n);
   const double* params[5] = {mass, com, chol, rho, bias};
   Vec6 sumsq = Vec6::Zero();
+  double check_sq = 0.0, check_measured_sq = 0.0;
+  int check_n = 0;
   for (int k = 0; k < n; ++k) {
     double r6[6];
     Eigen::Matrix<double, 6, 1, Eigen::ColMajor> jm;
@@ -467,7 +584,14 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
     Jint.block<6, 6>(6 * k, 11) = jb;
     const Vec6 unwhitened = Ps[static_cast<std::size_t>(k)].inverse() * rv;
     sumsq += unwhitened.cwiseAbs2();
-    if (rv.norm() > opt.outlier_threshold) ++r.num_outliers;
+    const bool outlier = rv.norm() > opt.outlier_threshold;
+    if (outlier) ++r.num_outliers;
+    // The residual check: a robust loss rejects its outliers by design, so it judges the rest.
+    if (!outlier || opt.loss == RobustLoss::None) {
+      check_sq += rv.squaredNorm();
+      check_measured_sq += measured_k[static_cast<std::size_t>(k)];
+      ++check_n;
+    }
   }
   for (int c = 0; c < 6; ++c) r.residual_rms.push_back(std::sqrt(sumsq[c] / n));
   const MatX Tinv = T.inverse();
@@ -483,6 +607,22 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
   r.reduced_chi2 = dof > 0 ? raw.squaredNorm() / dof : 0.0;
   r.sigma_from_residuals = !(opt.tension_sigma_N > 0.0);
   const double scale = r.sigma_from_residuals ? r.reduced_chi2 : 1.0;
+  const bool finite = raw.allFinite() && Jint.allFinite();
+  r.relative_residual = check_measured_sq > 0.0 ? std::sqrt(check_sq / check_measured_sq) : 0.0;
+  std::string residual_problem;
+  if (r.sigma_from_residuals) {
+    const double rel = r.relative_residual;
+    if (!(rel <= opt.max_relative_residual))
+      residual_problem = "residual RMS " + detail::format_g(100.0 * rel) +
+                         " % of the measured wrench's, above " +
+                         detail::format_g(100.0 * opt.max_relative_residual) +
+                         " % (tensions not applied, e.g. commands to slack cables?)";
+  } else if (const double chi2 = 6 * check_n > p ? check_sq / (6 * check_n - p) : 0.0;
+             !(chi2 <= opt.max_reduced_chi2)) {
+    residual_problem = "reduced chi-square " + detail::format_g(chi2) + ", above " +
+                       detail::format_g(opt.max_reduced_chi2) +
+                       ": the residuals are far above the given tension sigma";
+  }
 
   // Covariance: ceres::Covariance in internal coordinates, mapped through T.
   std::vector<const double*> blocks;
@@ -500,7 +640,9 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
   if (opt.fit_bias) add_block(bias, 6, 11);
   MatX cov_int;
   MatX cov_rep;
-  if (r.identifiability.rank == r.identifiability.num_parameters &&
+  const bool full_rank = r.identifiability.rank == r.identifiability.num_parameters;
+  bool covariance_failed = false;
+  if (full_rank && finite &&
       detail::ceres_covariance(problem, blocks, sizes, opt.num_threads, true, cov_int)) {
     MatX Tk(static_cast<Eigen::Index>(keep.size()), static_cast<Eigen::Index>(keep.size()));
     for (std::size_t i = 0; i < keep.size(); ++i)
@@ -510,7 +652,8 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
     cov_rep = scale * (Tk * cov_int * Tk.transpose());
     r.covariance_ok = true;
   } else {
-    cov_rep = scale * detail::pseudo_inverse_covariance(Jrep, opt.rank_tolerance);
+    covariance_failed = full_rank;
+    if (finite) cov_rep = scale * detail::pseudo_inverse_covariance(Jrep, opt.rank_tolerance);
   }
 
   VecX vals_full(17);
@@ -527,10 +670,31 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
   r.params.inertia_kg_m2 = I;
   r.params.cable_density_kg_per_m = rho[0];
   r.bias = Eigen::Map<const Vec6>(bias);
+  r.solver_log = capture.take();
+  detail::set_status(r, finite, covariance_failed, residual_problem);
   r.time_s = detail::seconds_since(t0);
   return r;
 }
 }  // namespace
+
+ChainResult identify_chain(const RobotModel& nominal, const std::vector<KinSample>& kin,
+                           const std::vector<DynSample>& dyn, const KinCalOptions& kin_options,
+                           const DynIdOptions& dyn_options) {
+  ChainResult c;
+  c.kinematics = calibrate_kinematics(nominal, kin, kin_options);
+  if (!c.kinematics.success) {
+    c.failure_reason =
+        "calibration failed (" + c.kinematics.failure_reason + "); the dynamic fit was not run";
+    c.dynamics.failure_reason = "not run: the calibration failed";
+    return c;
+  }
+  // The calibrated geometry (anchors) with the nominal inertial parameters as the start.
+  const RobotModel calibrated(c.kinematics.params, nominal.name() + " (calibrated)");
+  c.dynamics = identify_dynamics(calibrated, dyn, dyn_options);
+  c.success = c.dynamics.success;
+  if (!c.success) c.failure_reason = "dynamic fit failed: " + c.dynamics.failure_reason;
+  return c;
+}
 
 std::vector<DynSample> synthesize_dynamics(const RobotModel& truth, const CableOptions& cables,
                                            const Trajectory& traj, double rate_hz,

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,26 @@ void fill_estimates(IdResult& r, const std::vector<std::string>& names, const Ve
 IdResult solve_and_summarise(ceres::Problem& problem, ceres::LinearSolverType solver,
                              int num_threads, int max_iterations, long num_samples,
                              long num_residuals);
+
+/// While alive, Ceres' glog messages (from any thread) are collected here instead of stderr.
+class SolverLogCapture {
+ public:
+  SolverLogCapture();
+  ~SolverLogCapture();
+  SolverLogCapture(const SolverLogCapture&) = delete;
+  SolverLogCapture& operator=(const SolverLogCapture&) = delete;
+  std::vector<std::string> take();
+  void add(std::string line);
+
+ private:
+  std::mutex mu_;
+  std::vector<std::string> lines_;
+};
+
+/// Sets r.success and r.failure_reason from the checks of "Honest status" (identification.hpp).
+/// residual_problem: empty, or why the residuals are too large.
+void set_status(IdResult& r, bool finite, bool covariance_failed,
+                const std::string& residual_problem);
 
 double seconds_since(const std::chrono::steady_clock::time_point& t0);
 

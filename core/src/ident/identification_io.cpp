@@ -120,11 +120,10 @@ void local_quadratic(const std::vector<double>& t, const std::vector<Eigen::Vect
 }  // namespace
 
 IdentificationLog read_identification_log(const std::string& path, int m, bool need_dynamics,
-                                          bool need_kinematics, int half_window) {
+                                          bool need_kinematics, int half_window, double t_max_N,
+                                          bool exclude_slack_saturated) {
   if (half_window < 1) throw ConfigError(path + ": differentiation half window must be >= 1");
   std::vector<std::string> needed = {"t_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"};
-  if (need_dynamics)
-    for (int i = 1; i <= m; ++i) needed.push_back("t" + std::to_string(i) + "_N");
   if (need_kinematics)
     for (int i = 1; i <= m; ++i) needed.push_back("L" + std::to_string(i) + "_m");
   // The optional derivative groups: all six or none, checked against the header first.
@@ -136,17 +135,29 @@ IdentificationLog read_identification_log(const std::string& path, int m, bool n
   auto group = [&](const std::vector<std::string>& g, const char* what) {
     int present = 0;
     for (const auto& c : g) present += probe.col.count(c) != 0 ? 1 : 0;
-    if (present != 0 && present != 6) {
+    const auto all = static_cast<int>(g.size());
+    if (present != 0 && present != all) {
       for (const auto& c : g)
         if (probe.col.count(c) == 0)
           throw ConfigError(path + ": missing column \"" + c + "\" (the " + what +
-                            " columns must be all six or none)");
+                            " columns must be all or none)");
     }
-    return present == 6;
+    return present == all;
   };
   const bool has_vel = group(vel, "twist"), has_acc = group(acc, "acceleration");
   if (has_vel) needed.insert(needed.end(), vel.begin(), vel.end());
   if (has_acc) needed.insert(needed.end(), acc.begin(), acc.end());
+  // Tensions: the applied ones when the log has them (the simulator's ta<i>_N), else t<i>_N.
+  std::vector<std::string> applied_cols;
+  for (int i = 1; i <= m; ++i) applied_cols.push_back("ta" + std::to_string(i) + "_N");
+  const bool has_applied = need_dynamics && group(applied_cols, "applied tension");
+  const bool has_clipped = need_dynamics && probe.col.count("clipped") != 0;
+  std::vector<std::string> tension_cols;
+  for (int i = 1; i <= m; ++i)
+    tension_cols.push_back(has_applied ? applied_cols[static_cast<std::size_t>(i - 1)]
+                                       : "t" + std::to_string(i) + "_N");
+  if (need_dynamics) needed.insert(needed.end(), tension_cols.begin(), tension_cols.end());
+  if (has_clipped) needed.emplace_back("clipped");
   const Table t = read_table(path, needed);
 
   const std::size_t n = t.rows.size();
@@ -185,17 +196,39 @@ IdentificationLog read_identification_log(const std::string& path, int m, bool n
       log.kinematics.push_back(s);
     }
   if (need_dynamics) {
+    log.applied_tensions = has_applied;
     const auto h = static_cast<std::size_t>(half_window);
     const std::size_t first = log.had_derivatives ? 0 : h;
     const std::size_t last = log.had_derivatives ? n : n - h;
     std::vector<Eigen::Vector3d> pos(n), rot(n);
     for (std::size_t r = 0; r < n; ++r) pos[r] = pose[r].p_world;
+    // Per row: 1 slack (clipped or a tension <= 0), 2 saturated (a tension above t_max_N).
+    std::vector<int> bad(n, 0);
+    for (std::size_t r = 0; r < n; ++r) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (const auto& c : tension_cols) {
+        lo = std::min(lo, get(r, c));
+        hi = std::max(hi, get(r, c));
+      }
+      if ((has_clipped && get(r, "clipped") != 0.0) || !(lo > 0.0))
+        bad[r] = 1;
+      else if (hi > t_max_N)
+        bad[r] = 2;
+    }
+    const std::size_t hw = log.had_derivatives ? 0 : h;
     for (std::size_t k = first; k < last; ++k) {
+      int worst = 0;
+      for (std::size_t j = k - hw; j <= k + hw; ++j)
+        if (bad[j] != 0 && (worst == 0 || bad[j] == 1)) worst = bad[j];
+      if (worst == 1) ++log.excluded_slack;
+      if (worst == 2) ++log.excluded_saturated;
+      if (worst != 0 && exclude_slack_saturated) continue;
       DynSample s;
       s.t_s = time[k];
       s.pose = pose[k];
       s.tensions_N.resize(m);
-      for (int i = 0; i < m; ++i) s.tensions_N[i] = get(k, "t" + std::to_string(i + 1) + "_N");
+      for (int i = 0; i < m; ++i)
+        s.tensions_N[i] = get(k, tension_cols[static_cast<std::size_t>(i)]);
       Vec3 v, a, w, al;
       if (!has_vel || !has_acc) {
         local_quadratic(time, pos, k, half_window, v, a);
@@ -253,7 +286,10 @@ nlohmann::json result_to_json(const IdResult& r, const std::string& kind) {
   }
   json out = {{"kind", kind},
               {"success", r.success},
+              {"failure_reason", r.failure_reason},
+              {"solver_usable", r.solver_usable},
               {"message", r.message},
+              {"solver_log", r.solver_log},
               {"estimates", est},
               {"identifiability",
                {{"num_parameters", r.identifiability.num_parameters},
@@ -273,6 +309,8 @@ nlohmann::json result_to_json(const IdResult& r, const std::string& kind) {
               {"time_s", r.time_s},
               {"model", model}};
   if (kind == "dynamics") {
+    out["relative_residual"] = r.relative_residual;
+    out["excluded_samples"] = {{"slack", r.excluded_slack}, {"saturated", r.excluded_saturated}};
     json b = json::array();
     for (int k = 0; k < 6; ++k) b.push_back(r.bias[k]);
     out["bias_wrench"] = b;
@@ -315,6 +353,21 @@ RobotParams apply_identified(const RobotParams& base, const nlohmann::json& esti
   };
   const JsonView root(estimates, source);
   root.require_object();
+  // Estimates from a failed fit are diagnostics, not a model: refuse them by name.
+  auto refuse_failed = [](const JsonView& v, const std::string& where) {
+    if (!v.has("success")) return;
+    const nlohmann::json& ok = v.raw().at("success");
+    if (ok.is_boolean() && ok.get<bool>()) return;
+    std::string reason;
+    if (v.raw().contains("failure_reason") && v.raw().at("failure_reason").is_string())
+      reason = v.raw().at("failure_reason").get<std::string>();
+    v.fail_field("success", "the " + where + " estimates are marked unsuccessful" +
+                                (reason.empty() ? "" : " (" + reason + ")") +
+                                "; refusing to use them as a model");
+  };
+  refuse_failed(root, "identification");
+  for (const char* k : {"dynamics", "kinematics"})
+    if (root.has(k)) refuse_failed(root.at(k), k);
   bool any = false;
   if (root.has("model")) {
     apply_model(root.at("model"));

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "cdpr/ident/identification.hpp"
@@ -27,6 +28,8 @@ bool KinCalOptions::validate(std::string* why) const {
   if (max_iterations < 1) return no("max_iterations: expected at least 1");
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return no("rank_tolerance: expected (0, 1)");
   if (!(outlier_threshold > 0.0)) return no("outlier_threshold: expected > 0");
+  if (!(max_reduced_chi2 > 0.0)) return no("max_reduced_chi2: expected > 0");
+  if (!(max_residual_rms_m > 0.0)) return no("max_residual_rms_m: expected > 0");
   if (mode == KinCalMode::MeasuredPoses && !fit_frame_anchors && !fit_platform_anchors &&
       !fit_offsets)
     return no("nothing to fit: enable frame anchors, platform anchors or offsets");
@@ -75,6 +78,7 @@ IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSa
   if (opt.mode == KinCalMode::OffsetsOnly) opt.fit_offsets = true;
   std::string why;
   if (!opt.validate(&why)) throw ConfigError("calibrate_kinematics: options: " + why);
+  detail::SolverLogCapture capture;
   const int m = nominal.num_cables();
   const auto n = static_cast<int>(samples.size());
   const bool free_pose = opt.mode == KinCalMode::OffsetsOnly;
@@ -202,6 +206,8 @@ IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSa
   VecX raw(m * n);
   std::vector<double> sumsq(static_cast<std::size_t>(m), 0.0);
   ceres::EigenQuaternionManifold qm;
+  double check_sq = 0.0;  // whitened, over the residuals the check judges
+  long check_n = 0;
   for (int k = 0; k < n; ++k) {
     Eigen::Matrix<double, Eigen::Dynamic, 6> Jpose(m, 6);
     for (int i = 0; i < m; ++i) {
@@ -215,7 +221,13 @@ IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSa
       const int row = k * m + i;
       raw[row] = res;
       sumsq[static_cast<std::size_t>(i)] += (res / inv_sigma) * (res / inv_sigma);
-      if (std::abs(res) > opt.outlier_threshold) ++r.num_outliers;
+      const bool outlier = std::abs(res) > opt.outlier_threshold;
+      if (outlier) ++r.num_outliers;
+      // The residual check: a robust loss rejects its outliers by design, so it judges the rest.
+      if (!outlier || opt.loss == RobustLoss::None) {
+        check_sq += res * res;
+        ++check_n;
+      }
       if (opt.fit_frame_anchors)
         for (int c = 0; c < 3; ++c) Jrep(row, col_a(i) + c) = ja[c];
       if (opt.fit_platform_anchors)
@@ -248,16 +260,38 @@ IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSa
   r.reduced_chi2 = dof > 0 ? raw.squaredNorm() / dof : 0.0;
   r.sigma_from_residuals = !(opt.length_sigma_m > 0.0);
   const double scale = r.sigma_from_residuals ? r.reduced_chi2 : 1.0;
+  const bool finite = raw.allFinite() && Jrep.allFinite();
+  std::string residual_problem;
+  const double check_chi2 =
+      check_n > needed ? check_sq / static_cast<double>(check_n - needed) : 0.0;
+  if (r.sigma_from_residuals) {
+    const double rms = check_n > 0 ? std::sqrt(check_sq / static_cast<double>(check_n)) : 0.0;
+    if (!(rms <= opt.max_residual_rms_m)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "length residual RMS %.3g m, above %.3g m", rms,
+                    opt.max_residual_rms_m);
+      residual_problem = buf;
+    }
+  } else if (!(check_chi2 <= opt.max_reduced_chi2)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "reduced chi-square %.3g, above %.3g: the residuals are far above the given "
+                  "length sigma",
+                  check_chi2, opt.max_reduced_chi2);
+    residual_problem = buf;
+  }
 
   MatX cov;
   const bool full_rank = r.identifiability.rank == r.identifiability.num_parameters;
   const long tangent = np + (free_pose ? 6L * n : 0L);
-  if (full_rank &&
+  bool covariance_failed = false;
+  if (full_rank && finite &&
       detail::ceres_covariance(problem, blocks, sizes, opt.num_threads, tangent <= 1500, cov)) {
     r.covariance_ok = true;
     cov *= scale;
   } else {
-    cov = scale * detail::pseudo_inverse_covariance(Jrep, opt.rank_tolerance);
+    covariance_failed = full_rank;
+    if (finite) cov = scale * detail::pseudo_inverse_covariance(Jrep, opt.rank_tolerance);
   }
   detail::fill_estimates(r, names, Eigen::Map<const VecX>(values.data(), np), cov);
 
@@ -267,6 +301,8 @@ IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSa
     r.params.frame_anchors_m[iu] = Vec3(a[iu][0], a[iu][1], a[iu][2]);
     r.params.platform_anchors_m[iu] = Vec3(b[iu][0], b[iu][1], b[iu][2]);
   }
+  r.solver_log = capture.take();
+  detail::set_status(r, finite, covariance_failed, residual_problem);
   r.time_s = detail::seconds_since(t0);
   return r;
 }

@@ -17,7 +17,8 @@ void write_log_csv(const SimResult& r, int m, const std::string& path) {
         "ex_m,ey_m,ez_m,erx_deg,ery_deg,erz_deg";
   for (int i = 1; i <= m; ++i) os << ",L" << i << "_m";
   for (int i = 1; i <= m; ++i) os << ",t" << i << "_N";
-  os << ",flags\n";
+  for (int i = 1; i <= m; ++i) os << ",ta" << i << "_N";
+  os << ",clipped,flags\n";
   for (const LogRow& row : r.log) {
     const Quat qd(row.desired.R_world_platform), qa(row.actual.R_world_platform);
     os << row.t_s;
@@ -28,7 +29,8 @@ void write_log_csv(const SimResult& r, int m, const std::string& path) {
     for (int a = 0; a < 6; ++a) os << ',' << (a < 3 ? row.error[a] : row.error[a] * kRadToDeg);
     for (int i = 0; i < m; ++i) os << ',' << row.L_m[i];
     for (int i = 0; i < m; ++i) os << ',' << row.tensions_N[i];
-    os << ',' << row.flags << '\n';
+    for (int i = 0; i < m; ++i) os << ',' << row.applied_tensions_N[i];
+    os << ',' << (row.tension_clipped ? 1 : 0) << ',' << row.flags << '\n';
   }
   write_file_atomic(path, os.str());
 }

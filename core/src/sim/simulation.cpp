@@ -152,6 +152,10 @@ SimResult simulate(const Scenario& sc) {
       inverse_kinematics(truth, row.actual, kin_meas);
       row.L_m = kin_meas.L;
       row.tensions_N = out.tensions_N;
+      // The plant's clipping of the logged command (apply()); identification needs what acted.
+      row.applied_tensions_N =
+          sc.plant.slack_cables ? VecM(out.tensions_N.cwiseMax(0.0)) : out.tensions_N;
+      row.tension_clipped = (row.applied_tensions_N.array() != out.tensions_N.array()).any();
       row.flags = out.flags;
       r.log.push_back(row);
     }

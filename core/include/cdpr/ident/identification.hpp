@@ -26,6 +26,22 @@
 // is scaled by the reduced chi-square 2 cost / (N - p). Unidentifiable directions (singular
 // values of the column-normalised Jacobian below rank_tolerance times the largest) are reported
 // by the names of the parameters they involve, with sigma = +inf for those parameters.
+// Honest status. A fit is reported as failed (IdResult::success false, failure_reason says why,
+// and `cdpr identify` exits 3) when: Ceres' summary is not usable; a residual or Jacobian was
+// not finite (at the solution, or Ceres logged a failed evaluation during the solve); the rank of
+// the column-normalised Jacobian is below the parameter count; ceres::Covariance failed on a
+// full-rank problem; or the residuals are far above the noise. "Far": with a given measurement
+// sigma, a reduced chi-square above max_reduced_chi2 (default 9: an RMS residual 3x the stated
+// sigma; noise alone gives 1 +- sqrt(2 / dof)); without a sigma, dynamics: the RMS of the
+// whitened residual wrench above max_relative_residual (default 2 %) of the RMS of the whitened
+// measured wrench W t (the model leaves 2 % of what the cables did unexplained: typically
+// tensions that were not applied, e.g. commands to slack cables; a correct model on a
+// noise-free 1 kHz log leaves ~0.01 %, so only gross misfits are caught: state the sigma for a
+// test against the noise); kinematics: a length residual
+// RMS above max_residual_rms_m (default 1 mm). With a robust loss the residual check judges
+// the samples that are not outliers (the loss rejects those by design). Ceres' glog output is
+// captured into IdResult::solver_log (the first fit initialises glog with file logging off and the
+// stderr threshold at FATAL; messages logged outside a fit are forwarded to stderr as before).
 // Limitation: the Cholesky parameterisation keeps I_B SPD but not the rigid-body triangle
 // inequality I1 + I2 >= I3 that RobotModel checks; a fit on bad data can violate it (and then
 // the identified model is rejected when a RobotModel is built from it).
@@ -36,6 +52,12 @@
 //   t_s                                   time (s), strictly increasing
 //   x_m, y_m, z_m, qw, qx, qy, qz         platform pose, p = OG (m) and ^A q_B (w first)
 //   t1_N .. tm_N                          cable tensions (N)          [dynamics]
+//                                         (the simulator: the controller's commands)
+//   ta1_N .. tam_N                        optional applied tensions (N): when present the fit
+//                                         uses them instead of t<i>_N (the simulator: the
+//                                         command after the plant's slack clipping)
+//   clipped                               optional 0/1: the row's applied tensions differ from
+//                                         the commands (some cable slack)
 //   vx_m_s, vy_m_s, vz_m_s, wx_rad_s, wy_rad_s, wz_rad_s
 //                                         optional twist (world frame), all six or none
 //   ax_m_s2, ay_m_s2, az_m_s2, alphax_rad_s2, alphay_rad_s2, alphaz_rad_s2
@@ -45,8 +67,14 @@
 // least-squares fit over +-half_window samples (non-uniform times allowed; the rotation through
 // log(R_j R_k^T), whose first and second derivatives at t_k are exactly omega and omega_dot).
 // The first and last half_window rows are then dropped.
+// Excluded samples (counted in IdentificationLog and in the report): a dynamic sample is dropped
+// if a row in its differentiation window (the row itself when the log has derivatives) is
+// clipped, or has a used tension <= 0 (a slack cable: the taut-cable model does not hold and the
+// motion has a kink the local fit smears) or above t_max_N (saturated: a real actuator cannot
+// apply that command, so a logged command is not the applied tension).
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -83,13 +111,26 @@ struct Identifiability {
 };
 
 struct IdResult {
-  bool success = false;  ///< Ceres reported a usable solution
-  std::string message;   ///< Ceres' termination message
+  /// The fit is trustworthy: every check of "Honest status" above passed. false: see
+  /// failure_reason (the estimates are still filled, for diagnosis only).
+  bool success = false;
+  std::string failure_reason;  ///< empty on success; otherwise every failed check, "; "-joined
+  bool solver_usable = false;  ///< Ceres' Summary::IsSolutionUsable()
+  std::string message;         ///< Ceres' termination message
+  /// Ceres' own log (glog) during the fit, one "W file:line] text" entry per message; captured
+  /// here instead of being printed on stderr.
+  std::vector<std::string> solver_log;
+  /// Dynamics from a log: samples excluded (not fitted) because of slack / saturated cables
+  /// (IdentificationLog; set by the caller that read the log).
+  int excluded_slack = 0, excluded_saturated = 0;
   std::vector<Estimate> estimates;
   Identifiability identifiability;
   bool covariance_ok = false;
   bool sigma_from_residuals = false;  ///< true: covariance scaled by the reduced chi-square
   double reduced_chi2 = 0.0;          ///< 2 cost / (N - p) of the plain (non-robust) residuals
+  /// Dynamics: RMS of the whitened residual wrench / RMS of the whitened measured wrench W t
+  /// (the fraction of what the cables did that the model leaves unexplained).
+  double relative_residual = 0.0;
   int num_samples = 0;
   int num_residuals = 0;
   int iterations = 0;
@@ -136,6 +177,8 @@ struct DynIdOptions {
   int max_iterations = 100;
   double rank_tolerance = 1e-8;
   double outlier_threshold = 5.0;  ///< whitened residual norm above which a sample is an outlier
+  double max_reduced_chi2 = 9.0;   ///< with tension_sigma_N > 0: above it the fit failed
+  double max_relative_residual = 0.02;  ///< without a sigma: above it the fit failed
   bool validate(std::string* why) const;
 };
 
@@ -174,6 +217,8 @@ struct KinCalOptions {
   int max_iterations = 100;
   double rank_tolerance = 1e-8;
   double outlier_threshold = 5.0;
+  double max_reduced_chi2 = 9.0;     ///< with length_sigma_m > 0: above it the fit failed
+  double max_residual_rms_m = 1e-3;  ///< without a sigma: above it the fit failed
   bool validate(std::string* why) const;
 };
 
@@ -183,6 +228,25 @@ struct KinCalOptions {
 /// Throws ConfigError on invalid options or too few samples.
 IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSample>& samples,
                               const KinCalOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// Calibration chain
+
+/// The geometry first, then the dynamics on it (`cdpr identify --fit all`).
+struct ChainResult {
+  IdResult kinematics;
+  IdResult dynamics;  ///< not run (success false) when the calibration failed
+  bool success = false;
+  std::string failure_reason;
+};
+
+/// Calibrates the kinematics from `kin` (the measured poses' lengths), then fits the dynamics
+/// from `dyn` with the calibrated anchors (frame, and platform anchors if fitted): the
+/// structure matrix W of the dynamic residual is the calibrated one, so anchor errors do not
+/// leak into the inertial parameters. Stops after a failed calibration.
+ChainResult identify_chain(const RobotModel& nominal, const std::vector<KinSample>& kin,
+                           const std::vector<DynSample>& dyn, const KinCalOptions& kin_options,
+                           const DynIdOptions& dyn_options);
 
 // ---------------------------------------------------------------------------------------------
 // Excitation
@@ -230,23 +294,31 @@ struct IdentificationLog {
   std::vector<DynSample> dynamics;    ///< empty if the log has no tension columns
   std::vector<KinSample> kinematics;  ///< empty if the log has no length columns
   bool had_derivatives = false;
+  bool applied_tensions = false;  ///< the ta<i>_N columns were used
+  /// Dynamic samples dropped (or, with exclude_slack_saturated false, kept though they would be):
+  int excluded_slack = 0;      ///< clipped or slack in the window
+  int excluded_saturated = 0;  ///< a tension above t_max_N
 };
 
 /// Reads a log CSV (format at the top of this file). num_cables fixes the t_i_N / L_i_m
-/// columns. need_dynamics / need_kinematics: the columns required. Throws ConfigError naming
-/// the file, the row and column and what was expected.
+/// columns. need_dynamics / need_kinematics: the columns required. exclude_slack_saturated
+/// false keeps (and still counts) the samples the format's rule would drop (diagnosis only). Throws
+/// ConfigError naming the file, the row and column and what was expected.
 IdentificationLog read_identification_log(const std::string& path, int num_cables,
                                           bool need_dynamics, bool need_kinematics,
-                                          int half_window = 2);
+                                          int half_window = 2,
+                                          double t_max_N = std::numeric_limits<double>::infinity(),
+                                          bool exclude_slack_saturated = true);
 
-/// JSON of a result: {"kind", "success", "estimates": {name: {"value", "sigma", "identifiable"}},
-/// "identifiability", "residuals", ..., "model": {mass_kg, com_platform_m, inertia_kg_m2,
-/// cable_density_kg_per_m, frame_anchors_m, platform_anchors_m}}.
+/// JSON of a result: {"kind", "success", "failure_reason", "solver_log", "estimates": {name:
+/// {"value", "sigma", "identifiable"}}, "identifiability", "residuals", ..., "model": {mass_kg,
+/// com_platform_m, inertia_kg_m2, cable_density_kg_per_m, frame_anchors_m, platform_anchors_m}}.
 nlohmann::json result_to_json(const IdResult& r, const std::string& kind);
 
 /// `base` with the fields of an estimates file's "model" object substituted (the form written
 /// by result_to_json / `cdpr identify`; also a {"dynamics": {...}, "kinematics": {...}} pair).
-/// Throws ConfigError "<source>: model.<field>: ..." on bad content.
+/// Throws ConfigError "<source>: model.<field>: ..." on bad content, and "<source>: success:
+/// ..." (or dynamics.success / kinematics.success) when the estimates are marked unsuccessful.
 RobotParams apply_identified(const RobotParams& base, const nlohmann::json& estimates,
                              const std::string& source);
 

@@ -33,7 +33,9 @@ struct LogRow {
   Pose desired, actual;
   Vec6 error;  ///< pose error (m, rad)
   VecM L_m;
-  VecM tensions_N;
+  VecM tensions_N;          ///< commanded by the controller
+  VecM applied_tensions_N;  ///< what the plant applied (slack cables: negative commands act as 0)
+  bool tension_clipped;     ///< applied differs from commanded (some cable slack)
   unsigned flags;
 };
 

@@ -290,8 +290,9 @@ TEST(HonestIdentification, PureTranslationIsAFailedFit) {
   EXPECT_NE(r.failure_reason.find("Izz_kg_m2"), std::string::npos) << r.failure_reason;
 }
 
-// The chain: 3 mm anchor errors and every dynamic parameter off. Lengths and poses measured
-// (exact) along the excitation; tensions from the true robot's inverse dynamics.
+// The chain: 3 mm anchor errors and every dynamic parameter off. Poses measured (exact) along
+// the excitation at 400 Hz; lengths with 10 um noise, tensions (the true robot's inverse dynamics)
+// with 0.05 N noise, both sigmas stated (so the chi-square checks run too).
 TEST(HonestIdentification, ChainRecoversAnchorsThenDynamics) {
   RobotParams tp = as_built();
   std::mt19937_64 rng(18);
@@ -304,18 +305,24 @@ TEST(HonestIdentification, ChainRecoversAnchorsThenDynamics) {
   eo.base_frequency_hz = 0.4;
   const Excitation ex = make_excitation(nominal, eo);
   const CableOptions cables{true, false};
-  const auto dyn = synthesize_dynamics(truth, cables, *ex.trajectory, 200.0);
+  auto dyn = synthesize_dynamics(truth, cables, *ex.trajectory, 400.0);
   std::vector<KinSample> kin;
-  for (const auto& s : dyn) {
+  for (auto& s : dyn) {
     KinSample k;
     k.t_s = s.t_s;
     k.pose = s.pose;
     k.L_m = cable_lengths(truth, s.pose);
+    for (int i = 0; i < 8; ++i) {
+      k.L_m[i] += 1e-5 * g(rng);
+      s.tensions_N[i] += 0.05 * g(rng);
+    }
     kin.push_back(k);
   }
   KinCalOptions ko;
+  ko.length_sigma_m = 1e-5;
   DynIdOptions dopt;
   dopt.cables = cables;
+  dopt.tension_sigma_N = 0.05;
   const ChainResult c = identify_chain(nominal, kin, dyn, ko, dopt);
   ASSERT_TRUE(c.success) << c.failure_reason;
   double anchor_err = 0.0;
@@ -332,6 +339,44 @@ TEST(HonestIdentification, ChainRecoversAnchorsThenDynamics) {
   EXPECT_LT(std::abs(c.dynamics.params.cable_density_kg_per_m / 0.009 - 1.0), 0.01);
   // The dynamic fit ran on the calibrated geometry, not the datasheet's.
   EXPECT_EQ(c.dynamics.params.frame_anchors_m, c.kinematics.params.frame_anchors_m);
+  // Why the chain: on the datasheet anchors the same data give an inertia beyond the 1 % target
+  // and 10x the chain's error, and the fit still passes its checks (the residual of a wrong
+  // geometry looks like noise), so it cannot be left to the checks.
+  const IdResult direct = identify_dynamics(nominal, dyn, dopt);
+  const DynErrors d = errors(direct.params, tp);
+  std::printf("dynamics on the datasheet anchors: success %d, inertia error %.2e (%s)\n",
+              direct.success, d.inertia, direct.failure_reason.c_str());
+  EXPECT_GT(d.inertia, 0.01);
+  EXPECT_GT(d.inertia, 10.0 * e.inertia);
+}
+
+// Rotations of 1e-5 / 1e-6 rad leave the inertia barely excited: ceres::Covariance refuses the
+// problem (and, at 1e-6, the solve steps through non-finite residuals). Ceres logs both through
+// glog; the messages must land in solver_log, not on stderr, and the fit must be a failure.
+TEST(HonestIdentification, CeresMessagesAreCapturedAndFailTheFit) {
+  const RobotModel nominal(default_robot_params());
+  const CableOptions cables{true, false};
+  for (double amp : {1e-5, 1e-6}) {
+    ExcitationOptions eo;
+    eo.duration_s = 4.0;
+    eo.base_frequency_hz = 0.5;
+    eo.amplitude_rad = Vec3::Constant(amp);
+    const Excitation ex = make_excitation(nominal, eo);
+    const auto samples = synthesize_dynamics(RobotModel(as_built()), cables, *ex.trajectory, 100.0);
+    DynIdOptions o;
+    o.cables = cables;
+    testing::internal::CaptureStderr();
+    const IdResult r = identify_dynamics(nominal, samples, o);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(err, "") << amp;
+    EXPECT_FALSE(r.success) << amp;
+    EXPECT_FALSE(r.solver_log.empty()) << amp;
+    EXPECT_NE(r.failure_reason.find("Covariance"), std::string::npos) << r.failure_reason;
+    bool ceres_said_covariance = false;
+    for (const auto& line : r.solver_log)
+      ceres_said_covariance = ceres_said_covariance || line.find("ovariance") != std::string::npos;
+    EXPECT_TRUE(ceres_said_covariance) << amp;
+  }
 }
 
 }  // namespace

@@ -185,8 +185,8 @@ Action configure(CLI::App& app) {
       ->check(one_of(cable_model_registry().names()));
   app.add_flag("--bias", a->bias, "also fit a constant wrench bias");
   app.add_flag("--keep-slack", a->keep_slack,
-               "fit the samples with slack or saturated cables too (diagnosis: the fit is then "
-               "expected to fail its residual check)");
+               "fit the samples with slack or saturated cables too (diagnosis: with commanded "
+               "tensions the residual check then typically fails)");
   app.add_flag("--no-density", a->no_density, "keep the cable density at the nominal value");
   app.add_flag("--platform-anchors", a->platform_anchors,
                "calibration: also fit the platform anchors b_i");

@@ -3,6 +3,7 @@
 // failed estimates are refused by a scenario, and the calibration chain recovers anchor errors
 // and then the dynamic parameters.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -46,12 +47,25 @@ DynErrors errors(const RobotParams& est, const RobotParams& truth) {
           (est.inertia_kg_m2 - truth.inertia_kg_m2).norm() / truth.inertia_kg_m2.norm()};
 }
 
+std::filesystem::path temp_root() {
+  return std::filesystem::temp_directory_path() /
+         ("cdpr_ident_honest_" + std::to_string(::getpid()));
+}
 std::filesystem::path temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() /
-                 ("cdpr_ident_honest_" + std::to_string(::getpid())) / name;
+  const auto d = temp_root() / name;
   std::filesystem::create_directories(d);
   return d;
 }
+// Removes this process's temporary files after the last test.
+class TempCleanup : public testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(temp_root(), ec);
+  }
+};
+[[maybe_unused]] testing::Environment* const kCleanup =
+    testing::AddGlobalTestEnvironment(new TempCleanup);
 
 // A copy of a CSV without the columns whose name starts with one of `drop`.
 void drop_columns(const std::string& in, const std::string& out,

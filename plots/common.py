@@ -366,3 +366,26 @@ def decades(values):
     if v.size < 2:
         return 0.0
     return math.log10(v.max() / v.min())
+
+
+STABILITY_CLASSES = ("stable", "limit_cycle", "diverged")
+
+
+def run_classes(header, tab, path):
+    """The stability class of every row of a runs.csv: its `stability` column (stable,
+    limit_cycle, diverged; docs/MODEL.md §Stability) when present, else from the older `status`
+    (ok -> stable, diverged -> diverged); "failed" for a run that did not finish."""
+    has = "stability" in header
+    out = []
+    for i, st in enumerate(tab["status"]):
+        if st not in ("ok", "diverged"):
+            out.append("failed")
+        elif has:
+            c = tab["stability"][i]
+            if c not in STABILITY_CLASSES:
+                raise InputError(f"{display_path(path)}: line {i + 2}: column 'stability': "
+                                 f"expected one of {', '.join(STABILITY_CLASSES)}, got '{c}'")
+            out.append(c)
+        else:
+            out.append("stable" if st == "ok" else "diverged")
+    return out

@@ -56,7 +56,7 @@ from matplotlib.patches import Patch  # noqa: E402
 
 import common as C  # noqa: E402
 
-CLASSES = ("stable", "limit_cycle", "diverged")
+CLASSES = C.STABILITY_CLASSES
 CLASS_LABEL = {"stable": "stable", "limit_cycle": "limit cycle", "diverged": "diverged",
                "failed": "failed"}
 CONTINUOUS_TEXT = "continuous"
@@ -329,22 +329,8 @@ class Study:
                                    f"'{self.rate_axis}': not a number or '{CONTINUOUS_TEXT}': "
                                    f"'{v}'")
         self.pose = [tuple(tab[a][i] for a in self.other_axes) for i in range(self.n)]
-        has_cls = "stability" in header
-        self.has_stability = has_cls
-        self.cls = []
-        for i in range(self.n):
-            st = tab["status"][i]
-            if st not in ("ok", "diverged"):
-                self.cls.append("failed")
-            elif has_cls:
-                c = tab["stability"][i]
-                if c not in CLASSES:
-                    raise C.InputError(f"{C.display_path(path)}: line {i + 2}: column "
-                                       f"'stability': expected one of {', '.join(CLASSES)}, "
-                                       f"got '{c}'")
-                self.cls.append(c)
-            else:
-                self.cls.append("stable" if st == "ok" else "diverged")
+        self.has_stability = "stability" in header
+        self.cls = C.run_classes(header, tab, path)
         self.metric = {m: C.floats(tab, m, path) for m, _, _ in REAL_METRICS}
         self.controllers = sorted(set(self.controller), key=C.controller_sort_key)
         self.rates = sorted(set(self.rate_text), key=_rate_key)

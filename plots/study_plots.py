@@ -77,7 +77,7 @@ HEAT_METRICS = [("rms_position_m", "RMS position error (µm)", 1e6),
 REQUIRED = ["run_id", "controller", "status"] + [m[0] for m in METRICS]
 WS_REQUIRED = ["x_m", "y_m", "z_m", "feasible", "margin_N"]
 LOG_SPAN_DECADES = 1.0  # a log scale when the positive values span more than this
-CLASSES = ("stable", "limit_cycle", "diverged")
+CLASSES = C.STABILITY_CLASSES
 CONTINUOUS_TEXT = "continuous"  # the rate axis value of continuous control
 CONTINUOUS = math.inf  # its internal key: sorts last, never drawn at a number
 # marker per class: stable filled, limit cycle open, diverged x
@@ -119,20 +119,7 @@ class Runs:
         # Class of every run: the stability column when present (stable | limit_cycle |
         # diverged), else from the older status (ok -> stable, diverged -> diverged).
         self.has_stability = "stability" in header
-        self.cls = []
-        for i in range(self.n):
-            st = self.status[i]
-            if st not in ("ok", "diverged"):
-                self.cls.append("failed")
-            elif self.has_stability:
-                c = tab["stability"][i]
-                if c not in CLASSES:
-                    raise C.InputError(f"{C.display_path(path)}: line {i + 2}: column "
-                                       f"'stability': expected one of {', '.join(CLASSES)}, "
-                                       f"got '{c}'")
-                self.cls.append(c)
-            else:
-                self.cls.append("stable" if st == "ok" else "diverged")
+        self.cls = C.run_classes(header, tab, path)
         self.metric = {}
         for m, _, _ in METRICS:
             self.metric[m] = C.floats(tab, m, path)

@@ -395,3 +395,38 @@ TEST(HonestIdentification, CeresMessagesAreCapturedAndFailTheFit) {
 
 }  // namespace
 }  // namespace cdpr
+
+namespace cdpr {
+namespace {
+
+// A dynamic fit on the wrong anchors is biased but self-consistent, so its own residual checks
+// pass. The logged cable lengths give the geometry away: the CLI compares them with the inverse
+// kinematics of ROBOT.json at the logged poses and fails the fit above 1 mm RMS.
+TEST(HonestIdentification, DynamicFitOnWrongAnchorsFailsTheGeometryCheck) {
+  const SlackLog& l = slack_log();
+  const auto dir = temp_dir("geometry");
+  std::filesystem::copy_file(l.path, dir / "log.csv",
+                             std::filesystem::copy_options::overwrite_existing);
+  const RobotParams right = default_robot_params();  // the as-built robot's anchors
+  const RobotParams wrong = perturb_params(right, 1.0, 1.0, 1.0, 3e-3, 3);
+  { std::ofstream(dir / "right.json") << robot_to_json(RobotModel(right)).dump(); }
+  { std::ofstream(dir / "wrong.json") << robot_to_json(RobotModel(wrong)).dump(); }
+
+  const test::CliResult ok =
+      test::run_cdpr("identify log.csv --robot right.json --out right_est.json", dir);
+  EXPECT_EQ(ok.code, 0) << ok.out << ok.err;
+  const nlohmann::json e1 = nlohmann::json::parse(test::read_file(dir / "right_est.json"));
+  EXPECT_LT(e1.at("dynamics").at("geometry_check").at("length_residual_rms_m").get<double>(), 1e-9);
+
+  const test::CliResult bad =
+      test::run_cdpr("identify log.csv --robot wrong.json --out wrong_est.json", dir);
+  EXPECT_EQ(bad.code, 3) << bad.out << bad.err;
+  EXPECT_NE(bad.err.find("geometry"), std::string::npos) << bad.err;
+  const nlohmann::json e2 = nlohmann::json::parse(test::read_file(dir / "wrong_est.json"));
+  EXPECT_FALSE(e2.at("success").get<bool>());
+  // 3 mm per axis on the frame anchors moves the lengths by millimetres.
+  EXPECT_GT(e2.at("dynamics").at("geometry_check").at("length_residual_rms_m").get<double>(), 1e-3);
+}
+
+}  // namespace
+}  // namespace cdpr

@@ -148,6 +148,37 @@ int run_identify(const IdentifyArgs& a) {
     dynamics_json(r);
     ok = r.success;
     reason = r.failure_reason;
+    // A dynamic fit trusts ROBOT.json's anchors. When the log has cable lengths, they show
+    // whether that geometry is the robot's: inverse kinematics at the logged poses against the
+    // logged lengths, judged like a calibration's residual (3 length sigmas, else 1 mm RMS).
+    if (ok && !log.kinematics.empty()) {
+      KinematicsData kd(robot);
+      double sum2 = 0.0;
+      long count = 0;
+      for (const KinSample& k : log.kinematics) {
+        inverse_kinematics(robot, k.pose, kd);
+        sum2 += (kd.L - k.L_m).squaredNorm();
+        count += robot.num_cables();
+      }
+      const double rms = std::sqrt(sum2 / static_cast<double>(count));
+      const double limit =
+          a.length_sigma > 0 ? 3.0 * a.length_sigma : KinCalOptions{}.max_residual_rms_m;
+      out["dynamics"]["geometry_check"] = {{"length_residual_rms_m", rms}, {"limit_m", limit}};
+      std::printf(
+          "geometry check: logged lengths against ROBOT.json's inverse kinematics, %.3g m RMS "
+          "(limit %.3g m)\n",
+          rms, limit);
+      if (!(rms <= limit)) {
+        ok = false;
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "the log's cable lengths disagree with ROBOT.json's geometry by %.3g m RMS "
+                      "(limit %.3g m): the anchors are off, so the dynamic fit is biased; "
+                      "calibrate first (--fit all)",
+                      rms, limit);
+        reason = buf;
+      }
+    }
   } else {
     const IdResult r = calibrate_kinematics(robot, ks, kopt);
     print_result(r, "kinematics");

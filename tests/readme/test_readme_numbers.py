@@ -612,14 +612,19 @@ check(m, 1, over, CLUSTER, what="MPI CPU overhead (sum of both rounds), %")
 
 # ---------------------------------------------------------------- integration step
 model, MODEL = read_text("docs", "MODEL.md")
-m = find(rf"With the paper's gains the closed loop has modes near {NUM} 1/s: RK4 needs h ≲ {NUM} s \(the"
-         rf"\s+default is {NUM} s\)", "RK4 step bound")
-lam = source_number(model, rf"near K_vw / I ≈ (?P<v>{NUM}) 1/s", MODEL, "fastest mode")
-lim = source_number(model, rf"\|λ\| h <= (?P<v>{NUM}) requires", MODEL, "RK4 stability limit")
-check(m, 1, lam, MODEL, what="fastest closed-loop mode, 1/s")
-check(m, 2, lim / lam if lam and lim else None, MODEL, what="RK4 limit / fastest mode, s")
-check(m, 3, source_number(model, rf"Default h = (?P<v>{NUM}) s", MODEL, "default h"), MODEL,
-      what="default RK4 step, s")
+m = find(rf"With the paper's gains RK4's largest stable step under continuous control is {NUM} s\s+"
+         rf"\(joint\), {NUM} s \(workspace, IDC\) and {NUM} s \(integrated, whose joint loop adds faster\s+"
+         rf"modes\), from the closed loop's eigenvalues \(`cdpr stability`, `results/stability/`\): the\s+"
+         rf"default {NUM} s is just inside for the integrated controller", "RK4 step bound")
+rk4 = {c["controller"]: c["continuous"]["rk4_max_step_s"] for c in stab["controllers"]}
+check(m, 1, rk4.get("joint"), STAB, what="RK4 largest stable step, joint, s")
+for c in ("workspace", "idc"):
+    check(m, 2, rk4.get(c), STAB, what=f"RK4 largest stable step, {c}, s")
+check(m, 3, rk4.get("integrated"), STAB, what="RK4 largest stable step, integrated, s")
+h_def = source_number(model, rf"Default h = (?P<v>{NUM}) s", MODEL, "default h")
+check(m, 4, h_def, MODEL, what="default RK4 step, s")
+check_true(m, h_def is not None and rk4.get("integrated", 0) > h_def, STAB,
+           "the default step is inside the integrated controller's RK4 limit")
 
 # ---------------------------------------------------------------- coverage
 # Numbers in these README parts must all lie inside a span some check above read.

@@ -145,6 +145,12 @@ IdentificationLog read_identification_log(const std::string& path, int m, bool n
     return present == all;
   };
   const bool has_vel = group(vel, "twist"), has_acc = group(acc, "acceleration");
+  // Lengths are read when present even for a dynamic fit: they check the robot's geometry.
+  bool has_lengths = true;
+  for (int i = 1; i <= m; ++i)
+    has_lengths = has_lengths && probe.col.count("L" + std::to_string(i) + "_m");
+  if (has_lengths && !need_kinematics)
+    for (int i = 1; i <= m; ++i) needed.push_back("L" + std::to_string(i) + "_m");
   if (has_vel) needed.insert(needed.end(), vel.begin(), vel.end());
   if (has_acc) needed.insert(needed.end(), acc.begin(), acc.end());
   // Tensions: the applied ones when the log has them (the simulator's ta<i>_N), else t<i>_N.
@@ -186,7 +192,7 @@ IdentificationLog read_identification_log(const std::string& path, int m, bool n
   }
   IdentificationLog log;
   log.had_derivatives = has_vel && has_acc;
-  if (need_kinematics)
+  if (need_kinematics || has_lengths)
     for (std::size_t r = 0; r < n; ++r) {
       KinSample s;
       s.t_s = time[r];

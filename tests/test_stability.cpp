@@ -321,6 +321,15 @@ void expect_config_error(const nlohmann::json& j, const std::string& field) {
   }
 }
 
+void expect_sim_error(const Scenario& sc, const std::string& field) {
+  try {
+    simulate(sc);
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
 TEST(Stability, BadRatesGainsAndDelaysAreNamed) {
   expect_config_error(scenario_json({{"control", {{"mode", "sampled"}, {"rate_hz", 0}}}}),
                       "rate_hz");
@@ -347,6 +356,18 @@ TEST(Stability, BadRatesGainsAndDelaysAreNamed) {
       scenario_from_json(scenario_json({{"control", {{"rate_hz", 2000}}}}), "ok.json", ".");
   EXPECT_TRUE(s.sim.sampled);
   EXPECT_EQ(s.sim.rate_hz, 2000);
+  // Step counts out of any integer's range are refused before a cast (no undefined behaviour),
+  // and a log interval longer than the run logs its first and last step.
+  Scenario big = rigid_pd(Vec6::Constant(1e4), Vec6::Constant(1e3));
+  big.sim.t_end_s = 1e300;
+  expect_sim_error(big, "t_end_s");
+  big.sim.t_end_s = 0.01;
+  big.sim.sampled = true;
+  big.sim.rate_hz = 1e-300;
+  expect_sim_error(big, "rate_hz");
+  big.sim.sampled = false;
+  big.sim.log_rate_hz = 1e-300;
+  EXPECT_EQ(simulate(big).log.size(), 2u);
   StabilityOptions o;
   EXPECT_THROW(analyse_sampled(s, 0.0, o), ConfigError);
   EXPECT_THROW(analyse_sampled(s, 1e8, o), ConfigError);

@@ -13,6 +13,7 @@
 
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/model/errors.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/stability.hpp"
 #include "measure.hpp"
@@ -62,15 +63,29 @@ SimResult simulate(const Scenario& sc) {
   // Step size: with sampled control an integer number of RK4 steps per sample period.
   double h = o.dt_s;
   int steps_per_sample = 1;
+  // The step counts are checked as doubles before any cast: a float-to-integer conversion
+  // out of range is undefined behaviour.
+  constexpr double kMaxStepsPerSample = 1e9, kMaxSteps = 1e10;
   if (o.sampled) {
     const double Ts = 1.0 / o.rate_hz;
-    steps_per_sample = std::max(1, static_cast<int>(std::ceil(Ts / o.dt_s - 1e-9)));
+    const double k = std::ceil(Ts / o.dt_s - 1e-9);
+    if (!(k <= kMaxStepsPerSample))
+      throw ConfigError(
+          "simulator: control.rate_hz: the period 1/rate_hz = " + format_shortest(Ts) +
+          " s is more than 1e9 plant steps of dt_s = " + format_shortest(o.dt_s) + " s");
+    steps_per_sample = std::max(1, static_cast<int>(k));
     h = Ts / steps_per_sample;
   }
-  const long n_steps = static_cast<long>(std::ceil(t_end / h - 1e-9));
+  const double steps = std::ceil(t_end / h - 1e-9);
+  if (!(steps <= kMaxSteps))
+    throw ConfigError("simulator: t_end_s: " + format_shortest(t_end) + " s at a step of " +
+                      format_shortest(h) + " s is " + format_shortest(steps) +
+                      " steps, more than 1e10");
+  const long n_steps = static_cast<long>(steps);
+  // A log interval longer than the run logs the first and the last step only.
+  const double every = o.log_rate_hz > 0 ? std::round(1.0 / (o.log_rate_hz * h)) : 0.0;
   const long log_every =
-      o.log_rate_hz > 0 ? std::max(1L, static_cast<long>(std::lround(1.0 / (o.log_rate_hz * h))))
-                        : 0;
+      o.log_rate_hz > 0 ? std::max(1L, static_cast<long>(std::min(every, steps + 1.0))) : 0;
 
   // gain_scale "auto": the rule of docs/MODEL.md §Stability at this run's rate. Continuous
   // control has no rate limit, so it keeps the configured gains.

@@ -148,19 +148,10 @@ int run_identify(const IdentifyArgs& a) {
     dynamics_json(r);
     ok = r.success;
     reason = r.failure_reason;
-    // A dynamic fit trusts ROBOT.json's anchors. When the log has cable lengths, they show
-    // whether that geometry is the robot's: inverse kinematics at the logged poses against the
-    // logged lengths, judged like a calibration's residual (3 length sigmas, else 1 mm RMS).
+    // A dynamic fit trusts ROBOT.json's anchors; the log's cable lengths, when it has them, show
+    // whether that geometry is the robot's (judged like a calibration's residual).
     if (ok && !log.kinematics.empty()) {
-      KinematicsData kd(robot);
-      double sum2 = 0.0;
-      long count = 0;
-      for (const KinSample& k : log.kinematics) {
-        inverse_kinematics(robot, k.pose, kd);
-        sum2 += (kd.L - k.L_m).squaredNorm();
-        count += robot.num_cables();
-      }
-      const double rms = std::sqrt(sum2 / static_cast<double>(count));
+      const double rms = geometry_residual_rms_m(robot, log.kinematics);
       const double limit =
           a.length_sigma > 0 ? 3.0 * a.length_sigma : KinCalOptions{}.max_residual_rms_m;
       out["dynamics"]["geometry_check"] = {{"length_residual_rms_m", rms}, {"limit_m", limit}};

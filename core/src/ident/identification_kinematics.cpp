@@ -307,4 +307,16 @@ IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSa
   return r;
 }
 
+double geometry_residual_rms_m(const RobotModel& robot, const std::vector<KinSample>& samples) {
+  KinematicsData kd(robot);
+  double sum2 = 0.0;
+  long count = 0;
+  for (const KinSample& k : samples) {
+    inverse_kinematics(robot, k.pose, kd);
+    sum2 += (kd.L - k.L_m).squaredNorm();
+    count += robot.num_cables();
+  }
+  return count > 0 ? std::sqrt(sum2 / static_cast<double>(count)) : 0.0;
+}
+
 }  // namespace cdpr

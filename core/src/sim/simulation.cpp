@@ -209,11 +209,11 @@ SimResult simulate(const Scenario& sc) {
       row.flags = out.flags;
       r.log.push_back(row);
     }
-    return std::make_pair(ep, e.tail<3>().norm());
+    return e;
   };
 
   // Tail statistics for the stability class (docs/MODEL.md §Stability), at the control samples
-  // (every step in continuous control).
+  // (every step in continuous control), from the pose error record() computed.
   StabilityVerdict& V = r.stability;
   V.tail_start_s = (1.0 - kStabilityTailFraction) * t_end;
   V.tail_min_tension_N = INFINITY;
@@ -221,10 +221,8 @@ SimResult simulate(const Scenario& sc) {
   int e_have = 0;
   double tail_e_p = 0, tail_e_r = 0, tail_d2_p = 0, tail_d2_r = 0;
   long tail_n = 0, tail_d2_n = 0;
-  auto tail_sample = [&](double t, const StateVec& xs, const ControlOutput& out) {
+  auto tail_sample = [&](double t, const Vec6& e, const ControlOutput& out) {
     if (t < V.tail_start_s - 1e-12) return;
-    traj.evaluate(t, ref);
-    const Vec6 e = pose_error(ref.pose, unpack(xs).pose());
     const double tmin = out.tensions_N.minCoeff();
     V.tail_min_tension_N = std::min(V.tail_min_tension_N, tmin);
     if (tmin < 0.0) ++V.tail_negative_samples;
@@ -280,8 +278,9 @@ SimResult simulate(const Scenario& sc) {
     } else if (!o.sampled) {
       first = command_at(t, x_prev);
     }
-    const auto [ep, er] = record(k, t, x_prev, first);
-    if (!o.sampled || k % steps_per_sample == 0) tail_sample(t, x_prev, first);
+    const Vec6 e = record(k, t, x_prev, first);
+    const double ep = e.head<3>().norm(), er = e.tail<3>().norm();
+    if (!o.sampled || k % steps_per_sample == 0) tail_sample(t, e, first);
     if (!x_prev.allFinite() || !std::isfinite(ep) || !std::isfinite(er) ||
         ep > o.diverge_position_m || er > o.diverge_rotation_rad) {
       r.status = RunStatus::Diverged;

@@ -226,6 +226,12 @@ struct KinCalOptions {
 /// (and the poses); set fit_frame_anchors = false there unless the anchors are wanted too (with
 /// unknown poses a free frame leaves a 6-DOF gauge, reported as unidentifiable by name).
 /// Throws ConfigError on invalid options or too few samples.
+/// RMS over samples and cables of L_logged - L(robot, pose): how far the logged lengths are
+/// from `robot`'s geometry at the logged poses. A dynamic fit trusts the anchors, and a wrong
+/// geometry biases it without raising its residual, so `cdpr identify --fit dynamics` refuses
+/// the fit when this is above the calibration's residual limit (3 sigma, else 1 mm).
+double geometry_residual_rms_m(const RobotModel& robot, const std::vector<KinSample>& samples);
+
 IdResult calibrate_kinematics(const RobotModel& nominal, const std::vector<KinSample>& samples,
                               const KinCalOptions& options = {});
 

@@ -13,6 +13,11 @@ option(CDPR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(CDPR_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CDPR_BUILD_TESTS "Build the unit tests" ON)
 option(CDPR_INSTALL "Generate the install rules (headers, libraries, cdpr, package config)" ON)
+# Off by default: the committed results must come out of a build that any x86-64 machine makes
+# the same way. -march=native changes the instruction selection (FMA contraction), hence the
+# last bits of a run, so a native build's tables may differ from results/ at round-off.
+option(CDPR_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
+option(CDPR_LTO "Link-time optimisation (interprocedural) of the library and the programs" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -23,6 +28,17 @@ set(CDPR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-sty
     -Wcast-align -Woverloaded-virtual -Wconversion -Wno-sign-conversion)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
+endif()
+if(CDPR_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(CDPR_LTO)
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT cdpr_ipo_ok OUTPUT cdpr_ipo_msg)
+  if(NOT cdpr_ipo_ok)
+    message(FATAL_ERROR "CDPR_LTO: the compiler cannot do link-time optimisation: ${cdpr_ipo_msg}")
+  endif()
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
 if(CDPR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -1,46 +1,53 @@
 #!/usr/bin/env bash
-# Runs every Google Benchmark program (5 repetitions) and writes results/benchmarks.md with the
-# medians, the machine and the commit. Usage: scripts/bench.sh [extra benchmark flags]
+# Runs every Google Benchmark program (5 repetitions) and writes
+#   results/benchmarks.md            the medians, the machine and the commit (a table to read);
+#   results/bench/<build>/<commit>.json  the same as one Google Benchmark JSON record (a file to
+#                                    compare: scripts/bench_compare.py prints the ratios against
+#                                    the previous record, so that a slowdown shows in review).
+# Usage: scripts/bench.sh [--native] [--filter REGEX] [extra benchmark flags]
+#   --native  builds in build-native with -DCDPR_NATIVE=ON (-march=native) and writes
+#             results/benchmarks-native.md and results/bench/native/ instead.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$ROOT/scripts/setup.sh" >/dev/null
 cd "$ROOT"
+flavour=default
+filter=""
+args=()
+while (($#)); do
+  case "$1" in
+    --native) flavour=native ;;
+    --filter) filter="$2"; shift ;;
+    *) args+=("$1") ;;
+  esac
+  shift
+done
+if [ "$flavour" = native ]; then
+  export CDPR_BUILD_DIR="$ROOT/build-native"
+  "$ROOT/scripts/setup.sh" -DCDPR_NATIVE=ON >/dev/null
+  table=results/benchmarks-native.md
+else
+  "$ROOT/scripts/setup.sh" >/dev/null
+  table=results/benchmarks.md
+fi
+build="${CDPR_BUILD_DIR:-$ROOT/build}"
+commit="$(git rev-parse --short HEAD)"
+dirty=""
+git diff --quiet HEAD -- core studies bench CMakeLists.txt || dirty="+dirty"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-for b in build/bench/bench_*; do
+for b in "$build"/bench/bench_*; do
   [ -x "$b" ] || continue
+  name="$(basename "$b")"
+  [ -n "$filter" ] && ! [[ "$name" =~ $filter ]] && continue
   reps=5
   # A 100k-sample fit takes tens of seconds: one repetition (reported as its own median).
-  [ "$(basename "$b")" = bench_identification ] && reps=1
+  [ "$name" = bench_identification ] && reps=1
+  echo "bench: $name" >&2
   "$b" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
-    --benchmark_format=json "$@" >"$tmp/$(basename "$b").json"
+    --benchmark_format=json "${args[@]+"${args[@]}"}" >"$tmp/$name.json"
 done
-/usr/bin/python3 - "$tmp" "$(git rev-parse --short HEAD)" >results/benchmarks.md.tmp <<'PY'
-import json, os, sys, platform
-d, commit = sys.argv[1], sys.argv[2]
-cpu = "unknown"
-for line in open("/proc/cpuinfo"):
-    if line.startswith("model name"):
-        cpu = line.split(":", 1)[1].strip(); break
-print("# Benchmarks\n")
-print(f"Made by `bash scripts/bench.sh` at commit `{commit}` on {os.cpu_count()} cores of {cpu}; "
-      "Google Benchmark, 5 repetitions (1 for bench_identification), the median of the "
-      "repetitions' means. "
-      "CPU time is the process's own; real time includes any wait for a shared core.\n")
-print("| program | benchmark | real median | CPU median | counters |")
-print("| --- | --- | ---: | ---: | --- |")
-def fmt(v, unit):
-    return f"{v:.3g} {unit}"
-for f in sorted(os.listdir(d)):
-    data = json.load(open(os.path.join(d, f)))
-    for b in data["benchmarks"]:
-        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
-            continue
-        skip = {"name","family_index","per_family_instance_index","run_name","run_type","repetitions",
-                "threads","aggregate_name","aggregate_unit","real_time","cpu_time","time_unit","iterations"}
-        counters = ", ".join(f"{k} = {v:.4g}" for k, v in b.items() if k not in skip and isinstance(v, (int, float)))
-        print(f"| {f[:-5]} | {b.get('run_name', b['name'])} | {fmt(b['real_time'], b['time_unit'])} | "
-              f"{fmt(b['cpu_time'], b['time_unit'])} | {counters} |")
-PY
-mv results/benchmarks.md.tmp results/benchmarks.md
-echo "wrote results/benchmarks.md"
+mkdir -p "results/bench/$flavour"
+record="results/bench/$flavour/$commit$dirty.json"
+/usr/bin/python3 "$ROOT/scripts/bench_record.py" "$tmp" "$commit$dirty" "$flavour" "$record" "$table"
+echo "wrote $table and $record" >&2
+/usr/bin/python3 "$ROOT/scripts/bench_compare.py" --flavour "$flavour" || true

@@ -26,3 +26,6 @@ endforeach()
 
 # Every result figure README.md quotes, against the committed files in results/ (no build needed).
 add_test(NAME readme COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_numbers.py)
+
+# scripts/bench_compare.py, the benchmark regression record's comparison, on synthetic records.
+add_test(NAME bench_compare COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_bench_compare.py)

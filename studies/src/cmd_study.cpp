@@ -77,7 +77,7 @@ CLI::Validator shard_check() {
 struct StudyArgs {
   std::string spec, out, shard;
   int threads = 0;
-  bool fresh = false, list = false, quiet = false;
+  bool fresh = false, repair = false, list = false, quiet = false;
   CLI::App* merge = nullptr;
   std::string merge_spec;
   std::vector<std::string> merge_dirs;
@@ -109,6 +109,7 @@ int study_body(const StudyArgs& a) {
   opt.out_dir = a.out;
   opt.threads = a.threads;
   opt.fresh = a.fresh;
+  opt.repair = a.repair;
   opt.progress = !a.quiet;
   if (!a.shard.empty()) parse_shard(a.shard, opt);
   return study::run_study(spec, opt);
@@ -146,7 +147,10 @@ Action configure(CLI::App& app) {
                  "run only the K-th of N slices (K = auto: from the job array index)")
       ->type_name("K/N")
       ->check(shard_check());
-  app.add_flag("--fresh", a->fresh, "discard finished runs and start over");
+  auto* fresh = app.add_flag("--fresh", a->fresh, "discard finished runs and start over");
+  app.add_flag("--repair", a->repair,
+               "rewrite a journal with corrupt lines, keeping every valid record, and exit")
+      ->excludes(fresh);
   app.add_flag("--list", a->list, "print the expanded runs and exit");
 
   a->merge = app.add_subcommand("merge", "combine shard folders into the study's outputs");
@@ -166,12 +170,20 @@ const CommandRegistrar reg(
     {"study",
      "run a study spec: a sweep of scenarios, in parallel, resumable; MPI or shards on clusters",
      "cdpr study SPEC.json [--out DIR] [--threads N] [--shard K/N] [--fresh] [--list] [--quiet]\n"
+     "       cdpr study SPEC.json [--out DIR] [--shard K/N] --repair\n"
      "       mpirun -np R cdpr study SPEC.json [--threads N] [options]\n"
      "       cdpr study merge SPEC.json [SHARD_DIR...] [--out DIR]",
      "The spec schema is documented in studies/src/study.hpp. Outputs go to results/<name>/:\n"
      "runs.csv, norms.{csv,json,md}, ratio_integrated_to_idc.*, claims.* (paper study),\n"
      "REPORT.md, manifest.json, logs/ and journal.jsonl (the resume record).\n"
      "An interrupted study (Ctrl-C) resumes where it stopped when run again.\n\n"
+     "One process at a time per folder: DIR/.lock (flock) names the holder, and a second\n"
+     "`cdpr study` on the folder fails at once. A run whose outputs cannot be written (disk\n"
+     "full, file too large, I/O error) is not journaled: the study stops with exit status 1\n"
+     "naming the file, and a rerun redoes it. A corrupt journal line is an error naming the\n"
+     "file and line; --repair rewrites the journal keeping every valid record (the dropped\n"
+     "runs are redone by the next run). Temporary files of killed processes are removed on\n"
+     "start.\n\n"
      "Under mpirun (a build with MPI), rank 0 hands out the runs one at a time, runs some itself\n"
      "and writes every output; each rank runs --threads OpenMP threads (set it to the cores per\n"
      "rank). The spec and DIR must be on a filesystem every rank sees. A rank that dies ends\n"

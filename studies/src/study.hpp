@@ -65,6 +65,9 @@ struct RunnerOptions {
   std::string out_dir;  ///< default results/<name>
   int threads = 0;      ///< OpenMP threads (per MPI rank); 0: OpenMP default
   bool fresh = false;   ///< discard an existing journal
+  /// Only rewrite the journal without its corrupt lines (keeping every valid record), report
+  /// what was dropped, and return; the next run resumes.
+  bool repair = false;
   bool progress = true;
   /// Scheduler shard: run only the ids with id % shard_count == shard_index - 1, into
   /// <out_dir>/shard-<K>-of-<N>/ (journal.jsonl + shard.json; no tables: `study merge` writes
@@ -73,7 +76,10 @@ struct RunnerOptions {
 };
 
 /// Runs what is not yet in the journal and writes all outputs. Returns the process exit code
-/// (0: all runs finished, even if some diverged; 130: interrupted). Under an MPI job of more
+/// (0: all runs finished, even if some diverged; 130: interrupted). Holds the folder's lock
+/// (DIR/.lock) throughout and throws if another process holds it. A run whose outputs could not
+/// be written (disk full, ...) is not journaled, so a rerun redoes it: the runner stops handing
+/// out runs and throws cdpr::WriteError naming the file. Under an MPI job of more
 /// than one rank (see mpi_begin), every rank calls this: rank 0 hands out the runs, journals
 /// them and writes the outputs; the other ranks compute and return 0.
 int run_study(const Spec& spec, const RunnerOptions& options);

@@ -17,13 +17,27 @@
 namespace cdpr::study::detail {
 
 /// Reads a journal without touching it: the records by run id (a later line for the same id
-/// wins) and how many bytes form whole lines. Throws when the header names another spec hash.
-/// `duplicates` receives the ids seen more than once, if given.
+/// wins) and how many bytes form whole lines. An unterminated last line (a write cut by a
+/// crash) is left out. Throws when the header names another spec hash, and on any complete line
+/// that is not a record (bad JSON, no run_id or hash, a second header), naming the file and the
+/// line. `duplicates` receives the ids seen more than once, if given.
 std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
                                                    const std::string& spec_hash,
                                                    std::size_t* good_bytes = nullptr,
                                                    bool* has_header = nullptr,
                                                    std::vector<std::size_t>* duplicates = nullptr);
+
+/// What repair_journal did: records kept, lines dropped (corrupt ones and a torn last line) and
+/// the 1-based numbers of the corrupt ones.
+struct JournalRepair {
+  std::size_t kept = 0, dropped = 0;
+  std::vector<std::size_t> dropped_lines;
+};
+
+/// Rewrites the journal at `path` atomically with the spec's header and every valid record, in
+/// order, when it has lines to drop; leaves it untouched otherwise. Throws when the header
+/// names another spec hash (that is --fresh's job, not a repair).
+JournalRepair repair_journal(const std::string& path, const std::string& spec_hash);
 
 /// One journal line per finished run. The journal is append-only; each line is complete JSON
 /// followed by '\n' and fsync'd before the next run is reported, so a crash loses at most the
@@ -44,15 +58,46 @@ class Journal {
  private:
   std::string path_;
   int fd_ = -1;
+  std::size_t size_ = 0;  // bytes of whole lines written
+  bool broken_ = false;   // a write failed: no more lines (they would follow a torn one)
   std::map<std::size_t, nlohmann::json> records_;
 };
+
+/// An exclusive lock on a study folder (flock on DIR/.lock, which holds the holder's pid and
+/// host), held while the object lives; the kernel drops it when the process ends, however it
+/// ends. Throws, naming the folder and the holder, when another process holds it.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& dir);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+/// Removes the files `*.tmp.<pid>` (write_file_atomic's temporaries) in `dir` and `dir`/logs
+/// whose pid is not a live process on this host: left by a kill mid-write. Call it holding the
+/// folder's lock. Returns the names removed.
+std::vector<std::string> remove_orphan_temporaries(const std::string& dir);
 
 /// The runs that keep a time-series log (spec "logs").
 std::set<std::size_t> logged_runs(const Spec& spec);
 
+/// The status of a run whose outputs could not be written (WriteError: disk full, ...). Such a
+/// record is never journaled: the run is redone by the next invocation.
+inline constexpr const char* kIoFailed = "io_failed";
+
 /// Simulates one run and returns its journal record; never throws (a failure is a record with
-/// status "failed"). Writes out_dir/logs/run_<id>.csv when `log` is set.
+/// status "failed", a failed write one with status kIoFailed). Writes
+/// out_dir/logs/run_<id>.csv when `log` is set.
 nlohmann::json execute_run(const Spec& spec, const Run& run, bool log, const std::string& out_dir);
+bool io_failed(const nlohmann::json& record);
+/// "run <id>: <file>: <error>; ..." for an io_failed record.
+std::string io_failure_message(const nlohmann::json& record);
+/// remove_orphan_temporaries(dir), with a note on stderr naming what it removed.
+void note_orphans(const std::string& study_name, const std::string& dir);
 
 /// Whether run `id` belongs to shard k of n (n <= 0: no sharding): id % n == k - 1.
 bool in_shard(std::size_t id, long k, long n);

@@ -2,52 +2,131 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
 #include <string>
 
+#include "cdpr/io/atomic_file.hpp"
 #include "study_internal.hpp"
 
 namespace cdpr::study::detail {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// A journal split into its lines, each checked. Only complete lines ('\n'-terminated) count: an
+// unterminated last line is a write cut by a crash (`torn`), normal and dropped silently.
+struct Scan {
+  bool header_ok = false;
+  std::string header_hash;                               // of a parseable header line, else empty
+  std::vector<std::pair<std::size_t, std::string>> bad;  // (1-based line, why)
+  std::vector<std::string> kept;                         // good record lines, in order
+  std::size_t lines = 0, good_end = 0;
+  bool torn = false;
+};
+
+// Why a record line is not a record, or empty when it is one.
+std::string record_problem(const nlohmann::json& j) {
+  if (j.is_discarded()) return "not valid JSON";
+  if (!j.is_object()) return "not a JSON object";
+  if (j.contains("spec_hash") && !j.contains("run_id"))
+    return "a second header (two processes wrote this journal?)";
+  if (!j.contains("run_id") || !j["run_id"].is_number_unsigned()) return "no run_id";
+  if (!j.contains("hash") || !j["hash"].is_string()) return "no scenario hash";
+  return std::string();
+}
+
+Scan scan(const std::string& path, const std::string& spec_hash) {
+  Scan s;
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) {
+      s.torn = true;
+      break;
+    }
+    ++s.lines;
+    const std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (s.lines == 1) {
+      if (!j.is_discarded() && j.is_object() && j.contains("spec_hash") &&
+          j["spec_hash"].is_string() && !j.contains("run_id")) {
+        s.header_hash = j["spec_hash"].get<std::string>();
+        if (s.header_hash != spec_hash)
+          throw std::runtime_error(path +
+                                   ": this journal belongs to another version of the spec "
+                                   "(hash " +
+                                   s.header_hash + ", now " + spec_hash +
+                                   "); rerun with --fresh to start over");
+        s.header_ok = true;
+      } else {
+        s.bad.emplace_back(1, "not the journal's header");
+      }
+      s.good_end = pos;
+      continue;
+    }
+    const std::string why = record_problem(j);
+    if (why.empty())
+      s.kept.push_back(line);
+    else
+      s.bad.emplace_back(s.lines, why);
+    s.good_end = pos;
+  }
+  return s;
+}
+
+}  // namespace
+
 std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
                                                    const std::string& spec_hash,
                                                    std::size_t* good_bytes, bool* has_header,
                                                    std::vector<std::size_t>* duplicates) {
-  std::map<std::size_t, nlohmann::json> records;
-  std::ifstream in(path, std::ios::binary);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::size_t good_end = 0, pos = 0;
-  bool header_ok = false;
-  while (true) {
-    const std::size_t nl = text.find('\n', pos);
-    if (nl == std::string::npos) break;  // an unterminated last line was cut mid-write
-    nlohmann::json j = nlohmann::json::parse(text.substr(pos, nl - pos), nullptr, false);
-    if (j.is_discarded()) break;
-    if (pos == 0) {
-      if (!j.contains("spec_hash") || j["spec_hash"] != spec_hash)
-        throw std::runtime_error(path +
-                                 ": this journal belongs to another version of the spec "
-                                 "(hash " +
-                                 j.value("spec_hash", std::string("?")) + ", now " + spec_hash +
-                                 "); rerun with --fresh to start over");
-      header_ok = true;
-    } else {
-      const std::size_t id = j.at("run_id").get<std::size_t>();
-      if (records.count(id) && duplicates) duplicates->push_back(id);
-      records[id] = j;
-    }
-    good_end = nl + 1;
-    pos = nl + 1;
+  const Scan s = scan(path, spec_hash);
+  if (!s.bad.empty()) {
+    const auto& [line, why] = s.bad.front();
+    std::string more;
+    if (s.bad.size() > 1) more = " (and " + std::to_string(s.bad.size() - 1) + " more)";
+    throw std::runtime_error(path + ":" + std::to_string(line) + ": corrupt journal line: " + why +
+                             more +
+                             "; `cdpr study SPEC --out DIR --repair` rewrites the journal "
+                             "keeping every valid record, then a rerun redoes the rest");
   }
-  if (good_bytes) *good_bytes = good_end;
-  if (has_header) *has_header = header_ok;
+  std::map<std::size_t, nlohmann::json> records;
+  for (const std::string& line : s.kept) {
+    nlohmann::json j = nlohmann::json::parse(line);
+    const std::size_t id = j["run_id"].get<std::size_t>();
+    if (records.count(id) && duplicates) duplicates->push_back(id);
+    records[id] = std::move(j);
+  }
+  if (good_bytes) *good_bytes = s.good_end;
+  if (has_header) *has_header = s.header_ok;
   return records;
+}
+
+JournalRepair repair_journal(const std::string& path, const std::string& spec_hash) {
+  JournalRepair r;
+  if (!fs::exists(path)) return r;
+  const Scan s = scan(path, spec_hash);
+  r.kept = s.kept.size();
+  r.dropped = s.bad.size() + (s.torn ? 1 : 0);
+  for (const auto& b : s.bad) r.dropped_lines.push_back(b.first);
+  if (r.dropped == 0) return r;
+  // The header is rewritten from the spec: a lost header line is the spec's hash anyway (a
+  // header of another spec was refused by scan), and each record's scenario hash is checked
+  // against the spec on resume.
+  std::string text = nlohmann::json{{"spec_hash", spec_hash}}.dump() + "\n";
+  for (const std::string& line : s.kept) text += line + "\n";
+  write_file_atomic(path, text);
+  return r;
 }
 
 Journal::Journal(const std::string& path, const std::string& spec_hash, bool fresh) : path_(path) {
@@ -57,13 +136,18 @@ Journal::Journal(const std::string& path, const std::string& spec_hash, bool fre
   records_ = read_journal(path, spec_hash, &good_end, &header_ok);
   if (fs::exists(path) && good_end < fs::file_size(path))
     fs::resize_file(path, good_end);  // drop a torn last line
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd_ < 0) throw std::runtime_error(path + ": cannot open the journal for writing");
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw WriteError(path + ": cannot open the journal for writing: " + std::strerror(errno));
+  size_ = static_cast<std::size_t>(::lseek(fd_, 0, SEEK_END));
   if (!header_ok) append(nlohmann::json{{"spec_hash", spec_hash}});
 }
 
 void Journal::sync() {
-  if (::fsync(fd_) != 0) throw std::runtime_error(path_ + ": fsync failed");
+  if (::fsync(fd_) != 0) {
+    broken_ = true;
+    throw WriteError(path_ + ": fsync failed: " + std::strerror(errno));
+  }
 }
 
 Journal::~Journal() {
@@ -71,13 +155,24 @@ Journal::~Journal() {
 }
 
 void Journal::append(const nlohmann::json& record, bool sync_now) {
+  if (broken_) throw WriteError(path_ + ": not written after an earlier write error");
   const std::string line = record.dump() + "\n";
   std::size_t off = 0;
   while (off < line.size()) {
     const ssize_t n = ::write(fd_, line.data() + off, line.size() - off);
-    if (n <= 0) throw std::runtime_error(path_ + ": write failed");
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      // Cut the part-written line off, so that no later line follows a torn one; if even that
+      // fails, the torn line is the last one and the next start drops it.
+      const bool cut = ::ftruncate(fd_, static_cast<off_t>(size_)) == 0;
+      (void)cut;
+      broken_ = true;
+      throw WriteError(path_ + ": write failed: " + std::strerror(err));
+    }
     off += static_cast<std::size_t>(n);
   }
+  size_ += line.size();
   if (sync_now) sync();
   if (record.contains("run_id")) records_[record["run_id"].get<std::size_t>()] = record;
 }

@@ -111,6 +111,15 @@ std::size_t mpi_master(const Spec& spec, const std::vector<std::size_t>& pending
   std::map<std::size_t, int> outstanding;  // run id -> worker rank holding it
   int total = threads;
   const auto journal_record = [&](const nlohmann::json& rec, bool sync) {
+    // A run whose outputs did not reach the disk is not journaled; the job ends (a rerun
+    // resumes and redoes it), as for any other failure of a rank.
+    if (io_failed(rec)) {
+      try {
+        journal.sync();
+      } catch (const std::exception&) {
+      }
+      fail(io_failure_message(rec));
+    }
     try {
       journal.append(rec, sync);
     } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
@@ -37,11 +38,35 @@ nlohmann::json execute_run(const Spec& spec, const Run& run, bool log, const std
     if (log)
       write_log_csv(res, sc.plant_robot->num_cables(),
                     out + "/logs/run_" + std::to_string(run.id) + ".csv");
+  } catch (const WriteError& e) {
+    // The run's outputs are not on disk: not a result, and never journaled (see kIoFailed).
+    rec = {{"run_id", run.id}, {"status", kIoFailed}, {"error", e.what()}};
   } catch (const std::exception& e) {
     rec["status"] = "failed";
     rec["error"] = e.what();
   }
   return rec;
+}
+
+bool io_failed(const nlohmann::json& rec) {
+  return rec.value("status", std::string()) == kIoFailed;
+}
+
+std::string io_failure_message(const nlohmann::json& rec) {
+  return "run " + std::to_string(rec["run_id"].get<std::size_t>()) + ": " +
+         rec.value("error", std::string("write failed")) +
+         "; the run is not journaled and a rerun redoes it";
+}
+
+void note_orphans(const std::string& name, const std::string& dir) {
+  const std::vector<std::string> removed = remove_orphan_temporaries(dir);
+  if (removed.empty()) return;
+  std::string list;
+  for (std::size_t k = 0; k < removed.size() && k < 5; ++k) list += (k ? ", " : "") + removed[k];
+  if (removed.size() > 5) list += ", ...";
+  std::fprintf(
+      stderr, "study %s: removed %zu temporary file%s left by a killed process in %s (%s)\n",
+      name.c_str(), removed.size(), removed.size() == 1 ? "" : "s", dir.c_str(), list.c_str());
 }
 
 }  // namespace detail
@@ -67,6 +92,21 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
   }
 
   fs::create_directories(out);
+  // One process per folder: a second one would run everything again and interleave journal
+  // lines. Taken before the journal is read; the orphans are safe to remove only under it.
+  const detail::FolderLock lock(out);
+  if (opt.repair) {
+    const detail::JournalRepair r = detail::repair_journal(out + "/journal.jsonl", spec.hash);
+    std::string lines;
+    for (std::size_t k = 0; k < r.dropped_lines.size(); ++k)
+      lines += (k ? ", " : " (line ") + std::to_string(r.dropped_lines[k]);
+    if (!lines.empty()) lines += ")";
+    std::fprintf(stderr, "study %s: %s/journal.jsonl: kept %zu records, dropped %zu line%s%s\n",
+                 spec.name.c_str(), out.c_str(), r.kept, r.dropped, r.dropped == 1 ? "" : "s",
+                 lines.c_str());
+    return 0;
+  }
+  detail::note_orphans(spec.name, out);
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<std::size_t> slice;  // the run ids this invocation is responsible for
   for (const Run& r : spec.runs)
@@ -138,19 +178,21 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
 #pragma omp critical(journal)
         {
           try {
+            if (detail::io_failed(rec)) throw WriteError(detail::io_failure_message(rec));
             journal.append(rec);
+            ++done_here;
+            report(done_here);
           } catch (const std::exception& e) {
+            // The disk is full or failing: stop handing out runs (the ones in flight finish).
             if (first_error.empty()) first_error = e.what();
             detail::interrupt();
           }
-          ++done_here;
-          report(done_here);
         }
       }
     }
   }
   if (opt.progress) progress::end_bar();
-  if (!first_error.empty()) throw std::runtime_error(first_error);
+  if (!first_error.empty()) throw WriteError(first_error);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 

@@ -2,6 +2,8 @@
 // combines complete shard folders into the outputs a single process would write.
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -137,16 +139,28 @@ int merge_shards(const Spec& spec, const std::vector<std::string>& dirs_in,
 
   // The merged journal (so `cdpr study SPEC --out OUT` sees a finished study), the tables and
   // the logs, as a single process would have written them.
+  // The shard folders are only read (each is locked by its own `cdpr study --shard` while it
+  // runs, and a running shard is incomplete, refused above); the merged folder is locked.
   fs::create_directories(out);
+  const detail::FolderLock lock(out);
+  detail::note_orphans(spec.name, out);
   std::string journal = nlohmann::json{{"spec_hash", spec.hash}}.dump() + "\n";
   for (const auto& [id, rec] : records) journal += rec.dump() + "\n";
   write_file_atomic(out + "/journal.jsonl", journal);
   for (const auto& [k, d] : by_index)
     if (fs::is_directory(d + "/logs")) {
       fs::create_directories(out + "/logs");
-      for (const auto& e : fs::directory_iterator(d + "/logs"))
-        fs::copy_file(e.path(), out + "/logs/" + e.path().filename().string(),
-                      fs::copy_options::overwrite_existing);
+      for (const auto& e : fs::directory_iterator(d + "/logs")) {
+        const std::string name = e.path().filename().string();
+        if (!e.is_regular_file() || name.find(".tmp.") != std::string::npos) continue;
+        // Through the atomic path, so a copied log is as durable as the journal naming it.
+        std::ifstream in(e.path(), std::ios::binary);
+        const std::string text((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+        if (!in.good() && !in.eof())
+          throw std::runtime_error(e.path().string() + ": cannot read the log");
+        write_file_atomic(out + "/logs/" + name, text);
+      }
     }
   write_tables(spec, records, out);
   nlohmann::json manifest = detail::provenance(spec);

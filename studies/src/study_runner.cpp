@@ -85,6 +85,7 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   const std::set<std::size_t> logged = detail::logged_runs(spec);
 
+  if (mpi.rank > 0 && opt.repair) return 0;  // rank 0 repairs; no runs to wait for
   if (mpi.rank > 0) {  // an MPI worker: rank 0 owns the journal and the outputs
     if (!logged.empty()) fs::create_directories(out + "/logs");
     detail::mpi_worker(spec, logged, out, threads);

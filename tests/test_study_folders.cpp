@@ -189,6 +189,35 @@ TEST_F(StudyFoldersTest, ARunWhoseLogCannotBeWrittenIsRedoneOnTheRerun) {
   expect_same_outputs(full, part);
 }
 
+TEST_F(StudyFoldersTest, AJournalWriteThatFailsLeavesOnlyWholeLines) {
+  const fs::path spec = write_spec(), full = dir_ / "full", part = dir_ / "part";
+  ASSERT_EQ(study(spec, full).code, 0);
+  const std::vector<std::string> clean = lines(full / "journal.jsonl");
+  ASSERT_EQ(clean.size(), 7u);
+  // Room for the header, run 0's record and part of run 1's (the first runs have no log).
+  const rlim_t limit = clean[0].size() + clean[1].size() + 2 + clean[2].size() / 2;
+  const Result failed = study(spec, part, {}, limit);
+  EXPECT_EQ(failed.code, 1) << failed.err;
+  EXPECT_NE(failed.err.find((part / "journal.jsonl").string() +
+                            ": write failed: " + std::strerror(EFBIG)),
+            std::string::npos)
+      << failed.err;
+  // The part-written line was cut off again: the journal is the header and run 0's record,
+  // whole lines (its wall time differs from the clean run's, the rest does not).
+  const std::string j = read_file(part / "journal.jsonl");
+  const std::vector<std::string> got = lines(part / "journal.jsonl");
+  ASSERT_EQ(got.size(), 2u) << j;
+  EXPECT_EQ(j.back(), '\n');
+  EXPECT_EQ(got[0], clean[0]);
+  EXPECT_EQ(got[1].substr(0, got[1].find("\"wall_s\"")),
+            clean[1].substr(0, clean[1].find("\"wall_s\"")));
+  EXPECT_NE(got[1].find("\"run_id\":0,"), std::string::npos);
+  const Result rerun = study(spec, part);
+  ASSERT_EQ(rerun.code, 0) << rerun.err;
+  EXPECT_NE(read_file(part / "manifest.json").find("\"runs_resumed\": 1"), std::string::npos);
+  expect_same_outputs(full, part);
+}
+
 TEST_F(StudyFoldersTest, ACorruptJournalLineIsAnErrorAndRepairKeepsEveryValidRecord) {
   const fs::path spec = write_spec(), full = dir_ / "full", part = dir_ / "part";
   ASSERT_EQ(study(spec, full).code, 0);

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -57,20 +58,28 @@ FolderLock::FolderLock(const std::string& dir) {
                              ": cannot open the folder's lock file: " + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
-    std::string holder;
-    // The holder writes its name just after taking the lock: give it a moment.
-    for (int k = 0; k < 50 && holder.empty(); ++k) {
-      holder = read_fd(fd_);
-      if (holder.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (err == ENOLCK || err == EOPNOTSUPP) {
+      // A filesystem without locks (some network mounts): run, but say that nothing guards it.
+      std::fprintf(stderr,
+                   "cdpr: warning: %s: the filesystem cannot lock the study folder (%s); do not "
+                   "start two studies on it at once\n",
+                   dir.c_str(), std::strerror(err));
+    } else {
+      std::string holder;
+      // The holder writes its name just after taking the lock: give it a moment.
+      for (int k = 0; k < 50 && holder.empty(); ++k) {
+        holder = read_fd(fd_);
+        if (holder.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      ::close(fd_);
+      fd_ = -1;
+      if (err != EWOULDBLOCK)
+        throw std::runtime_error(path + ": cannot lock the study folder: " + std::strerror(err));
+      throw std::runtime_error(dir + ": the study folder is in use by another process (" +
+                               (holder.empty() ? std::string("holder unknown") : holder) +
+                               "; lock file " + path +
+                               "); wait for it to finish, or give another --out");
     }
-    ::close(fd_);
-    fd_ = -1;
-    if (err != EWOULDBLOCK)
-      throw std::runtime_error(path + ": cannot lock the study folder: " + std::strerror(err));
-    throw std::runtime_error(dir + ": the study folder is in use by another process (" +
-                             (holder.empty() ? std::string("holder unknown") : holder) +
-                             "; lock file " + path +
-                             "); wait for it to finish, or give another --out");
   }
   char host[256] = {};
   if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "?");

@@ -2,6 +2,8 @@
 // paper's whole helix run. Targets: integrated step <= 1 us, RK4 step <= 4 us, helix <= 1 s.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "cdpr/control/controller.hpp"
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/model/so3.hpp"
@@ -37,8 +39,14 @@ void BM_ControlStep(benchmark::State& st, const std::string& type) {
   Measurement y;
   Reference ref;
   setup(y, ref);
+  // Two references 1 us apart, alternated: the controller keeps the reference's kinematics
+  // while the reference pose is unchanged, and a control step in a run always has a new one.
+  Reference refs[2] = {ref, ref};
+  make_helix(HelixParams{})->evaluate(1.3 + 1e-6, refs[1]);
+  int k = 0;
   for (auto _ : st) {
-    const ControlOutput& out = ctrl->compute(y, ref);
+    const ControlOutput& out = ctrl->compute(y, refs[k]);
+    k ^= 1;
     benchmark::DoNotOptimize(out.tensions_N.data());
     benchmark::ClobberMemory();
   }
@@ -65,15 +73,22 @@ void BM_Rk4StepIntegrated(benchmark::State& st) {
   s.v_world = y.twist.head<3>();
   s.w_world = y.twist.tail<3>();
   const StateVec x0 = pack(s);
+  // As in simulate(): the measurement's IK is shared with the controller (same model object)
+  // and the plant derivative, and the reference is evaluated once per distinct stage time.
+  y.kinematics = &dyn.kin;
+  y.kinematics_model = &robot();
+  double ref_t = NAN;
   auto rhs = [&](double t, const StateVec& xs, StateVec& dx) {
-    // As in simulate(): the measurement's IK is reused by the plant derivative.
     const PlantState ps = unpack(xs);
     y.pose = ps.pose();
     y.twist = ps.twist();
     inverse_kinematics(robot(), y.pose, dyn.kin);
     y.L = dyn.kin.L;
     y.Ldot.noalias() = dyn.kin.J * y.twist;
-    helix->evaluate(t, ref);
+    if (t != ref_t) {
+      helix->evaluate(t, ref);
+      ref_t = t;
+    }
     plant.derivative(xs, ctrl->compute(y, ref).tensions_N, Vec6::Zero(), dyn, dx, true);
   };
   for (auto _ : st) {

@@ -2,6 +2,8 @@
 // a rigid rod and against the power balance, and the integrator's order.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -149,6 +151,44 @@ TEST(Plant, AssembledCableTermsMatchPerCableForces) {
     const Vec6 rhs = inverse_dynamics(d0, xddot) - cable_wrench;
     EXPECT_LT((lhs - rhs).norm(), 1e-11 * (1.0 + rhs.norm()));
   }
+}
+
+// The structured assembly of the cable inertia (dynamics.cpp) against the dense formula of
+// docs/MODEL.md §Cable inertia, M = M_platform + sum_i Gamma_i^T M_c,i Gamma_i with
+// M_c = rho L (s s^T + P/3) and Gamma = [I, -[E]x], and the LDL^T forward dynamics against a
+// fully pivoted LU solve of that dense M.
+TEST(Plant, MassMatrixAndForwardDynamicsMatchTheDenseFormula) {
+  RobotParams p = asymmetric_params();
+  p.cable_density_kg_per_m = 0.3;  // heavy cables: the cable part is a sizeable share of M
+  const RobotModel robot(p);
+  const double rho = p.cable_density_kg_per_m;
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> u(-50.0, 300.0);
+  DynamicsData d(robot);
+  double max_cable_share = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    const Pose x = test::random_pose(rng);
+    compute_dynamics(robot, CableOptions{true, true}, x, test::random_vec6(rng, 1.0), d);
+    const Mat6 Mp = platform_mass_matrix(robot, x.R_world_platform);
+    Mat6 M = Mp;
+    for (int i = 0; i < robot.num_cables(); ++i) {
+      const Vec3 s = d.kin.s.col(i);
+      const Mat3 ss = s * s.transpose();
+      const Mat3 Mc = rho * d.kin.L[i] * (ss + (Mat3::Identity() - ss) / 3.0);
+      Eigen::Matrix<double, 3, 6> Gamma;
+      Gamma << Mat3::Identity(), -skew(d.kin.E.col(i));
+      M += Gamma.transpose() * Mc * Gamma;
+    }
+    max_cable_share = std::max(max_cable_share, (M - Mp).norm() / M.norm());
+    EXPECT_LT((d.M - M).norm(), 1e-12 * M.norm());
+    VecM t(robot.num_cables());
+    for (int i = 0; i < t.size(); ++i) t[i] = u(rng);
+    const Vec6 wd = test::random_vec6(rng, 20.0);
+    const Vec6 rhs = -d.kin.J.transpose() * t + wd - d.H - d.G;
+    const Vec6 xddot = M.fullPivLu().solve(rhs);
+    EXPECT_LT((forward_dynamics(d, t, wd) - xddot).norm(), 1e-12 * xddot.norm());
+  }
+  EXPECT_GT(max_cable_share, 0.05);  // the check sees the cable terms, not only the platform's
 }
 
 // The rod check of docs/MODEL.md §Cable inertia: at fixed length the cable is a uniform rod of

@@ -167,6 +167,66 @@ TEST(Controller, LongerCableGetsMoreTension) {
   }
 }
 
+// The controller keeps the reference's inverse kinematics while the reference pose is the same
+// and takes the measured pose's from the measurement when it carries them for its own model:
+// neither may change a command.
+TEST(Controller, KinematicsReuseChangesNoCommand) {
+  const RobotModel robot(default_robot_params());
+  const RobotModel twin(default_robot_params());  // equal, but another object
+  const auto helix = make_helix(HelixParams{});
+  Reference ref_a, ref_b;
+  helix->evaluate(1.0, ref_a);
+  helix->evaluate(1.5, ref_b);
+  Pose x = ref_a.pose;
+  x.p_world += Vec3(0.003, -0.002, 0.001);
+  Measurement y = exact_measurement(robot, x);
+  y.twist = ref_a.twist;
+  const auto fresh = [&](const Reference& ref, const Measurement& ym) {
+    return VecM(make_controller(robot, ControllerConfig{})->compute(ym, ref).tensions_N);
+  };
+  const auto ctrl = make_controller(robot, ControllerConfig{});
+  const VecM t_a = fresh(ref_a, y), t_b = fresh(ref_b, y);
+  EXPECT_GT((t_a - t_b).norm(), 1.0);  // the two references ask for different commands
+  // a, b, b, a: the cache must follow the reference pose.
+  EXPECT_EQ(ctrl->compute(y, ref_a).tensions_N, t_a);
+  EXPECT_EQ(ctrl->compute(y, ref_b).tensions_N, t_b);
+  EXPECT_EQ(ctrl->compute(y, ref_b).tensions_N, t_b);
+  EXPECT_EQ(ctrl->compute(y, ref_a).tensions_N, t_a);
+  // Kinematics of the measured pose for this model are used; for another model object they are
+  // ignored (here deliberately those of another pose, which would change the command).
+  KinematicsData kin(robot), wrong(robot);
+  inverse_kinematics(robot, x, kin);
+  inverse_kinematics(robot, ref_b.pose, wrong);
+  Measurement y_shared = y;
+  y_shared.kinematics = &kin;
+  y_shared.kinematics_model = &robot;
+  EXPECT_EQ(ctrl->compute(y_shared, ref_a).tensions_N, t_a);
+  y_shared.kinematics = &wrong;
+  y_shared.kinematics_model = &twin;
+  EXPECT_EQ(ctrl->compute(y_shared, ref_a).tensions_N, t_a);
+  y_shared.kinematics_model = &robot;  // the contract broken on purpose: the test can fail
+  EXPECT_NE(ctrl->compute(y_shared, ref_a).tensions_N, t_a);
+}
+
+// The simulator shares the measured pose's kinematics with the controller only when the
+// controller's model is the plant's object; an equal copy computes its own. Same run, bit for bit.
+TEST(Simulation, SharedKinematicsGiveTheSameRun) {
+  Scenario sc = base_scenario("integrated");
+  sc.plant.cables = CableOptions{true, false};
+  sc.sim.offset_position_m = Vec3(0.002, -0.001, 0.0);
+  sc.sim.t_end_s = 0.5;
+  const SimResult shared = simulate(sc);
+  sc.controller_robot = std::make_shared<const RobotModel>(default_robot_params());
+  const SimResult own = simulate(sc);
+  ASSERT_EQ(shared.status, RunStatus::Ok);
+  EXPECT_GT(shared.metrics.max_position_m, 1e-4);  // a run with an error to track
+  EXPECT_EQ(shared.metrics.max_position_m, own.metrics.max_position_m);
+  EXPECT_EQ(shared.metrics.rms_position_m, own.metrics.rms_position_m);
+  EXPECT_EQ(shared.metrics.rms_rotation_deg, own.metrics.rms_rotation_deg);
+  EXPECT_EQ(shared.metrics.min_tension_N, own.metrics.min_tension_N);
+  EXPECT_EQ(shared.metrics.max_internal_force_N, own.metrics.max_internal_force_N);
+}
+
 TEST(Controller, WorkspacePdPushesTowardTheDesiredPose) {
   const RobotModel robot(default_robot_params());
   ControllerConfig cfg;

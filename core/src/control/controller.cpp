@@ -1,6 +1,7 @@
 #include "cdpr/control/controller.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "cdpr/dynamics/dynamics.hpp"
 #include "cdpr/model/so3.hpp"
@@ -104,12 +105,25 @@ Controller::Controller(const RobotModel& model, const ControllerConfig& config)
 
 void Controller::begin_step(const Measurement& y, const Reference& ref, bool uses_pose) {
   out_.flags = 0;
-  inverse_kinematics(*model_, ref.pose, kin_d_);
-  // W at the measured pose for the pose-measuring controllers; a controller that measures no
-  // pose distributes at the desired one.
+  // Inverse kinematics are a pure function of the pose: kin_d_ is kept while the reference pose
+  // is the same bit for bit (RK4 stages 2 and 3 share it).
+  const Pose& xd = ref.pose;
+  if (!kin_d_valid_ || std::memcmp(xd.p_world.data(), kin_d_pose_.p_world.data(), 3 * 8) != 0 ||
+      std::memcmp(xd.R_world_platform.data(), kin_d_pose_.R_world_platform.data(), 9 * 8) != 0) {
+    inverse_kinematics(*model_, xd, kin_d_);
+    kin_d_pose_ = xd;
+    kin_d_valid_ = true;
+  }
+  // W at the measured pose for the pose-measuring controllers (from the caller's kinematics
+  // when they are for this model); a controller that measures no pose distributes at the
+  // desired one.
   if (uses_pose) {
-    inverse_kinematics(*model_, y.pose, kin_x_);
-    W_ = -kin_x_.J.transpose();
+    const KinematicsData* kx = y.kinematics_model == model_ ? y.kinematics : nullptr;
+    if (!kx) {
+      inverse_kinematics(*model_, y.pose, kin_x_);
+      kx = &kin_x_;
+    }
+    W_ = -kx->J.transpose();
   } else {
     W_ = -kin_d_.J.transpose();
   }

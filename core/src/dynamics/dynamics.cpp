@@ -1,7 +1,5 @@
 #include "cdpr/dynamics/dynamics.hpp"
 
-#include <Eigen/Cholesky>
-
 #include "cdpr/dynamics/rigid_body.hpp"
 
 namespace cdpr {
@@ -73,6 +71,182 @@ Mat6 platform_mass_matrix(const RobotModel& robot, const Mat3& R) {
 // just inside the free span, it belongs to the winch side and does not act on the platform.
 // The platform feels [F_B; E x F_B] = Gamma^T F_B with Gamma = [I, -[E]x] (a_B = Gamma xddot +
 // w x (w x E)), so each cable adds Gamma^T M_c Gamma to M and the rest to H and G.
+namespace {
+
+// The inertia terms of every cable, added to d.M and d.H (the model above). With
+// M_c = rho L (s s^T + P/3) = w (I + 2 s s^T), w = rho L / 3, and Gamma^T s = j (row i of J):
+//   Gamma^T M_c Gamma = w (Gamma^T Gamma + 2 j j^T),
+//   Gamma^T Gamma = [I, -[E]x; [E]x, |E|^2 I - E E^T],
+// so the sum over cables needs sum w, sum w E, Q = sum w E E^T (|E|^2 I - E E^T summed is
+// tr(Q) I - Q) and the lower triangle of sum 2 w j j^T: 31 multiply-adds per cable in
+// scalars, no branch, no 6 x 6 temporary.
+void add_cable_inertia(double rho, const Vec6& twist, DynamicsData& d) {
+  const KinematicsData& k = d.kin;
+  const int n = static_cast<int>(k.L.size());
+  const double rho3 = rho / 3.0;
+  const double vx = twist[0], vy = twist[1], vz = twist[2];
+  const double wx = twist[3], wy = twist[4], wz = twist[5];
+  const double ww = wx * wx + wy * wy + wz * wz;
+  double sw = 0.0, ex = 0.0, ey = 0.0, ez = 0.0;                            // sum w, sum w E
+  double qxx = 0.0, qyy = 0.0, qzz = 0.0, qxy = 0.0, qxz = 0.0, qyz = 0.0;  // Q
+  double jj[21] = {};  // sum 2 w j j^T, lower triangle by columns
+  double fx = 0.0, fy = 0.0, fz = 0.0, nx = 0.0, ny = 0.0, nz = 0.0;  // sum Gamma^T f_v
+  const double* E = k.E.data();
+  const double* S = k.s.data();
+  for (int i = 0; i < n; ++i) {
+    const double Ex = E[3 * i], Ey = E[3 * i + 1], Ez = E[3 * i + 2];
+    const double sx = S[3 * i], sy = S[3 * i + 1], sz = S[3 * i + 2];
+    const double wi = rho3 * k.L[i];
+    sw += wi;
+    ex += wi * Ex;
+    ey += wi * Ey;
+    ez += wi * Ez;
+    qxx += wi * Ex * Ex;
+    qyy += wi * Ey * Ey;
+    qzz += wi * Ez * Ez;
+    qxy += wi * Ex * Ey;
+    qxz += wi * Ex * Ez;
+    qyz += wi * Ey * Ez;
+    double j[6];
+    for (int c = 0; c < 6; ++c) j[c] = k.J(i, c);
+    const double w2 = 2.0 * wi;
+    int idx = 0;
+    for (int c = 0; c < 6; ++c) {
+      const double wj = w2 * j[c];
+      for (int r = c; r < 6; ++r) jj[idx++] += wj * j[r];
+    }
+    // v_B = v + w x E, v_perp = v_B - Ldot s, u = w x (w x E) = (w.E) w - |w|^2 E.
+    const double vBx = vx + (wy * Ez - wz * Ey);
+    const double vBy = vy + (wz * Ex - wx * Ez);
+    const double vBz = vz + (wx * Ey - wy * Ex);
+    const double Ld = d.Ldot[i];
+    const double px = vBx - Ld * sx, py = vBy - Ld * sy, pz = vBz - Ld * sz;
+    const double wE = wx * Ex + wy * Ey + wz * Ez;
+    const double ux = wE * wx - ww * Ex, uy = wE * wy - ww * Ey, uz = wE * wz - ww * Ez;
+    const double su = sx * ux + sy * uy + sz * uz;
+    // f_v = w (u + 2 (s.u) s) + (rho / 2) |v_perp|^2 s + (rho / 3) Ldot v_perp: the cable
+    // pushes -f_v on the platform, so +Gamma^T f_v joins H on the left-hand side.
+    const double as = 2.0 * wi * su + 0.5 * rho * (px * px + py * py + pz * pz);
+    const double ap = rho3 * Ld;
+    const double fvx = wi * ux + as * sx + ap * px;
+    const double fvy = wi * uy + as * sy + ap * py;
+    const double fvz = wi * uz + as * sz + ap * pz;
+    fx += fvx;
+    fy += fvy;
+    fz += fvz;
+    nx += Ey * fvz - Ez * fvy;
+    ny += Ez * fvx - Ex * fvz;
+    nz += Ex * fvy - Ey * fvx;
+  }
+  Mat6& M = d.M;
+  int idx = 0;
+  for (int c = 0; c < 6; ++c)
+    for (int r = c; r < 6; ++r) {
+      M(r, c) += jj[idx];
+      if (r != c) M(c, r) += jj[idx];
+      ++idx;
+    }
+  // w Gamma^T Gamma summed: [sw I, -[e]x; [e]x, tr(Q) I - Q], e = sum w E.
+  const double tq = qxx + qyy + qzz;
+  M(0, 0) += sw;
+  M(1, 1) += sw;
+  M(2, 2) += sw;
+  M(1, 5) += ex;  // -[e]x in the top-right block
+  M(2, 4) -= ex;
+  M(0, 5) -= ey;
+  M(2, 3) += ey;
+  M(0, 4) += ez;
+  M(1, 3) -= ez;
+  M(5, 1) += ex;  // [e]x in the bottom-left block
+  M(4, 2) -= ex;
+  M(5, 0) -= ey;
+  M(3, 2) += ey;
+  M(4, 0) += ez;
+  M(3, 1) -= ez;
+  M(3, 3) += tq - qxx;
+  M(4, 4) += tq - qyy;
+  M(5, 5) += tq - qzz;
+  M(3, 4) -= qxy;
+  M(4, 3) -= qxy;
+  M(3, 5) -= qxz;
+  M(5, 3) -= qxz;
+  M(4, 5) -= qyz;
+  M(5, 4) -= qyz;
+  d.H[0] += fx;
+  d.H[1] += fy;
+  d.H[2] += fz;
+  d.H[3] += nx;
+  d.H[4] += ny;
+  d.H[5] += nz;
+}
+
+// The weight of every cable, added to d.G: all of the axial weight and half of the transverse
+// weight reach the platform, f_w = rho L (s s^T + P/2) g = (rho L / 2)(g + (g.s) s).
+void add_cable_weight(double rho, const Vec3& g, DynamicsData& d) {
+  const KinematicsData& k = d.kin;
+  const int n = static_cast<int>(k.L.size());
+  const double* E = k.E.data();
+  const double* S = k.s.data();
+  double fx = 0.0, fy = 0.0, fz = 0.0, nx = 0.0, ny = 0.0, nz = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double Ex = E[3 * i], Ey = E[3 * i + 1], Ez = E[3 * i + 2];
+    const double sx = S[3 * i], sy = S[3 * i + 1], sz = S[3 * i + 2];
+    const double h = 0.5 * rho * k.L[i];
+    const double gs = h * (g.x() * sx + g.y() * sy + g.z() * sz);
+    const double fwx = h * g.x() + gs * sx, fwy = h * g.y() + gs * sy, fwz = h * g.z() + gs * sz;
+    fx += fwx;
+    fy += fwy;
+    fz += fwz;
+    nx += Ey * fwz - Ez * fwy;
+    ny += Ez * fwx - Ex * fwz;
+    nz += Ex * fwy - Ey * fwx;
+  }
+  d.G[0] -= fx;
+  d.G[1] -= fy;
+  d.G[2] -= fz;
+  d.G[3] -= nx;
+  d.G[4] -= ny;
+  d.G[5] -= nz;
+}
+
+// x = M^-1 b for a symmetric positive definite 6 x 6 M, by M = L D L^T with a unit lower L:
+// no square roots, one division per pivot kept as a reciprocal, only the lower triangle of M
+// read. The bounds are constants, so the compiler unrolls it completely.
+Vec6 solve_spd6(const Mat6& M, const Vec6& b) {
+  double L[6][6];
+  double D[6], Dinv[6];
+  for (int j = 0; j < 6; ++j) {
+    double v[6];
+    double djj = M(j, j);
+    for (int q = 0; q < j; ++q) {
+      v[q] = L[j][q] * D[q];
+      djj -= L[j][q] * v[q];
+    }
+    D[j] = djj;
+    Dinv[j] = 1.0 / djj;
+    for (int i = j + 1; i < 6; ++i) {
+      double a = M(i, j);
+      for (int q = 0; q < j; ++q) a -= L[i][q] * v[q];
+      L[i][j] = a * Dinv[j];
+    }
+  }
+  double z[6];
+  for (int i = 0; i < 6; ++i) {
+    double a = b[i];
+    for (int q = 0; q < i; ++q) a -= L[i][q] * z[q];
+    z[i] = a;
+  }
+  Vec6 x;
+  for (int i = 5; i >= 0; --i) {
+    double a = z[i] * Dinv[i];
+    for (int q = i + 1; q < 6; ++q) a -= L[q][i] * x[q];
+    x[i] = a;
+  }
+  return x;
+}
+
+}  // namespace
+
 void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const Pose& pose,
                       const Vec6& twist, DynamicsData& d) {
   inverse_kinematics(robot, pose, d.kin);
@@ -81,7 +255,6 @@ void compute_dynamics(const RobotModel& robot, const CableOptions& cables, const
 
 void compute_dynamics_given_kinematics(const RobotModel& robot, const CableOptions& cables,
                                        const Pose& pose, const Vec6& twist, DynamicsData& d) {
-  const Vec3 v = twist.head<3>();
   const Vec3 w = twist.tail<3>();
   const Vec3& g = robot.gravity_m_s2();
 
@@ -93,56 +266,13 @@ void compute_dynamics_given_kinematics(const RobotModel& robot, const CableOptio
 
   const double rho = robot.cable_density_kg_per_m();
   if (!(cables.inertia || cables.weight) || rho == 0.0) return;
-  const int n = robot.num_cables();
-  // With Mc = (rho L / 3)(I + 2 s s^T) and Gamma^T s = j (row i of J, transposed):
-  //   Gamma^T Mc Gamma = w (Gamma^T Gamma + 2 j j^T),  w = rho L / 3,
-  //   Gamma^T Gamma = [I, -[E]x; [E]x, |E|^2 I - E E^T],
-  // so the sums over cables need only a few scalars and 3-vectors plus sum 2 w j j^T.
-  double sw = 0.0;
-  Vec3 swE = Vec3::Zero();
-  Mat3 swEE = Mat3::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Vec3 s = d.kin.s.col(i);
-    const Vec3 E = d.kin.E.col(i);
-    const double L = d.kin.L[i];
-    if (cables.inertia) {
-      const double wi = rho * L / 3.0;
-      sw += wi;
-      swE += wi * E;
-      swEE += wi * (E.squaredNorm() * Mat3::Identity() - E * E.transpose());
-      // 2 w j j^T, with j = row i of J; a fixed-size rank-1 update (a dynamic-size
-      // J^T diag J product would go through Eigen's GEMM path).
-      const Vec6 j = d.kin.J.row(i).transpose();
-      d.M.noalias() += (2.0 * wi) * j * j.transpose();
-      const Vec3 vB = v + w.cross(E);
-      const double Ld = d.Ldot[i];
-      const Vec3 vperp = vB - Ld * s;
-      const Vec3 u = w.cross(w.cross(E));  // a_B = Gamma xddot + u
-      // The cable pushes -fv on the platform, so +Gamma^T fv joins H on the left-hand side.
-      const Vec3 fv = wi * (u + 2.0 * s.dot(u) * s) + 0.5 * rho * vperp.squaredNorm() * s +
-                      (rho / 3.0) * Ld * vperp;
-      d.H.head<3>() += fv;
-      d.H.tail<3>() += E.cross(fv);
-    }
-    if (cables.weight) {
-      // All of the axial weight and half of the transverse weight reach the platform.
-      const Vec3 fw = rho * L * (g.dot(s) * s + 0.5 * (g - g.dot(s) * s));
-      d.G.head<3>() -= fw;
-      d.G.tail<3>() -= E.cross(fw);
-    }
-  }
-  if (cables.inertia) {
-    const Mat3 Sx = skew(swE);
-    d.M.topLeftCorner<3, 3>().diagonal().array() += sw;
-    d.M.topRightCorner<3, 3>() -= Sx;
-    d.M.bottomLeftCorner<3, 3>() += Sx;
-    d.M.bottomRightCorner<3, 3>() += swEE;
-  }
+  if (cables.inertia) add_cable_inertia(rho, twist, d);
+  if (cables.weight) add_cable_weight(rho, g, d);
 }
 
 Vec6 forward_dynamics(const DynamicsData& d, const VecM& tensions_N, const Vec6& w_d) {
   const Vec6 rhs = -(d.kin.J.transpose() * tensions_N) + w_d - d.H - d.G;
-  return d.M.llt().solve(rhs);
+  return solve_spd6(d.M, rhs);
 }
 
 Vec6 inverse_dynamics(const DynamicsData& d, const Vec6& xddot) { return d.M * xddot + d.H + d.G; }

@@ -113,29 +113,47 @@ SimResult simulate(const Scenario& sc) {
   const int delay = o.sampled ? o.delay_samples : 0;
   std::vector<Measurement> ring(static_cast<std::size_t>(delay + 1), y);
   long sample_index = 0;
-  Reference ref;
+  // The reference at time t. A trajectory is a pure function of t: RK4 stages 2 and 3 share a
+  // time, record() asks again for the step start, and the next step starts at this step's last
+  // stage time whenever k h + h == (k + 1) h exactly. Three slots hold all of them.
+  double ref_time[3] = {NAN, NAN, NAN};
+  Reference ref_slot[3];
+  int ref_next = 0;
+  auto reference_at = [&](double t) -> const Reference& {
+    for (int i = 0; i < 3; ++i)
+      if (ref_time[i] == t) return ref_slot[i];
+    Reference& slot = ref_slot[ref_next];
+    traj.evaluate(t, slot);
+    slot.t_s = t;
+    ref_time[ref_next] = t;
+    ref_next = (ref_next + 1) % 3;
+    return slot;
+  };
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
 
   // Initial state: the reference at t = 0, offset by the given pose error.
-  traj.evaluate(0.0, ref);
+  const Reference& ref0 = reference_at(0.0);
   PlantState s0;
-  s0.p_world = ref.pose.p_world + o.offset_position_m;
-  s0.q_world_platform = Quat(exp_so3(o.offset_rotation_rad) * ref.pose.R_world_platform);
-  s0.v_world = ref.twist.head<3>();
-  s0.w_world = ref.twist.tail<3>();
+  s0.p_world = ref0.pose.p_world + o.offset_position_m;
+  s0.q_world_platform = Quat(exp_so3(o.offset_rotation_rad) * ref0.pose.R_world_platform);
+  s0.v_world = ref0.twist.head<3>();
+  s0.w_world = ref0.twist.tail<3>();
   StateVec x = pack(s0);
 
   VecM held = VecM::Zero(m);  // sampled control: the command between samples
   VecM applied(m);
   ControlOutput first;  // the command at the start of each step, for the metrics
-  // Continuous control measures with dyn.kin, which the plant derivative then reuses.
+  // Continuous control measures with dyn.kin, which the plant derivative then reuses, and so
+  // does the controller when its model is the plant's (one inverse kinematics per stage).
+  if (!o.sampled) {
+    y.kinematics = &dyn.kin;
+    y.kinematics_model = &truth;
+  }
   auto command_at = [&](double t, const StateVec& xs) -> const ControlOutput& {
     const PlantState s = unpack(xs);
     detail::measure_exact(truth, s, dyn.kin, y);
-    traj.evaluate(t, ref);
-    ref.t_s = t;
-    return ctrl->compute(y, ref);
+    return ctrl->compute(y, reference_at(t));
   };
   auto apply = [&](const VecM& cmd) {
     applied = cmd;
@@ -168,8 +186,8 @@ SimResult simulate(const Scenario& sc) {
 
   auto record = [&](long k, double t, const StateVec& xs, const ControlOutput& out) {
     const PlantState s = unpack(xs);
-    traj.evaluate(t, ref);
-    const Vec6 e = pose_error(ref.pose, s.pose());
+    const Reference& ref_k = reference_at(t);
+    const Vec6 e = pose_error(ref_k.pose, s.pose());
     // Trapezoid weights for the RMS integral over [0, t_end].
     const double wgt = (k == 0 || k == n_steps) ? 0.5 * h : h;
     Vec6 e_rep = e;
@@ -196,7 +214,7 @@ SimResult simulate(const Scenario& sc) {
     if (log_every > 0 && (k % log_every == 0 || k == n_steps)) {
       LogRow row;
       row.t_s = t;
-      row.desired = ref.pose;
+      row.desired = ref_k.pose;
       row.actual = s.pose();
       row.error = e;
       inverse_kinematics(truth, row.actual, kin_meas);
@@ -264,9 +282,7 @@ SimResult simulate(const Scenario& sc) {
         ring[static_cast<std::size_t>(sample_index) % slots] = y;
         const long seen = std::max(0L, sample_index - delay);  // before d samples: the first
         ++sample_index;
-        traj.evaluate(t, ref);
-        ref.t_s = t;
-        first = ctrl->compute(ring[static_cast<std::size_t>(seen) % slots], ref);
+        first = ctrl->compute(ring[static_cast<std::size_t>(seen) % slots], reference_at(t));
         held = first.tensions_N;
         apply(held);
       }

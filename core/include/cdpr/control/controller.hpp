@@ -59,6 +59,11 @@ struct Measurement {
   Vec6 twist = Vec6::Zero();
   VecM L;     ///< m, measured cable lengths
   VecM Ldot;  ///< m, measured cable rates
+  /// Optional: inverse_kinematics(*kinematics_model, pose) done by the caller. A controller
+  /// whose model is that very object uses them instead of its own (the simulator shares the
+  /// plant's this way); nullptr: none.
+  const KinematicsData* kinematics = nullptr;
+  const RobotModel* kinematics_model = nullptr;
 };
 
 /// Tolerance for "below t_min" / "above t_max" in flags and metrics (N).
@@ -126,7 +131,9 @@ class Controller {
   TdSolveFn td_;          ///< the configured tension distribution
   KinematicsData kin_d_;  ///< at the reference pose
   KinematicsData kin_x_;  ///< at the measured pose
-  Mat6M W_;               ///< structure matrix of the current step
+  Pose kin_d_pose_;       ///< the pose kin_d_ holds (valid once kin_d_valid_)
+  bool kin_d_valid_ = false;
+  Mat6M W_;  ///< structure matrix of the current step
   ControlOutput out_;
 };
 

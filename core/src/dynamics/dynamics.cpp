@@ -73,6 +73,33 @@ Mat6 platform_mass_matrix(const RobotModel& robot, const Mat3& R) {
 // w x (w x E)), so each cable adds Gamma^T M_c Gamma to M and the rest to H and G.
 namespace {
 
+// out = lower triangle (by columns) of sum_i c L_i j_i j_i^T, j_i = row i of J: two cables at
+// a time, as the rows of the column-major J are adjacent in memory, then the odd one.
+void sum_weighted_outer(const MatM6& J, const VecM& L, double c, double out[21]) {
+  const int n = static_cast<int>(J.rows());
+  const double* Jd = J.data();
+  Eigen::Array2d acc[21];
+  for (Eigen::Array2d& a : acc) a.setZero();
+  int i = 0;
+  for (; i + 1 < n; i += 2) {
+    const Eigen::Array2d w(c * L[i], c * L[i + 1]);
+    Eigen::Array2d j[6];
+    for (int col = 0; col < 6; ++col) j[col] = Eigen::Map<const Eigen::Array2d>(Jd + col * n + i);
+    int idx = 0;
+    for (int col = 0; col < 6; ++col) {
+      const Eigen::Array2d wj = w * j[col];
+      for (int r = col; r < 6; ++r) acc[idx++] += wj * j[r];
+    }
+  }
+  for (int idx = 0; idx < 21; ++idx) out[idx] = acc[idx][0] + acc[idx][1];
+  if (i < n) {
+    const double w = c * L[i];
+    int idx = 0;
+    for (int col = 0; col < 6; ++col)
+      for (int r = col; r < 6; ++r) out[idx++] += w * J(i, col) * J(i, r);
+  }
+}
+
 // The inertia terms of every cable, added to d.M and d.H (the model above). With
 // M_c = rho L (s s^T + P/3) = w (I + 2 s s^T), w = rho L / 3, and Gamma^T s = j (row i of J):
 //   Gamma^T M_c Gamma = w (Gamma^T Gamma + 2 j j^T),
@@ -89,7 +116,8 @@ void add_cable_inertia(double rho, const Vec6& twist, DynamicsData& d) {
   const double ww = wx * wx + wy * wy + wz * wz;
   double sw = 0.0, ex = 0.0, ey = 0.0, ez = 0.0;                            // sum w, sum w E
   double qxx = 0.0, qyy = 0.0, qzz = 0.0, qxy = 0.0, qxz = 0.0, qyz = 0.0;  // Q
-  double jj[21] = {};  // sum 2 w j j^T, lower triangle by columns
+  double jj[21];  // sum 2 w j j^T, lower triangle by columns
+  sum_weighted_outer(k.J, k.L, 2.0 * rho3, jj);
   double fx = 0.0, fy = 0.0, fz = 0.0, nx = 0.0, ny = 0.0, nz = 0.0;  // sum Gamma^T f_v
   const double* E = k.E.data();
   const double* S = k.s.data();
@@ -107,14 +135,6 @@ void add_cable_inertia(double rho, const Vec6& twist, DynamicsData& d) {
     qxy += wi * Ex * Ey;
     qxz += wi * Ex * Ez;
     qyz += wi * Ey * Ez;
-    double j[6];
-    for (int c = 0; c < 6; ++c) j[c] = k.J(i, c);
-    const double w2 = 2.0 * wi;
-    int idx = 0;
-    for (int c = 0; c < 6; ++c) {
-      const double wj = w2 * j[c];
-      for (int r = c; r < 6; ++r) jj[idx++] += wj * j[r];
-    }
     // v_B = v + w x E, v_perp = v_B - Ldot s, u = w x (w x E) = (w.E) w - |w|^2 E.
     const double vBx = vx + (wy * Ez - wz * Ey);
     const double vBy = vy + (wz * Ex - wx * Ez);
@@ -215,6 +235,7 @@ void add_cable_weight(double rho, const Vec3& g, DynamicsData& d) {
 Vec6 solve_spd6(const Mat6& M, const Vec6& b) {
   double L[6][6];
   double D[6], Dinv[6];
+#pragma GCC unroll 6
   for (int j = 0; j < 6; ++j) {
     double v[6];
     double djj = M(j, j);
@@ -271,7 +292,22 @@ void compute_dynamics_given_kinematics(const RobotModel& robot, const CableOptio
 }
 
 Vec6 forward_dynamics(const DynamicsData& d, const VecM& tensions_N, const Vec6& w_d) {
-  const Vec6 rhs = -(d.kin.J.transpose() * tensions_N) + w_d - d.H - d.G;
+  // W t = -J^T t, two cables at a time (adjacent in the columns of J).
+  const int n = static_cast<int>(d.kin.J.rows());
+  const double* Jd = d.kin.J.data();
+  Eigen::Array2d acc[6];
+  for (Eigen::Array2d& a : acc) a.setZero();
+  int i = 0;
+  for (; i + 1 < n; i += 2) {
+    const Eigen::Array2d t(tensions_N[i], tensions_N[i + 1]);
+    for (int c = 0; c < 6; ++c) acc[c] += t * Eigen::Map<const Eigen::Array2d>(Jd + c * n + i);
+  }
+  Vec6 rhs;
+  for (int c = 0; c < 6; ++c) {
+    double Jt = acc[c][0] + acc[c][1];
+    if (i < n) Jt += tensions_N[i] * Jd[c * n + i];
+    rhs[c] = w_d[c] - Jt - d.H[c] - d.G[c];
+  }
   return solve_spd6(d.M, rhs);
 }
 

@@ -7,7 +7,9 @@
 // those means. Counter `found` = fraction of the cases the method solves within the bounds.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "../tests/test_util.hpp"
@@ -66,6 +68,33 @@ void BM_Distribute(benchmark::State& state, TdMethod method) {
   state.counters["found"] = static_cast<double>(found) / static_cast<double>(cs.size());
 }
 
+// The exact method's worst feasible cases: the 10 of the 1000 with the most cables out of bounds
+// at the unconstrained minimum-norm solution W^+ F (the most polygon lines to examine).
+void BM_DistributeExactWorst(benchmark::State& state) {
+  const auto& cs = cases();
+  std::vector<std::pair<int, std::size_t>> rank;
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    VecM t0;
+    distribute_tensions(TdMethod::PseudoInverse, cs[k].W, cs[k].F, kTmin, kTmax, t0);
+    int out = 0;
+    for (int i = 0; i < t0.size(); ++i) out += (t0[i] < kTmin || t0[i] > kTmax) ? 1 : 0;
+    rank.emplace_back(-out, k);
+  }
+  std::stable_sort(rank.begin(), rank.end());
+  std::vector<Case> worst;
+  for (std::size_t k = 0; k < 10; ++k) worst.push_back(cs[rank[k].second]);
+  VecM t;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Case& c = worst[k];
+    TdResult r = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, t);
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(t.data());
+    k = k + 1 == worst.size() ? 0 : k + 1;
+  }
+  state.counters["out_cables"] = static_cast<double>(-rank[9].first);
+}
+
 // The tension guard on the optimal tensions plus a joint-space-PD-like perturbation.
 void BM_Guard(benchmark::State& state) {
   const auto& cs = cases();
@@ -99,6 +128,7 @@ BENCHMARK_CAPTURE(BM_Distribute, improved_closed_form, TdMethod::ImprovedClosedF
 BENCHMARK_CAPTURE(BM_Distribute, exact, TdMethod::ExactPolygon);
 BENCHMARK_CAPTURE(BM_Distribute, active_set, TdMethod::ActiveSetQP);
 BENCHMARK_CAPTURE(BM_Distribute, reference, TdMethod::Reference);
+BENCHMARK(BM_DistributeExactWorst);
 BENCHMARK(BM_Guard);
 
 }  // namespace

@@ -376,3 +376,100 @@ TEST(TensionDistribution, ExactMethodIsRobustAtSymmetricPoses) {
 
 }  // namespace
 }  // namespace cdpr
+
+namespace cdpr {
+namespace {
+
+// The m = 8 null space from the pivoted LU of W^T (detail::null_space_m8) against the
+// identities it must satisfy: W N = 0 to rounding, N^T N = I (so full column rank), the same
+// null space as the Householder QR (equal projectors N N^T), W t0 = F and t0 orthogonal to N (the
+// minimum-norm solution). Besides random poses, W is altered so that a 6 x 6 block of it is
+// singular or nearly so (a cable column replaced by a combination of five others, or two cables
+// made parallel): the pivoting must pick a different block, with no loss of accuracy.
+TEST(TensionNullSpace, LuNullSpaceIsExactIncludingNearSingularBlocks) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int tested = 0;
+  for (std::size_t k = 0; k < 3000; ++k) {
+    const Case& c = cases10k()[k];
+    Mat6M W = c.W;
+    const int variant = static_cast<int>(k % 3);
+    const double eps = variant == 0 ? 0.0 : std::pow(10.0, -4.0 - static_cast<double>(k % 11));
+    if (variant == 1) {  // column j a combination of five others (+ eps): block singular
+      const int j = static_cast<int>(k % 8);
+      Vec6 col = Vec6::Zero();
+      for (int q = 1; q <= 5; ++q) col += u(rng) * c.W.col((j + q) % 8);
+      W.col(j) = col + eps * test::random_vec6(rng, 1.0);
+    } else if (variant == 2) {  // two parallel cables (+ eps)
+      const int i = static_cast<int>(k % 8), j = (i + 1 + static_cast<int>(k % 7)) % 8;
+      W.col(j) = (0.5 + std::abs(u(rng))) * W.col(i) + eps * test::random_vec6(rng, 1.0);
+    }
+    detail::WFactor lu, qr;
+    VecM t_lu, t_qr;
+    const bool ok_qr = detail::factor_w(W, qr, true, &c.F, &t_qr);
+    const bool ok_lu = detail::null_space_m8(W, lu, &c.F, &t_lu);
+    ASSERT_EQ(ok_lu, ok_qr) << k;
+    if (!ok_lu) continue;
+    ++tested;
+    ASSERT_EQ(lu.N.rows(), 8);
+    ASSERT_EQ(lu.N.cols(), 2);
+    const MatMM N = lu.N;
+    const double wscale = W.cwiseAbs().maxCoeff();
+    EXPECT_LT((W * N).cwiseAbs().maxCoeff(), 1e-13 * wscale) << k;
+    EXPECT_LT((N.transpose() * N - Eigen::Matrix2d::Identity()).cwiseAbs().maxCoeff(), 1e-14) << k;
+    const MatMM Nq = qr.N;
+    EXPECT_LT((N * N.transpose() - Nq * Nq.transpose()).cwiseAbs().maxCoeff(), 1e-9) << k;
+    EXPECT_LT((W * t_lu - c.F).norm(), 1e-9) << k;
+    EXPECT_LT((N.transpose() * t_lu).cwiseAbs().maxCoeff(), 1e-9) << k;
+    EXPECT_LT((t_lu - t_qr).cwiseAbs().maxCoeff(), 1e-7) << k;
+  }
+  EXPECT_GT(tested, 2500);
+  // Rank-deficient W (dependent rows, a zero row) and m != 8 are refused.
+  Mat6M rank5 = cases10k()[0].W;
+  rank5.row(5) = 2.0 * rank5.row(4);
+  Mat6M planar = cases10k()[0].W;
+  planar.row(2).setZero();
+  detail::WFactor f;
+  EXPECT_FALSE(detail::null_space_m8(rank5, f));
+  EXPECT_FALSE(detail::null_space_m8(planar, f));
+  EXPECT_FALSE(detail::null_space_m8(cases10k()[0].W.leftCols(7), f));
+}
+
+// A workspace (factor reuse, polygon warm start) changes nothing beyond rounding: along a slowly
+// moving pose, as in a control loop, the exact method and the guard give the tensions and the
+// verdicts of the stateless calls. The warm start is exercised: the active set persists.
+TEST(TensionWorkspace, WarmStartAndReuseGiveTheStatelessAnswers) {
+  const RobotModel robot(default_robot_params());
+  KinematicsData kd(robot);
+  TdWorkspace ws;
+  std::mt19937_64 rng(17);
+  int vertices = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double s = 1e-3 * k;
+    Pose x;
+    x.p_world = Vec3(0.3 * std::sin(s), 0.8 * std::cos(0.7 * s), 0.15 * std::sin(1.3 * s));
+    x.R_world_platform = exp_so3(Vec3(0.2 * std::sin(0.5 * s), 0.1 * std::cos(s), 0.2));
+    inverse_kinematics(robot, x, kd);
+    const Mat6M W = structure_matrix(kd);
+    Vec6 F = robot.gravity_wrench(x.R_world_platform);
+    F.head<3>() += 120.0 * Vec3(std::sin(3 * s), std::cos(2 * s), std::sin(5 * s));
+    F.tail<3>() += 12.0 * Vec3(std::cos(3 * s), std::sin(4 * s), std::cos(s));
+    VecM tw, tc;
+    const TdResult rw = distribute_tensions(TdMethod::ExactPolygon, W, F, 10.0, 500.0, tw, ws);
+    const TdResult rc = distribute_tensions(TdMethod::ExactPolygon, W, F, 10.0, 500.0, tc);
+    ASSERT_EQ(rw.status, rc.status) << k;
+    ASSERT_LT((tw - tc).cwiseAbs().maxCoeff(), 1e-9) << k;
+    if (ws.active[1] >= 0) ++vertices;
+    // The guard on a perturbation, reusing the distribution's null space.
+    VecM gw = tw, gc = tw;
+    for (int i = 0; i < gw.size(); ++i) gw[i] = gc[i] += 30.0 * test::random_vec6(rng, 1.0)[0];
+    const TdResult qw = guard_tensions(W, 10.0, 500.0, gw, ws);
+    const TdResult qc = guard_tensions(W, 10.0, 500.0, gc);
+    ASSERT_EQ(qw.status, qc.status) << k;
+    ASSERT_LT((gw - gc).cwiseAbs().maxCoeff(), 1e-9) << k;
+  }
+  EXPECT_GT(vertices, 1000);  // optima at a vertex, whose warm start is the KKT test
+}
+
+}  // namespace
+}  // namespace cdpr

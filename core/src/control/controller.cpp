@@ -84,7 +84,12 @@ std::unique_ptr<Controller> make_controller(const RobotModel& model,
 }
 
 Controller::Controller(const RobotModel& model, const ControllerConfig& config)
-    : model_(&model), config_(config), td_(nullptr), kin_d_(model), kin_x_(model) {
+    : model_(&model),
+      config_(config),
+      td_(nullptr),
+      td_ws_fn_(nullptr),
+      kin_d_(model),
+      kin_x_(model) {
   std::string why;
   if (!config_.validate(&why)) throw ConfigError("controller: " + why);
   if (config_.gain_scale_auto)
@@ -95,7 +100,9 @@ Controller::Controller(const RobotModel& model, const ControllerConfig& config)
   config_.Kvw *= config_.gain_scale;
   config_.Kpj *= config_.gain_scale;
   config_.Kvj *= config_.gain_scale;
-  td_ = tension_method_registry().at(config_.tension_distribution).solve;
+  const TensionMethodEntry& td = tension_method_registry().at(config_.tension_distribution);
+  td_ = td.solve;
+  td_ws_fn_ = td.solve_ws;
   W_.setZero(6, model.num_cables());
   out_.tensions_N.setZero(model.num_cables());
   out_.td_tensions_N.setZero(model.num_cables());
@@ -138,7 +145,11 @@ void Controller::add_idc_feedforward(const Measurement& y, const Reference& ref,
 
 void Controller::distribute(const Vec6& F) {
   out_.wrench_request = F;
-  out_.td = td_(W_, F, model_->t_min_N(), model_->t_max_N(), out_.tensions_N);
+  if (td_ws_fn_ != nullptr) {
+    out_.td = td_ws_fn_(W_, F, model_->t_min_N(), model_->t_max_N(), out_.tensions_N, td_ws_);
+  } else {
+    out_.td = td_(W_, F, model_->t_min_N(), model_->t_max_N(), out_.tensions_N);
+  }
   if (out_.td.status == TdStatus::Infeasible) out_.flags |= kTdInfeasible;
   if (out_.td.status == TdStatus::Degenerate || out_.td.status == TdStatus::InvalidInput)
     out_.flags |= kTdDegenerate;
@@ -154,7 +165,9 @@ void Controller::add_joint_pd(const Measurement& y, const Reference& ref) {
     out_.tensions_N[i] += config_.Kpj * (y.L[i] - kin_d_.L[i]) + config_.Kvj * (y.Ldot[i] - Ldot_d);
   }
   if (config_.guard == TensionGuard::NullSpaceShift) {
-    const TdResult g = guard_tensions(W_, model_->t_min_N(), model_->t_max_N(), out_.tensions_N);
+    // Reuses the null space of W_ if distribute() left it in td_ws_ (exact, active_set).
+    const TdResult g =
+        guard_tensions(W_, model_->t_min_N(), model_->t_max_N(), out_.tensions_N, td_ws_);
     if (!td_success(g.status)) out_.flags |= kGuardInfeasible;
   }
 }

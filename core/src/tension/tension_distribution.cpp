@@ -100,7 +100,7 @@ TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, double t_min, doubl
 // Solves the null-space problem min |lambda| s.t. t_min <= base + N lambda <= t_max. On success
 // `t` = base + N lambda. On failure `t` = the compromise (documented in the header).
 TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, double t_min, double t_max,
-                          const VecM& base, VecM& t, int& iterations) {
+                          const VecM& base, VecM& t, int& iterations, int* active) {
   const int r = f.r;
   t = base;
   iterations = 0;
@@ -110,12 +110,21 @@ TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, double t_mi
   }
   if (method == TdMethod::ExactPolygon && r == 2) {
     Eigen::Vector2d lam;
-    if (detail::nearest_in_polygon(base, f.N, t_min, t_max, lam)) {
+    if (detail::nearest_in_polygon(base, f.N, t_min, t_max, lam, active)) {
       t.noalias() += f.N.leftCols<2>() * lam;
       // Defensive check, O(m): a degenerate polygon must never yield out-of-bound tensions
-      // reported as optimal; if it does, the active-set method below decides.
-      if (max_violation(t, t_min, t_max) <= bound_tol(t_min, t_max)) return TdStatus::Optimal;
+      // reported as optimal; if it does, the active-set method below decides. The polygon treats
+      // strips within kPolygonParallel (sine of the angle) of its edge's line as parallel: it
+      // never intersects them (the crossing would be rounding noise over a tiny divisor). A
+      // strip h ignored on the line of cable i is off that line at lambda by at most
+      // kPolygonParallel |n_h| |lambda - p| <= kPolygonParallel |lambda| (N is orthonormal, so
+      // |n_h| <= 1, and the projection p is orthogonal to the line). The check allows exactly
+      // that on top of the feasibility tolerance (~5e-8 N at |lambda| = 50 N), so the fallback
+      // runs only for a genuinely wrong vertex, not for the rule's own accepted error.
+      const double tol = bound_tol(t_min, t_max) + detail::kPolygonParallel * lam.norm();
+      if (max_violation(t, t_min, t_max) <= tol) return TdStatus::Optimal;
       t = base;
+      if (active != nullptr) active[0] = active[1] = -1;
     } else {
       Vec6 l6;
       detail::max_uniform_slack(base, f.N, r, t_min, t_max, l6);
@@ -234,6 +243,109 @@ bool factor_impl(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM
   return true;
 }
 
+// LU with partial (row) pivoting of A = W^T (8 x 6): P A = L U, L = [L1; L2] unit lower
+// trapezoidal, U 6 x 6 upper triangular. Pivoting over the rows of W^T picks, column by column,
+// the cable with the largest remaining entry, so the 6 cables of L1 form a well-conditioned
+// block even where a fixed 6 x 6 block of W is singular. With s = P t, W t = U^T L^T s, so
+// null(W) = P^T [-L1^-T L2^T; I_2] and a particular solution is s = [L1^-T U^-T F; 0].
+// About 150 multiply-adds against ~700 for the Householder route, and no square roots but the
+// two of the Gram-Schmidt step.
+bool null_space_m8_impl(const Mat6M& W, const Vec6* F, MatMM& N, VecM* t0) {
+  constexpr int m = 8;
+  double a[m][6];
+  int perm[m];
+  for (int i = 0; i < m; ++i) {
+    perm[i] = i;
+    for (int j = 0; j < 6; ++j) a[i][j] = W(j, i);
+  }
+  double dmax = 0.0, dmin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 6; ++k) {
+    int p = k;
+    double best = std::abs(a[k][k]);
+    for (int i = k + 1; i < m; ++i) {
+      const double v = std::abs(a[i][k]);
+      if (v > best) {
+        best = v;
+        p = i;
+      }
+    }
+    dmax = std::max(dmax, best);
+    dmin = std::min(dmin, best);
+    if (best == 0.0) return false;
+    if (p != k) {
+      std::swap(perm[p], perm[k]);
+      for (int j = 0; j < 6; ++j) std::swap(a[p][j], a[k][j]);
+    }
+    const double inv = 1.0 / a[k][k];
+    for (int i = k + 1; i < m; ++i) {
+      const double l = a[i][k] * inv;
+      a[i][k] = l;
+      for (int j = k + 1; j < 6; ++j) a[i][j] -= l * a[k][j];
+    }
+  }
+  // Same rank test as the QR path: a rank-deficient W shows a (numerically) zero pivot.
+  if (!(std::isfinite(dmax) && dmin > 1e-9 * dmax)) return false;
+  // x_j = -L1^-T L2^T e_j (unit upper triangular back substitution), one per null vector.
+  double x[2][6];
+  for (int c = 0; c < 2; ++c) {
+    for (int k = 5; k >= 0; --k) {
+      double s = -a[6 + c][k];
+      for (int i = k + 1; i < 6; ++i) s -= a[i][k] * x[c][i];
+      x[c][k] = s;
+    }
+  }
+  // Gram-Schmidt on the columns [x_0; e_0], [x_1; e_1] (in pivoted order), twice for the
+  // second column so that N^T N = I to rounding even if the two are far from orthogonal.
+  double n0[m], n1[m];
+  for (int k = 0; k < 6; ++k) {
+    n0[k] = x[0][k];
+    n1[k] = x[1][k];
+  }
+  n0[6] = 1.0, n0[7] = 0.0, n1[6] = 0.0, n1[7] = 1.0;
+  double s00 = 0.0;
+  for (int i = 0; i < m; ++i) s00 += n0[i] * n0[i];
+  const double i0 = 1.0 / std::sqrt(s00);
+  for (int i = 0; i < m; ++i) n0[i] *= i0;
+  for (int pass = 0; pass < 2; ++pass) {
+    double d = 0.0;
+    for (int i = 0; i < m; ++i) d += n0[i] * n1[i];
+    for (int i = 0; i < m; ++i) n1[i] -= d * n0[i];
+  }
+  double s11 = 0.0;
+  for (int i = 0; i < m; ++i) s11 += n1[i] * n1[i];
+  const double i1 = 1.0 / std::sqrt(s11);
+  for (int i = 0; i < m; ++i) n1[i] *= i1;
+  N.resize(m, 2);
+  for (int k = 0; k < m; ++k) {
+    N(perm[k], 0) = n0[k];
+    N(perm[k], 1) = n1[k];
+  }
+  if (F == nullptr || t0 == nullptr) return true;
+  // U^T z = F (forward), then L1^T y = z (backward): s = [y; 0] solves W t = F.
+  double z[6];
+  for (int k = 0; k < 6; ++k) {
+    double s = (*F)[k];
+    for (int i = 0; i < k; ++i) s -= a[i][k] * z[i];
+    z[k] = s / a[k][k];
+  }
+  double y[m];
+  for (int k = 5; k >= 0; --k) {
+    double s = z[k];
+    for (int i = k + 1; i < 6; ++i) s -= a[i][k] * y[i];
+    y[k] = s;
+  }
+  y[6] = 0.0, y[7] = 0.0;
+  // W^+ F = s - N N^T s: the component of the particular solution orthogonal to null(W).
+  double c0 = 0.0, c1 = 0.0;
+  for (int i = 0; i < m; ++i) {
+    c0 += n0[i] * y[i];
+    c1 += n1[i] * y[i];
+  }
+  t0->resize(m);
+  for (int k = 0; k < m; ++k) (*t0)[perm[k]] = y[k] - c0 * n0[k] - c1 * n1[k];
+  return true;
+}
+
 template <int M>
 void min_norm_impl(const WFactor& f, const Vec6& F, VecM& t0) {
   // W = [R^T 0] Q^T, so W t = F with minimum |t| is t = Q [R^-T F; 0].
@@ -276,6 +388,13 @@ bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM* t
   }
 }
 
+bool null_space_m8(const Mat6M& W, WFactor& f, const Vec6* F, VecM* t0) {
+  f.m = static_cast<int>(W.cols());
+  f.r = f.m - 6;
+  f.full_rank = f.m == 8 && null_space_m8_impl(W, F, f.N, t0);
+  return f.full_rank;
+}
+
 void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0) {
   switch (f.m) {
     case 6:
@@ -291,9 +410,12 @@ void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0) {
 
 }  // namespace detail
 
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
-                             double t_max, VecM& t) {
+namespace {
+
+TdResult distribute_impl(TdMethod method, const Mat6M& W, const Vec6& F, double t_min, double t_max,
+                         VecM& t, TdWorkspace* ws) {
   TdResult res;
+  if (ws != nullptr) ws->valid = false;
   if (!check_inputs(W, t_min, t_max, t, res)) return res;
   if (!inputs_finite(W, F)) {
     res.status = TdStatus::InvalidInput;
@@ -305,12 +427,20 @@ TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, dou
     return res;
   }
   const bool need_null = method == TdMethod::ExactPolygon || method == TdMethod::ActiveSetQP;
-  detail::WFactor f;
+  detail::WFactor f_local;
+  detail::WFactor& f = need_null && ws != nullptr ? ws->f : f_local;
   VecM t0;  // W^+ F, computed with N in one pass for the null-space methods
-  if (!detail::factor_w(W, f, need_null, &F, need_null ? &t0 : nullptr)) {
+  const bool ok = need_null && W.cols() == 8
+                      ? detail::null_space_m8(W, f, &F, &t0)
+                      : detail::factor_w(W, f, need_null, &F, need_null ? &t0 : nullptr);
+  if (!ok) {
     res.status = TdStatus::Degenerate;
     finish(W, F, t_min, t_max, t, res);
     return res;
+  }
+  if (need_null && ws != nullptr) {
+    ws->W = W;
+    ws->valid = true;
   }
   const double tol = bound_tol(t_min, t_max);
   switch (method) {
@@ -336,7 +466,8 @@ TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, dou
     default: {  // ExactPolygon, ActiveSetQP
       // t0 is orthogonal to null(W) and N orthonormal: |t0 + N lambda|^2 = |t0|^2 + |lambda|^2,
       // so the minimum-norm tensions are the feasible lambda nearest the origin.
-      res.status = solve_null_space(method, f, t_min, t_max, t0, t, res.iterations);
+      res.status = solve_null_space(method, f, t_min, t_max, t0, t, res.iterations,
+                                    ws != nullptr ? ws->active : nullptr);
       break;
     }
   }
@@ -344,7 +475,7 @@ TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, dou
   return res;
 }
 
-TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t) {
+TdResult guard_impl(const Mat6M& W, double t_min, double t_max, VecM& t, TdWorkspace* ws) {
   TdResult res;
   const int m = static_cast<int>(W.cols());
   const bool t_ok = t.size() == m && all_finite(t);
@@ -354,8 +485,12 @@ TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t) {
     res.status = TdStatus::InvalidInput;
     return res;
   }
-  detail::WFactor f;
-  if (!detail::factor_w(W, f, true)) {
+  detail::WFactor f_local;
+  detail::WFactor& f = ws != nullptr ? ws->f : f_local;
+  // The distribution of the same step has factored this W already (only a bitwise equal W).
+  const bool reuse = ws != nullptr && ws->valid && ws->W.cols() == m && ws->W == W;
+  if (!reuse && ws != nullptr) ws->valid = false;
+  if (!reuse && !(m == 8 ? detail::null_space_m8(W, f) : detail::factor_w(W, f, true))) {
     t = t_in;  // nothing can be shifted; leave the controller's tensions as they were
     res.status = TdStatus::Degenerate;
     res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
@@ -363,7 +498,12 @@ TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t) {
   }
   // Same geometry as the exact method with the base point t_in instead of W^+ F: the shift
   // dt = N lambda has |dt| = |lambda|, so the answer is the feasible lambda nearest the origin.
-  res.status = solve_null_space(TdMethod::ExactPolygon, f, t_min, t_max, t_in, t, res.iterations);
+  if (!reuse && ws != nullptr) {
+    ws->W = W;
+    ws->valid = true;
+  }
+  res.status = solve_null_space(TdMethod::ExactPolygon, f, t_min, t_max, t_in, t, res.iterations,
+                                ws != nullptr ? ws->guard_active : nullptr);
   if (!all_finite(t)) {
     t = t_in;
     res.status = TdStatus::Degenerate;
@@ -371,6 +511,26 @@ TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t) {
   res.residual_N = (W * (t - t_in)).norm();
   res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
   return res;
+}
+
+}  // namespace
+
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
+                             double t_max, VecM& t) {
+  return distribute_impl(method, W, F, t_min, t_max, t, nullptr);
+}
+
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
+                             double t_max, VecM& t, TdWorkspace& ws) {
+  return distribute_impl(method, W, F, t_min, t_max, t, &ws);
+}
+
+TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t) {
+  return guard_impl(W, t_min, t_max, t, nullptr);
+}
+
+TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t, TdWorkspace& ws) {
+  return guard_impl(W, t_min, t_max, t, &ws);
 }
 
 double tension_slack(const Mat6M& W, const Vec6& F, double t_min, double t_max) {

@@ -34,77 +34,147 @@ double feas_tol(double t_min, double t_max) {
 }  // namespace
 
 bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t_max,
-                        Eigen::Vector2d& lambda) {
+                        Eigen::Vector2d& lambda, int* active) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   const int m = static_cast<int>(base.size());
   const double tol = feas_tol(t_min, t_max);
-  double nx[kMaxCables], ny[kMaxCables], lo[kMaxCables], hi[kMaxCables];
+  double nx[kMaxCables], ny[kMaxCables], nnr[kMaxCables], lo[kMaxCables], hi[kMaxCables];
   bool inside = true;
   for (int i = 0; i < m; ++i) {
     nx[i] = N(i, 0);
     ny[i] = N(i, 1);
+    nnr[i] = nx[i] * nx[i] + ny[i] * ny[i];
     lo[i] = t_min - base[i] - tol;  // tolerance folded in once
     hi[i] = t_max - base[i] + tol;
     inside = inside && lo[i] <= 0.0 && hi[i] >= 0.0;
+  }
+  int hint[2] = {-1, -1};
+  if (active != nullptr) {
+    hint[0] = active[0];
+    hint[1] = active[1];
+    active[0] = active[1] = -1;
   }
   if (inside) {  // the unconstrained optimum
     lambda.setZero();
     return true;
   }
-  double best = std::numeric_limits<double>::infinity();
+  // Constraint k: cable k / 2, lower line (n . lambda >= t_min - base) for even k, upper line
+  // for odd k. b[i]: the right-hand side of the line of cable i the origin violates.
+  double b[kMaxCables], p2[kMaxCables];
+  int viol[kMaxCables], kid[kMaxCables], nv = 0, first = -1;
   for (int i = 0; i < m; ++i) {
-    // Lines of cable i violated at the origin: lower (n . lambda >= lo) or upper (<= hi).
-    double b;
-    if (lo[i] + tol > 0.0)
-      b = lo[i] + tol;
-    else if (hi[i] - tol < 0.0)
-      b = hi[i] - tol;
-    else
+    if (lo[i] + tol > 0.0) {
+      b[i] = lo[i] + tol;
+      kid[i] = 2 * i;
+    } else if (hi[i] - tol < 0.0) {
+      b[i] = hi[i] - tol;
+      kid[i] = 2 * i + 1;
+    } else {
       continue;
-    const double nn = nx[i] * nx[i] + ny[i] * ny[i];
-    if (nn < 1e-24) return false;  // a cable the null space cannot move, out of bounds
-    const double px = nx[i] * b / nn, py = ny[i] * b / nn;  // projection of the origin
-    const double dx = -ny[i], dy = nx[i];                   // along the line
+    }
+    if (nnr[i] < 1e-24) return false;  // a cable the null space cannot move, out of bounds
+    p2[i] = b[i] * b[i] / nnr[i];      // squared distance of the line from the origin
+    if (first < 0 || p2[i] > p2[first]) first = i;
+    viol[nv++] = i;
+  }
+
+  // Warm start from the previous call's optimal vertex (lines hint[0], hint[1]): accepted only
+  // if it is the optimum here, i.e. the KKT conditions hold (lambda = mu_1 a_1 + mu_2 a_2 with
+  // mu >= 0 and every other strip satisfied without tolerance). The optimum is unique (strictly
+  // convex objective), so an accepted warm start is the cold start's answer up to rounding.
+  if (hint[0] >= 0 && hint[1] >= 0 && hint[0] / 2 < m && hint[1] / 2 < m &&
+      hint[0] / 2 != hint[1] / 2) {
+    double ax[2], ay[2], bb[2];
+    for (int q = 0; q < 2; ++q) {
+      const int i = hint[q] / 2;
+      const double sg = hint[q] % 2 == 0 ? 1.0 : -1.0;
+      ax[q] = sg * nx[i];
+      ay[q] = sg * ny[i];
+      bb[q] = hint[q] % 2 == 0 ? t_min - base[i] : base[i] - t_max;  // a . lambda >= bb
+    }
+    const double det = ax[0] * ay[1] - ay[0] * ax[1];
+    const double n0 = ax[0] * ax[0] + ay[0] * ay[0], n1 = ax[1] * ax[1] + ay[1] * ay[1];
+    if (det * det > 1e-12 * n0 * n1) {  // not near-parallel lines
+      const double vx = (bb[0] * ay[1] - ay[0] * bb[1]) / det;
+      const double vy = (ax[0] * bb[1] - bb[0] * ax[1]) / det;
+      // mu from [a_1 a_2] mu = v.
+      const double mu0 = (vx * ay[1] - ax[1] * vy) / det;
+      const double mu1 = (ax[0] * vy - ay[0] * vx) / det;
+      bool ok = mu0 >= 0.0 && mu1 >= 0.0;
+      for (int h = 0; h < m && ok; ++h) {
+        if (h == hint[0] / 2 || h == hint[1] / 2) continue;
+        const double th = nx[h] * vx + ny[h] * vy;
+        ok = th >= lo[h] + tol && th <= hi[h] - tol;
+      }
+      if (ok) {
+        lambda = Eigen::Vector2d(vx, vy);
+        if (active != nullptr) {
+          active[0] = hint[0];
+          active[1] = hint[1];
+        }
+        return true;
+      }
+    }
+  }
+
+  // The optimum is at least as far from the origin as every violated line, so only the line
+  // farthest away (`first`) can hold it at its projection: that line is tried first, and a line
+  // no nearer to the origin than the best candidate so far cannot improve on it.
+  double best = kInf;
+  for (int q = -1; q < nv; ++q) {
+    const int i = q < 0 ? first : viol[q];
+    if (q >= 0 && (i == first || p2[i] >= best)) continue;
+    const double nn = nnr[i];
+    const double px = nx[i] * b[i] / nn, py = ny[i] * b[i] / nn;  // projection of the origin
+    const double dx = -ny[i], dy = nx[i];                         // along the line
     // Edge on this line: [s_lo, s_hi] with the tolerance (decides emptiness) and [e_lo, e_hi]
     // without it (places the vertex exactly on the true line, even for near-parallel strips).
-    double s_lo = -std::numeric_limits<double>::infinity(), s_hi = -s_lo;
-    double e_lo = s_lo, e_hi = s_hi;
+    double s_lo = -kInf, s_hi = kInf, e_lo = -kInf, e_hi = kInf;
+    int id_lo = -1, id_hi = -1;  // the constraints that bound [e_lo, e_hi]
     for (int h = 0; h < m && s_lo <= s_hi; ++h) {
       if (h == i) continue;
       const double c = nx[h] * px + ny[h] * py;
       const double g = nx[h] * dx + ny[h] * dy;
-      // Parallel (or within 1e-9 rad of it) strip: all or nothing. Symmetric poses give cables
-      // with equal null-space rows; there the intersection s = (lo - c) / g is rounding noise
-      // divided by a tiny g, and taking it would move the point far along the line.
-      if (std::abs(g) <= 1e-9 * std::sqrt(nn * (nx[h] * nx[h] + ny[h] * ny[h]))) {
+      // Parallel (or within kPolygonParallel rad of it) strip: all or nothing. Symmetric poses
+      // give cables with equal null-space rows; there the intersection s = (lo - c) / g is
+      // rounding noise divided by a tiny g, and taking it would move the point far along the
+      // line. (Compared squared: no square root in the inner loop.)
+      if (g * g <= kPolygonParallel * kPolygonParallel * nn * nnr[h]) {
         if (c < lo[h] || c > hi[h]) s_lo = s_hi + 1.0;
         continue;
       }
       const double ig = 1.0 / g;
       const double s1 = (lo[h] - c) * ig, s2 = (hi[h] - c) * ig;
       const double e1 = (lo[h] + tol - c) * ig, e2 = (hi[h] - tol - c) * ig;
-      if (g > 0.0) {
-        s_lo = std::max(s_lo, s1);
-        s_hi = std::min(s_hi, s2);
-        e_lo = std::max(e_lo, e1);
-        e_hi = std::min(e_hi, e2);
-      } else {
-        s_lo = std::max(s_lo, s2);
-        s_hi = std::min(s_hi, s1);
-        e_lo = std::max(e_lo, e2);
-        e_hi = std::min(e_hi, e1);
+      const bool pos = g > 0.0;
+      s_lo = std::max(s_lo, pos ? s1 : s2);
+      s_hi = std::min(s_hi, pos ? s2 : s1);
+      const double el = pos ? e1 : e2, eh = pos ? e2 : e1;
+      if (el > e_lo) {
+        e_lo = el;
+        id_lo = pos ? 2 * h : 2 * h + 1;
+      }
+      if (eh < e_hi) {
+        e_hi = eh;
+        id_hi = pos ? 2 * h + 1 : 2 * h;
       }
     }
     if (s_lo > s_hi) continue;  // the line misses the polygon
     // Empty only within the tolerance: a sliver, take its middle.
     const double s = e_lo <= e_hi ? std::clamp(0.0, e_lo, e_hi) : 0.5 * (e_lo + e_hi);
-    const double d2 = (px * px + py * py) + s * s * nn;
+    const double d2 = p2[i] + s * s * nn;
     if (d2 < best) {
       best = d2;
       lambda = Eigen::Vector2d(px + s * dx, py + s * dy);
+      if (active != nullptr) {  // a sliver's middle has no clean active set: no warm start
+        const bool edge = e_lo <= e_hi;
+        active[0] = edge ? kid[i] : -1;
+        active[1] = !edge || s == 0.0 ? -1 : s == e_lo ? id_lo : s == e_hi ? id_hi : -1;
+      }
       if (s == 0.0) return true;  // projection on the edge: the KKT optimum
     }
   }
-  return best < std::numeric_limits<double>::infinity();
+  return best < kInf;
 }
 
 namespace {

@@ -92,7 +92,8 @@ class Controller {
   /// One control step. No allocation, no throw; problems are flags in the output.
   virtual const ControlOutput& compute(const Measurement& y, const Reference& ref) = 0;
   /// Clears any internal state (integrators, filters) before a new run.
-  virtual void reset() {}
+  /// Overrides must call Controller::reset() (it clears the tension-distribution workspace).
+  virtual void reset() { td_ws_.clear(); }
 
   const ControllerConfig& config() const { return config_; }
   const RobotModel& model() const { return *model_; }
@@ -124,6 +125,9 @@ class Controller {
   const RobotModel* model_;
   ControllerConfig config_;
   TdSolveFn td_;          ///< the configured tension distribution
+  TdSolveWsFn td_ws_fn_;  ///< the same with a workspace, or null if the method has none
+  /// Null space of W_ shared by distribute() and the guard, and the polygon's warm start.
+  TdWorkspace td_ws_;
   KinematicsData kin_d_;  ///< at the reference pose
   KinematicsData kin_x_;  ///< at the measured pose
   Mat6M W_;               ///< structure matrix of the current step

@@ -65,12 +65,17 @@ const char* to_string(TdStatus status);
 
 /// One tension-distribution method as the controllers call it: W (6 x m), F, bounds, t (m).
 using TdSolveFn = TdResult (*)(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t);
+struct TdWorkspace;  // below
+/// The same with the caller's TdWorkspace (same answers up to rounding, see TdWorkspace).
+using TdSolveWsFn = TdResult (*)(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t,
+                                 TdWorkspace& ws);
 
 /// Tension-method registry entry. The built-ins (core/src/tension/methods/, one file each) wrap
 /// distribute_tensions(TdMethod, ...); a new method is a new file with its own solve function.
 struct TensionMethodEntry : EntryInfo {
   TdSolveFn solve = nullptr;
-  bool realtime = true;  ///< allocation-free and bounded: usable inside a control step
+  TdSolveWsFn solve_ws = nullptr;  ///< optional: `solve` with a workspace (reuse, warm start)
+  bool realtime = true;            ///< allocation-free and bounded: usable inside a control step
 };
 using TensionMethodRegistry = Registry<TensionMethodEntry>;
 TensionMethodRegistry& tension_method_registry();
@@ -95,13 +100,24 @@ struct WFactor {
 /// rank 6. `want_null` also builds N; a non-null `F` also gives *t0 = W^+ F (same pass).
 bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F = nullptr,
               VecM* t0 = nullptr);
+/// m = 8 only: N (8 x 2, orthonormal) and, with F and t0, t0 = W^+ F from an LU factorisation
+/// of W^T with partial pivoting (cheaper than factor_w; the QR members a, tau, rdiag of `f` are
+/// not set, so min_norm_solution must not be called on it). False if W is not 6 x 8 of rank 6.
+bool null_space_m8(const Mat6M& W, WFactor& f, const Vec6* F = nullptr, VecM* t0 = nullptr);
 /// t0 = W^+ F (m).
 void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0);
 
+/// Sine of the angle below which nearest_in_polygon treats two strips as parallel.
+inline constexpr double kPolygonParallel = 1e-9;
+
 /// Point of {lambda : t_min <= base + N lambda <= t_max} nearest the origin, for r = 2 (exact,
-/// no iteration). Returns false if the polygon is empty (lambda untouched).
+/// no iteration). Returns false if the polygon is empty (lambda untouched). `active` (optional,
+/// 2 entries): on entry the active constraints of a previous call as a warm start (-1: none;
+/// constraint 2 i: t_i >= t_min, 2 i + 1: t_i <= t_max), on return those of this answer
+/// (-1 where the optimum has fewer). The warm start is used only if it passes the optimality
+/// test, so the answer is the same with or without it, up to rounding.
 bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t_max,
-                        Eigen::Vector2d& lambda);
+                        Eigen::Vector2d& lambda, int* active = nullptr);
 /// The same for any r in [1, 6] by the Goldfarb-Idnani dual active-set method. On failure
 /// (infeasible or iteration cap) lambda is the last iterate. `iterations` counts steps.
 enum class QpOutcome { Optimal, Infeasible, IterationLimit };
@@ -115,4 +131,28 @@ double max_uniform_slack(const VecM& base, const MatMM& N, int r, double t_min, 
 TdResult reference_solve(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t);
 
 }  // namespace detail
+
+/// State of the tension distribution for a caller that distributes again and again (a
+/// controller; never shared between threads): the null space of the last W, so that the tension
+/// guard of the same step does not factor W again, and the exact polygon's last active
+/// constraints, tried first as a warm start. The answers are those of the calls without it, up
+/// to rounding: the factor is reused only for a bitwise equal W, and a warm start is taken only
+/// if it passes the optimality (KKT) test of the unique optimum.
+struct TdWorkspace {
+  detail::WFactor f;
+  Mat6M W;                         ///< the W that f belongs to
+  bool valid = false;              ///< f holds the null space of W
+  int active[2] = {-1, -1};        ///< the distribution's last active constraints
+  int guard_active[2] = {-1, -1};  ///< the guard's
+  void clear() {
+    valid = false;
+    active[0] = active[1] = guard_active[0] = guard_active[1] = -1;
+  }
+};
+
+/// distribute_tensions and guard_tensions with a workspace (see TdWorkspace).
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
+                             double t_max, VecM& t, TdWorkspace& ws);
+TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t, TdWorkspace& ws);
+
 }  // namespace cdpr

@@ -11,5 +11,9 @@ CDPR_REGISTER_BUILTIN(cdpr::TensionMethodRegistry, registry) {
                cdpr::VecM& t) {
     return cdpr::distribute_tensions(cdpr::TdMethod::ExactPolygon, W, F, t_min, t_max, t);
   };
+  e.solve_ws = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, double t_min, double t_max,
+                  cdpr::VecM& t, cdpr::TdWorkspace& ws) {
+    return cdpr::distribute_tensions(cdpr::TdMethod::ExactPolygon, W, F, t_min, t_max, t, ws);
+  };
   registry.add(e);
 }

@@ -95,6 +95,43 @@ void BM_DistributeExactWorst(benchmark::State& state) {
   state.counters["out_cables"] = static_cast<double>(-rank[9].first);
 }
 
+// The parts of the exact method on the same cases: the null space and W^+ F by the Householder
+// QR (any m) and by the pivoted LU (m = 8), and the polygon on the LU's null space.
+void BM_NullSpace(benchmark::State& state, bool lu) {
+  const auto& cs = cases();
+  detail::WFactor f;
+  VecM t0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Case& c = cs[k];
+    const bool ok =
+        lu ? detail::null_space_m8(c.W, f, &c.F, &t0) : detail::factor_w(c.W, f, true, &c.F, &t0);
+    benchmark::DoNotOptimize(ok);
+    benchmark::DoNotOptimize(t0.data());
+    benchmark::DoNotOptimize(f.N.data());
+    k = k + 1 == cs.size() ? 0 : k + 1;
+  }
+}
+
+void BM_Polygon(benchmark::State& state) {
+  const auto& cs = cases();
+  std::vector<std::pair<VecM, MatMM>> in;
+  for (const Case& c : cs) {
+    detail::WFactor f;
+    VecM t0;
+    detail::null_space_m8(c.W, f, &c.F, &t0);
+    in.emplace_back(t0, f.N);
+  }
+  Eigen::Vector2d lam;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const bool ok = detail::nearest_in_polygon(in[k].first, in[k].second, kTmin, kTmax, lam);
+    benchmark::DoNotOptimize(ok);
+    benchmark::DoNotOptimize(lam.data());
+    k = k + 1 == in.size() ? 0 : k + 1;
+  }
+}
+
 // The tension guard on the optimal tensions plus a joint-space-PD-like perturbation.
 void BM_Guard(benchmark::State& state) {
   const auto& cs = cases();
@@ -129,6 +166,9 @@ BENCHMARK_CAPTURE(BM_Distribute, exact, TdMethod::ExactPolygon);
 BENCHMARK_CAPTURE(BM_Distribute, active_set, TdMethod::ActiveSetQP);
 BENCHMARK_CAPTURE(BM_Distribute, reference, TdMethod::Reference);
 BENCHMARK(BM_DistributeExactWorst);
+BENCHMARK_CAPTURE(BM_NullSpace, householder_qr, false);
+BENCHMARK_CAPTURE(BM_NullSpace, pivoted_lu, true);
+BENCHMARK(BM_Polygon);
 BENCHMARK(BM_Guard);
 
 }  // namespace

@@ -252,47 +252,65 @@ bool factor_impl(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM
 // two of the Gram-Schmidt step.
 bool null_space_m8_impl(const Mat6M& W, const Vec6* F, MatMM& N, VecM* t0) {
   constexpr int m = 8;
-  double a[m][6];
+  double rows[m][6];
+  double* a[m];  // row pointers: a pivot swaps two pointers, no data and no branch
   int perm[m];
   for (int i = 0; i < m; ++i) {
     perm[i] = i;
-    for (int j = 0; j < 6; ++j) a[i][j] = W(j, i);
+    a[i] = rows[i];
+    for (int j = 0; j < 6; ++j) rows[i][j] = W(j, i);
   }
   double dmax = 0.0, dmin = std::numeric_limits<double>::infinity();
+  double ipiv[6];  // 1 / U_kk: the substitutions below multiply instead of dividing
   for (int k = 0; k < 6; ++k) {
     int p = k;
     double best = std::abs(a[k][k]);
-    for (int i = k + 1; i < m; ++i) {
+    for (int i = k + 1; i < m; ++i) {  // branch-free argmax (the pivots are data-dependent)
       const double v = std::abs(a[i][k]);
-      if (v > best) {
-        best = v;
-        p = i;
-      }
+      p = v > best ? i : p;
+      best = v > best ? v : best;
     }
     dmax = std::max(dmax, best);
     dmin = std::min(dmin, best);
+    std::swap(a[p], a[k]);
+    std::swap(perm[p], perm[k]);
     if (best == 0.0) return false;
-    if (p != k) {
-      std::swap(perm[p], perm[k]);
-      for (int j = 0; j < 6; ++j) std::swap(a[p][j], a[k][j]);
-    }
     const double inv = 1.0 / a[k][k];
+    ipiv[k] = inv;
+    const double* ak = a[k];
     for (int i = k + 1; i < m; ++i) {
-      const double l = a[i][k] * inv;
-      a[i][k] = l;
-      for (int j = k + 1; j < 6; ++j) a[i][j] -= l * a[k][j];
+      double* ai = a[i];
+      const double l = ai[k] * inv;
+      ai[k] = l;
+      for (int j = k + 1; j < 6; ++j) ai[j] -= l * ak[j];
     }
   }
   // Same rank test as the QR path: a rank-deficient W shows a (numerically) zero pivot.
   if (!(std::isfinite(dmax) && dmin > 1e-9 * dmax)) return false;
-  // x_j = -L1^-T L2^T e_j (unit upper triangular back substitution), one per null vector.
-  double x[2][6];
-  for (int c = 0; c < 2; ++c) {
-    for (int k = 5; k >= 0; --k) {
-      double s = -a[6 + c][k];
-      for (int i = k + 1; i < 6; ++i) s -= a[i][k] * x[c][i];
-      x[c][k] = s;
+  // Three right-hand sides of the unit upper triangular L1^T, in one backward pass so that
+  // their dependency chains overlap: x_j = -L1^-T L2^T e_j (the null vectors) and, with F,
+  // y = L1^-T z where U^T z = F (forward first): s = [y; 0] solves W t = F.
+  const bool want_t0 = F != nullptr && t0 != nullptr;
+  double z[6] = {};
+  if (want_t0) {
+    for (int k = 0; k < 6; ++k) {
+      double s = (*F)[k];
+      for (int i = 0; i < k; ++i) s -= a[i][k] * z[i];
+      z[k] = s * ipiv[k];
     }
+  }
+  double x[2][6], y[m];
+  for (int k = 5; k >= 0; --k) {
+    double s0 = -a[6][k], s1 = -a[7][k], s2 = z[k];
+    for (int i = k + 1; i < 6; ++i) {
+      const double l = a[i][k];
+      s0 -= l * x[0][i];
+      s1 -= l * x[1][i];
+      s2 -= l * y[i];
+    }
+    x[0][k] = s0;
+    x[1][k] = s1;
+    y[k] = s2;
   }
   // Gram-Schmidt on the columns [x_0; e_0], [x_1; e_1] (in pivoted order), twice for the
   // second column so that N^T N = I to rounding even if the two are far from orthogonal.
@@ -320,20 +338,7 @@ bool null_space_m8_impl(const Mat6M& W, const Vec6* F, MatMM& N, VecM* t0) {
     N(perm[k], 0) = n0[k];
     N(perm[k], 1) = n1[k];
   }
-  if (F == nullptr || t0 == nullptr) return true;
-  // U^T z = F (forward), then L1^T y = z (backward): s = [y; 0] solves W t = F.
-  double z[6];
-  for (int k = 0; k < 6; ++k) {
-    double s = (*F)[k];
-    for (int i = 0; i < k; ++i) s -= a[i][k] * z[i];
-    z[k] = s / a[k][k];
-  }
-  double y[m];
-  for (int k = 5; k >= 0; --k) {
-    double s = z[k];
-    for (int i = k + 1; i < 6; ++i) s -= a[i][k] * y[i];
-    y[k] = s;
-  }
+  if (!want_t0) return true;
   y[6] = 0.0, y[7] = 0.0;
   // W^+ F = s - N N^T s: the component of the particular solution orthogonal to null(W).
   double c0 = 0.0, c1 = 0.0;

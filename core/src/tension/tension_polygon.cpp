@@ -121,6 +121,7 @@ bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t
   // farthest away (`first`) can hold it at its projection: that line is tried first, and a line
   // no nearer to the origin than the best candidate so far cannot improve on it.
   double best = kInf;
+  int best_line = -1, best_end = 0;
   for (int q = -1; q < nv; ++q) {
     const int i = q < 0 ? first : viol[q];
     if (q >= 0 && (i == first || p2[i] >= best)) continue;
@@ -130,7 +131,6 @@ bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t
     // Edge on this line: [s_lo, s_hi] with the tolerance (decides emptiness) and [e_lo, e_hi]
     // without it (places the vertex exactly on the true line, even for near-parallel strips).
     double s_lo = -kInf, s_hi = kInf, e_lo = -kInf, e_hi = kInf;
-    int id_lo = -1, id_hi = -1;  // the constraints that bound [e_lo, e_hi]
     for (int h = 0; h < m && s_lo <= s_hi; ++h) {
       if (h == i) continue;
       const double c = nx[h] * px + ny[h] * py;
@@ -149,15 +149,8 @@ bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t
       const bool pos = g > 0.0;
       s_lo = std::max(s_lo, pos ? s1 : s2);
       s_hi = std::min(s_hi, pos ? s2 : s1);
-      const double el = pos ? e1 : e2, eh = pos ? e2 : e1;
-      if (el > e_lo) {
-        e_lo = el;
-        id_lo = pos ? 2 * h : 2 * h + 1;
-      }
-      if (eh < e_hi) {
-        e_hi = eh;
-        id_hi = pos ? 2 * h + 1 : 2 * h;
-      }
+      e_lo = std::max(e_lo, pos ? e1 : e2);
+      e_hi = std::min(e_hi, pos ? e2 : e1);
     }
     if (s_lo > s_hi) continue;  // the line misses the polygon
     // Empty only within the tolerance: a sliver, take its middle.
@@ -166,15 +159,36 @@ bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t
     if (d2 < best) {
       best = d2;
       lambda = Eigen::Vector2d(px + s * dx, py + s * dy);
-      if (active != nullptr) {  // a sliver's middle has no clean active set: no warm start
-        const bool edge = e_lo <= e_hi;
-        active[0] = edge ? kid[i] : -1;
-        active[1] = !edge || s == 0.0 ? -1 : s == e_lo ? id_lo : s == e_hi ? id_hi : -1;
-      }
-      if (s == 0.0) return true;  // projection on the edge: the KKT optimum
+      // For the warm start: the line and which end of its edge (a sliver's middle: none).
+      best_line = e_lo <= e_hi ? i : -1;
+      best_end = s == 0.0 ? 0 : s == e_lo ? -1 : s == e_hi ? 1 : 0;
+      if (s == 0.0) break;  // projection on the edge: the KKT optimum
     }
   }
-  return best < kInf;
+  if (best == kInf) return false;
+  if (active != nullptr && best_line >= 0) {
+    // The constraint that ends the edge at the optimum, found again (once, off the hot loop).
+    const int i = best_line;
+    const double px = nx[i] * b[i] / nnr[i], py = ny[i] * b[i] / nnr[i];
+    const double dx = -ny[i], dy = nx[i];
+    double e = best_end < 0 ? -kInf : kInf;
+    int id = -1;
+    for (int h = 0; h < m && best_end != 0; ++h) {
+      if (h == i) continue;
+      const double c = nx[h] * px + ny[h] * py, g = nx[h] * dx + ny[h] * dy;
+      if (g * g <= kPolygonParallel * kPolygonParallel * nnr[i] * nnr[h]) continue;
+      const bool pos = g > 0.0;
+      const bool lower_end = (best_end < 0) == pos;  // this strip's lower line bounds that end
+      const double v = ((lower_end ? lo[h] + tol : hi[h] - tol) - c) / g;
+      if (best_end < 0 ? v > e : v < e) {
+        e = v;
+        id = lower_end ? 2 * h : 2 * h + 1;
+      }
+    }
+    active[0] = kid[i];
+    active[1] = id;
+  }
+  return true;
 }
 
 namespace {

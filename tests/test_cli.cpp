@@ -67,13 +67,13 @@ TEST_F(CliTest, HelpAsAnOptionValueIsAValue) {
 
 TEST_F(CliTest, NonNumbersToNumericOptionsAreErrorsNamingTheOption) {
   const CliResult f = run_cdpr("workspace '" + kRobot + "' --out x.csv --force abc", dir_);
-  expect_one_line_error(f, "--force: expected a number, got \"abc\"");
+  expect_one_line_error(f, "--force: expected a number >= 0, got \"abc\"");
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
   const std::string spec = std::string(CDPR_SOURCE_DIR) + "/studies/paper.json";
   const CliResult t = run_cdpr("study '" + spec + "' --out o --threads two", dir_);
-  expect_one_line_error(t, "--threads: expected an integer >= 0, got \"two\"");
+  expect_one_line_error(t, "--threads: expected an integer in 0..4096, got \"two\"");
   const CliResult n = run_cdpr("study '" + spec + "' --out o --threads -1", dir_);
-  expect_one_line_error(n, "--threads: expected an integer >= 0, got \"-1\"");
+  expect_one_line_error(n, "--threads: expected an integer in 0..4096, got \"-1\"");
   const CliResult s = run_cdpr("study '" + spec + "' --out o --shard 3", dir_);
   expect_one_line_error(s, "--shard: expected K/N or auto/N, got \"3\"");
   const CliResult v = run_cdpr("workspace '" + kRobot + "' --out x.csv --lo 1,2", dir_);

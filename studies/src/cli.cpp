@@ -1,11 +1,14 @@
 #include "cli.hpp"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <sstream>
+
+#include "cdpr/io/input_limits.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -71,12 +74,30 @@ int usage_error(const CLI::App& root, const std::string& what) {
   return 2;
 }
 
-bool parse_double(const std::string& s, double& x) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  x = std::strtod(s.c_str(), &end);
-  return *end == '\0' && errno != ERANGE;
+bool parse_double(const std::string& s, double& x) { return parse_finite_number(s, x); }
+
+// A file name that is not UTF-8 cannot be written into the JSON outputs (which name their
+// inputs), so it is refused before any work rather than after.
+std::string non_utf8_argument(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (is_valid_utf8(arg)) continue;
+    std::string shown;
+    for (unsigned char c : arg) {
+      char buf[8];
+      if (c >= 0x20 && c < 0x7F) {
+        shown += static_cast<char>(c);
+      } else {
+        std::snprintf(buf, sizeof buf, "\\x%02X", c);
+        shown += buf;
+      }
+    }
+    const std::string after =
+        i > 1 && argv[i - 1][0] == '-' ? std::string(" (the value of ") + argv[i - 1] + ")" : "";
+    return "argument " + std::to_string(i) + after + " \"" + shown +
+           "\" is not valid UTF-8 (file names must be UTF-8)";
+  }
+  return "";
 }
 
 }  // namespace
@@ -104,14 +125,22 @@ CLI::Validator number(Bound bound) {
       "");
 }
 
-CLI::Validator integer(long at_least) {
+CLI::Validator integer(long at_least, long at_most) {
   return CLI::Validator(
-      [at_least](std::string& s) -> std::string {
+      [at_least, at_most](std::string& s) -> std::string {
         char* end = nullptr;
         errno = 0;
         const long v = std::strtol(s.c_str(), &end, 10);
-        if (s.empty() || *end != '\0' || errno == ERANGE || v < at_least)
-          return "expected an integer >= " + std::to_string(at_least) + ", got \"" + s + "\"";
+        // strtol skips leading blanks and takes a sign; the whole text must be the integer.
+        const bool plain = !s.empty() && (std::isdigit(static_cast<unsigned char>(s[0])) ||
+                                          ((s[0] == '-' || s[0] == '+') && s.size() > 1 &&
+                                           std::isdigit(static_cast<unsigned char>(s[1]))));
+        if (!plain || *end != '\0' || errno == ERANGE || v < at_least || v > at_most)
+          return "expected an integer " +
+                 (at_most == kIntMax
+                      ? ">= " + std::to_string(at_least)
+                      : "in " + std::to_string(at_least) + ".." + std::to_string(at_most)) +
+                 ", got \"" + s + "\"";
         return "";
       },
       "");
@@ -136,6 +165,11 @@ int dispatch(int argc, char** argv) {
     return 2;
   }
   const std::string cmd = argv[1];
+  const std::string bad_arg = non_utf8_argument(argc, argv);
+  if (!bad_arg.empty()) {
+    std::fprintf(stderr, "cdpr %s: error: %s\n", cmd.c_str(), bad_arg.c_str());
+    return 2;
+  }
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {
     std::fputs(top_help().c_str(), stdout);
     return 0;

@@ -44,10 +44,11 @@ void describe(CLI::App& app, const std::string& usage, const std::string& detail
 
 /// Bounds for number(): none, > 0, >= 0.
 enum class Bound { None, Positive, NonNegative };
-/// A floating-point number (the whole text), within `bound`.
+/// A finite floating-point number (the whole text, no inf or nan), within `bound`.
 CLI::Validator number(Bound bound = Bound::None);
-/// An integer (the whole text) >= at_least.
-CLI::Validator integer(long at_least);
+/// An integer (the whole text) in at_least..at_most (the default: what an int holds).
+inline constexpr long kIntMax = 2147483647L;
+CLI::Validator integer(long at_least, long at_most = kIntMax);
 /// A name accepted by `parse` (a core `bool parse_X(const std::string&, X&)` function), so the
 /// list of names stays in core; `expected` lists them for the message.
 template <class T>

@@ -1,5 +1,6 @@
 // `cdpr identify`: fit the dynamic parameters or calibrate the kinematics from a log CSV, or
 // generate an exciting trajectory. See core/include/cdpr/ident/identification.hpp.
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,9 +11,11 @@
 
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/input_limits.hpp"
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/sim_output.hpp"
+#include "cdpr/model/errors.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "cli.hpp"
@@ -70,6 +73,10 @@ int run_identify(const IdentifyArgs& a) {
 
   if (!a.excite.empty()) {
     if (!a.logs.empty()) throw UsageError("--excite: no log file expected");
+    // The CSV has duration x rate rows: refuse a file of more than 1e8 rows before the work.
+    if (a.duration * a.rate > 1e8)
+      throw UsageError("--duration " + format_shortest(a.duration) + " s at --rate " +
+                       format_shortest(a.rate) + " Hz is more than 1e8 CSV rows");
     ExcitationOptions eo;
     eo.duration_s = a.duration;
     eo.seed = static_cast<unsigned long>(a.seed);
@@ -229,11 +236,11 @@ Action configure(CLI::App& app) {
       ->check(number(Bound::NonNegative));
   app.add_option("--window", a->window, "differentiation half window")
       ->type_name("ROWS")
-      ->check(integer(1));
+      ->check(integer(1, 100000));
   app.add_option("--stride", a->stride, "use every ROWS-th sample")
       ->type_name("ROWS")
       ->check(integer(1));
-  app.add_option("--threads", a->threads, "Ceres threads")->type_name("N")->check(integer(1));
+  app.add_option("--threads", a->threads, "Ceres threads")->type_name("N")->check(integer(1, 4096));
   app.add_option("--out", a->out, "output JSON")->type_name("FILE");
   app.add_option("--excite", a->excite, "write an excitation trajectory instead of fitting")
       ->type_name("OUT.csv");
@@ -245,8 +252,10 @@ Action configure(CLI::App& app) {
       ->check(number(Bound::Positive));
   app.add_option("--harmonics", a->harmonics, "excitation harmonics per DOF")
       ->type_name("K")
-      ->check(integer(1));
-  app.add_option("--seed", a->seed, "excitation phase seed")->type_name("N")->check(integer(0));
+      ->check(integer(1, 1000));
+  app.add_option("--seed", a->seed, "excitation phase seed")
+      ->type_name("N")
+      ->check(integer(0, LONG_MAX));
   app.add_option("--rate", a->rate, "excitation CSV sample rate")
       ->type_name("HZ")
       ->check(number(Bound::Positive));

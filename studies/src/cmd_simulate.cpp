@@ -21,7 +21,7 @@ struct SimulateArgs {
   std::string controller;  ///< empty: the scenario's
   std::string model_out;   ///< non-empty: write the controller's model there as a robot file
   double dt = 0;           ///< 0: the scenario's
-  bool no_log = false, quiet = false;
+  bool no_log = false, quiet = false, force = false;
 };
 
 int run_simulate(const SimulateArgs& a) {
@@ -32,9 +32,20 @@ int run_simulate(const SimulateArgs& a) {
                        ", got \"" + a.controller + "\"");
     sc.controller.type = a.controller;
   }
-  if (a.dt > 0) sc.sim.dt_s = a.dt;
+  if (a.dt > 0) {
+    sc.sim.dt_s = a.dt;
+    std::string why;
+    if (!sc.sim.validate(&why)) throw UsageError("--dt: " + why);
+  }
+  if (a.no_log) sc.sim.log_rate_hz = 0;  // no rows kept in memory either
+  if (a.force) sc.sim.max_steps = kMaxStepsForced;
   sc.sim.progress = !a.quiet;
-  const SimResult r = simulate(sc);
+  SimResult r;
+  try {
+    r = simulate(sc);
+  } catch (const ConfigError& e) {  // e.g. the step limit: name the scenario file
+    throw ConfigError(a.scenario + ": " + e.what());
+  }
   std::filesystem::create_directories(a.out);
   nlohmann::json metrics = metrics_to_json(r);
   metrics["scenario"] = a.scenario;
@@ -72,6 +83,7 @@ Action configure(CLI::App& app) {
                  "also write the controller's model (controller.model applied) as a robot file")
       ->type_name("FILE");
   app.add_flag("--quiet", a->quiet, "no progress on stderr");
+  app.add_flag("--force", a->force, "allow a run of more than 1e9 steps (up to 1e12)");
   return [a] { return run_simulate(*a); };
 }
 

@@ -222,14 +222,14 @@ Action configure(CLI::App& app) {
       ->type_name("NAME");
   app.add_option("--out", a->out, "write DIR/stability.json")->type_name("DIR");
   app.add_option("--poses", a->poses, "frozen poses along the path")
-      ->check(integer(1))
+      ->check(integer(1, 10000))
       ->default_val(9);
   app.add_option("--bracket", a->bracket, "simulate at (1 -+ F) x the boundary rate")
       ->type_name("F")
       ->check(number(Bound::Positive))
       ->default_val(0.05);
   app.add_option("--curve-points", a->curve_n, "rates of the spectral-radius curve")
-      ->check(integer(1))
+      ->check(integer(1, 10000))
       ->default_val(25);
   app.add_option("--curve-from", a->curve_lo, "lowest rate of the curve (Hz)")
       ->check(number(Bound::Positive))
@@ -241,7 +241,7 @@ Action configure(CLI::App& app) {
       ->type_name("S")
       ->check(number(Bound::Positive));
   app.add_option("--map-rates", a->map_n, "rates of the map, log-spaced over --map-from..--map-to")
-      ->check(integer(2))
+      ->check(integer(2, 10000))
       ->default_val(17);
   app.add_option("--map-from", a->map_lo, "lowest rate of the map (Hz)")
       ->check(number(Bound::Positive))

@@ -1,5 +1,6 @@
 // `cdpr study`: run a study spec (parameter sweep) and write its tables; on a cluster, under
 // mpirun or as scheduler shards that `cdpr study merge` combines.
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -77,7 +78,7 @@ CLI::Validator shard_check() {
 struct StudyArgs {
   std::string spec, out, shard;
   int threads = 0;
-  bool fresh = false, list = false, quiet = false;
+  bool fresh = false, list = false, quiet = false, force = false;
   CLI::App* merge = nullptr;
   std::string merge_spec;
   std::vector<std::string> merge_dirs;
@@ -86,7 +87,8 @@ struct StudyArgs {
 int study_body(const StudyArgs& a) {
   if (a.merge->parsed()) {
     if (study::mpi_info().rank > 0) return 0;  // merging is one process's job
-    const study::Spec spec = study::load_spec(a.merge_spec);
+    const study::Spec spec =
+        study::load_spec(a.merge_spec, true, a.force ? SIZE_MAX : study::kMaxStudyRuns);
     const int rc = study::merge_shards(spec, a.merge_dirs, a.out);
     if (!a.quiet)
       std::fprintf(stderr, "study %s: merged %zu runs into %s\n", spec.name.c_str(),
@@ -95,7 +97,9 @@ int study_body(const StudyArgs& a) {
   }
   if (a.spec.empty()) throw UsageError("expected one study spec JSON file");
   // MPI workers skip the per-run check: rank 0 makes it, and aborts the job on an error.
-  const study::Spec spec = study::load_spec(a.spec, study::mpi_info().rank == 0);
+  study::Spec spec = study::load_spec(a.spec, study::mpi_info().rank == 0,
+                                      a.force ? SIZE_MAX : study::kMaxStudyRuns);
+  spec.force = a.force;
   if (a.list) {
     if (study::mpi_info().rank > 0) return 0;
     for (const auto& r : spec.runs) {
@@ -141,13 +145,15 @@ Action configure(CLI::App& app) {
   add_out_quiet(app, *a);
   app.add_option("--threads", a->threads, "OpenMP threads (per MPI rank), 0 = all cores")
       ->type_name("N")
-      ->check(integer(0));
+      ->check(integer(0, 4096));
   app.add_option("--shard", a->shard,
                  "run only the K-th of N slices (K = auto: from the job array index)")
       ->type_name("K/N")
       ->check(shard_check());
   app.add_flag("--fresh", a->fresh, "discard finished runs and start over");
   app.add_flag("--list", a->list, "print the expanded runs and exit");
+  app.add_flag("--force", a->force,
+               "allow more than 1e7 runs, and runs of more than 1e9 steps (up to 1e12)");
 
   a->merge = app.add_subcommand("merge", "combine shard folders into the study's outputs");
   describe(*a->merge, "cdpr study merge SPEC.json [SHARD_DIR...] [--out DIR] [--quiet]",

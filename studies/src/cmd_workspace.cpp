@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -12,8 +13,10 @@
 #include <string>
 
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/input_limits.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/sim_output.hpp"
+#include "cdpr/model/errors.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/simulation.hpp"
@@ -23,24 +26,34 @@
 namespace cdpr::cli {
 namespace {
 
-// "x,y,z" (the whole text), or nothing.
+// "x,y,z": three finite numbers, each the whole text between the commas, or nothing.
 std::optional<Vec3> parse_vec3(const std::string& s) {
-  std::istringstream is(s);
   Vec3 v;
-  char sep = 0;
-  if (!(is >> v.x() >> sep >> v.y() >> sep >> v.z()) || !is.eof()) return std::nullopt;
+  std::size_t start = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t comma = s.find(',', start);
+    if ((k < 2) != (comma != std::string::npos)) return std::nullopt;
+    const std::string token = s.substr(start, k < 2 ? comma - start : std::string::npos);
+    if (!parse_finite_number(token, v[k])) return std::nullopt;
+    start = comma + 1;
+  }
   return v;
 }
 
-// "nx,ny,nz", three positive integers, or nothing.
+// A scan of more poses than this is refused (each pose solves a tension problem per box corner).
+constexpr double kMaxPoses = 1e7;
+
+// "nx,ny,nz", three positive integers whose product is at most kMaxPoses, or nothing.
 std::optional<std::array<int, 3>> parse_counts(const std::string& s) {
   const std::optional<Vec3> v = parse_vec3(s);
   if (!v) return std::nullopt;
   std::array<int, 3> n{};
   for (int k = 0; k < 3; ++k) {
+    if (!((*v)[k] >= 1 && (*v)[k] <= kMaxPoses && (*v)[k] == std::floor((*v)[k])))
+      return std::nullopt;
     n[k] = static_cast<int>((*v)[k]);
-    if (n[k] < 1 || static_cast<double>(n[k]) != (*v)[k]) return std::nullopt;
   }
+  if ((*v)[0] * (*v)[1] * (*v)[2] > kMaxPoses) return std::nullopt;
   return n;
 }
 
@@ -55,7 +68,10 @@ CLI::Validator vec3_check() {
 CLI::Validator counts_check() {
   return CLI::Validator(
       [](std::string& s) -> std::string {
-        return parse_counts(s) ? "" : "expected three positive integers, got \"" + s + "\"";
+        return parse_counts(s) ? ""
+                               : "expected three positive integers with a product of at most "
+                                 "1e7 poses, got \"" +
+                                     s + "\"";
       },
       "");
 }
@@ -77,6 +93,11 @@ struct WorkspaceArgs {
 };
 
 int run_workspace(const WorkspaceArgs& a) {
+  const Vec3 lo = *parse_vec3(a.lo), hi = *parse_vec3(a.hi);
+  for (int k = 0; k < 3; ++k)
+    if (lo[k] > hi[k])
+      throw UsageError(std::string("--lo, --hi: expected lo <= hi on each axis, got ") + "xyz"[k] +
+                       " from " + format_shortest(lo[k]) + " to " + format_shortest(hi[k]));
   const RobotModel robot = load_robot(a.robot);
   Vec6 half;
   half << a.force, a.force, a.force, a.moment, a.moment, a.moment;
@@ -84,7 +105,7 @@ int run_workspace(const WorkspaceArgs& a) {
   // The validators have checked every text, so the parses below succeed.
   if (a.mode == "position") {
     const Mat3 R = exp_so3(*parse_vec3(a.rot));
-    scan = scan_positions(robot, *parse_vec3(a.lo), *parse_vec3(a.hi), *parse_counts(a.n), R, half);
+    scan = scan_positions(robot, lo, hi, *parse_counts(a.n), R, half);
   } else {
     scan = scan_orientations(robot, *parse_vec3(a.pos), a.max_angle, a.n_rot, half);
   }
@@ -124,16 +145,16 @@ Action configure(CLI::App& app) {
   app.add_option("--max-angle", a->max_angle,
                  "orientation grid half range per rotation-vector axis")
       ->type_name("RAD")
-      ->check(number());
-  app.add_option("--n-rot", a->n_rot, "orientation grid points per axis")
+      ->check(number(Bound::NonNegative));
+  app.add_option("--n-rot", a->n_rot, "orientation grid points per axis (215^3 < 1e7 poses)")
       ->type_name("N")
-      ->check(integer(1));
+      ->check(integer(1, 215));
   app.add_option("--force", a->force, "disturbance force half range per axis")
       ->type_name("N")
-      ->check(number());
+      ->check(number(Bound::NonNegative));
   app.add_option("--moment", a->moment, "disturbance moment half range per axis")
       ->type_name("NM")
-      ->check(number());
+      ->check(number(Bound::NonNegative));
   return [a] { return run_workspace(*a); };
 }
 

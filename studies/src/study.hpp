@@ -53,13 +53,17 @@ struct Spec {
   std::vector<std::string> log_controllers;
   std::size_t log_max_runs = 8;
   std::string claims;
+  bool force = false;  ///< runs may take more than 1e9 steps (`cdpr study --force`)
 };
 
 /// Parses and expands a spec, and validates every run's scenario before anything runs.
 /// Throws ConfigError naming the spec file and the field.
 /// validate = false skips the per-run scenario check (the costly part, ~1 ms a run): MPI
 /// workers use it, since rank 0 has checked every run before handing any out.
-Spec load_spec(const std::string& path, bool validate = true);
+/// A study of more than max_runs runs is refused (default kMaxStudyRuns; `cdpr study --force`
+/// lifts it).
+constexpr std::size_t kMaxStudyRuns = 10000000;
+Spec load_spec(const std::string& path, bool validate = true, std::size_t max_runs = kMaxStudyRuns);
 
 struct RunnerOptions {
   std::string out_dir;  ///< default results/<name>

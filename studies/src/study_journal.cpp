@@ -2,6 +2,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -30,15 +31,25 @@ std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
     nlohmann::json j = nlohmann::json::parse(text.substr(pos, nl - pos), nullptr, false);
     if (j.is_discarded()) break;
     if (pos == 0) {
-      if (!j.contains("spec_hash") || j["spec_hash"] != spec_hash)
+      const bool has_hash = j.is_object() && j.contains("spec_hash");
+      if (!has_hash || j["spec_hash"] != spec_hash)
         throw std::runtime_error(path +
-                                 ": this journal belongs to another version of the spec "
+                                 ": line 1: this journal belongs to another version of the spec "
                                  "(hash " +
-                                 j.value("spec_hash", std::string("?")) + ", now " + spec_hash +
-                                 "); rerun with --fresh to start over");
+                                 (has_hash ? j["spec_hash"].dump() : std::string("?")) + ", now " +
+                                 spec_hash + "); rerun with --fresh to start over");
       header_ok = true;
     } else {
-      const std::size_t id = j.at("run_id").get<std::size_t>();
+      const nlohmann::json* rid = j.is_object() && j.contains("run_id") ? &j["run_id"] : nullptr;
+      if (!rid || !rid->is_number_unsigned())
+        throw std::runtime_error(
+            path + ": line " +
+            std::to_string(
+                std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n') +
+                1) +
+            ": expected a record with an integer \"run_id\" >= 0, got " +
+            (rid ? rid->dump() : std::string("no run_id")) + "; rerun with --fresh to start over");
+      const std::size_t id = rid->get<std::size_t>();
       if (records.count(id) && duplicates) duplicates->push_back(id);
       records[id] = j;
     }

@@ -31,6 +31,7 @@ nlohmann::json execute_run(const Spec& spec, const Run& run, bool log, const std
   try {
     Scenario sc = scenario_from_json(run.scenario, spec.file, spec.base_dir);
     if (!log) sc.sim.log_rate_hz = 0;
+    if (spec.force) sc.sim.max_steps = kMaxStepsForced;
     const SimResult res = simulate(sc);
     rec["metrics"] = metrics_to_json(res);
     rec["status"] = to_string(res.status);

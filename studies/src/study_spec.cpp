@@ -70,7 +70,9 @@ std::vector<nlohmann::json> axis_values(const JsonView& a, const Spec& spec,
     const auto n = a.numbers(log ? "logspace" : "linspace", 3);
     const double count = n[2];
     if (count < 1 || count != std::floor(count) || count > 1e6)
-      a.fail_field(log ? "logspace" : "linspace", "expected [start, stop, count] with count >= 1");
+      a.fail_field(log ? "logspace" : "linspace",
+                   "expected [start, stop, count] with an integer count in 1..1000000, got " +
+                       format_shortest(count));
     const int c = static_cast<int>(count);
     // An integral linspace (e.g. seeds [1, 1000, 1000]) gives integers, so integer fields
     // such as seeds accept it.
@@ -96,7 +98,7 @@ std::vector<nlohmann::json> axis_values(const JsonView& a, const Spec& spec,
 
 }  // namespace
 
-Spec load_spec(const std::string& path, bool validate) {
+Spec load_spec(const std::string& path, bool validate, std::size_t max_runs) {
   Spec spec;
   spec.file = path;
   spec.raw = read_json_file(path);
@@ -107,8 +109,16 @@ Spec load_spec(const std::string& path, bool validate) {
   root.require_object();
   root.only_keys({"name", "description", "base", "axes", "logs", "claims", "report_notes"});
   spec.name = root.has("name") ? root.string("name") : p.stem().string();
-  if (spec.name.empty() || spec.name.find('/') != std::string::npos)
-    root.fail_field("name", "expected a non-empty name without '/'");
+  // The name is the default output folder results/<name>: no "..", no separators.
+  const bool name_ok = !spec.name.empty() && spec.name.size() <= 100 && spec.name[0] != '.' &&
+                       spec.name.find_first_not_of(
+                           "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                           "0123456789._-") == std::string::npos;
+  if (!name_ok)
+    root.fail_field("name",
+                    "expected 1 to 100 of the characters A-Z a-z 0-9 . _ -, not starting with "
+                    "'.', got \"" +
+                        spec.name + "\"" + (root.has("name") ? "" : " (from the file name)"));
   const JsonView base = root.at("base");
   base.require_object();
   if (root.has("logs")) {
@@ -122,7 +132,10 @@ Spec load_spec(const std::string& path, bool validate) {
         spec.log_controllers.push_back(c.raw()[i].get<std::string>());
       }
     }
-    spec.log_max_runs = static_cast<std::size_t>(l.integer_or("max_runs", 8));
+    const long max_logged = l.integer_or("max_runs", 8);
+    if (max_logged < 0)
+      l.fail_field("max_runs", "expected an integer >= 0, got " + std::to_string(max_logged));
+    spec.log_max_runs = static_cast<std::size_t>(max_logged);
   }
   if (root.has("claims")) spec.claims = root.choice("claims", {"paper"});
 
@@ -161,8 +174,20 @@ Spec load_spec(const std::string& path, bool validate) {
   }
 
   // Expand the grid, last axis fastest.
+  // Checked product: axis sizes whose product overflows must not wrap to a small count.
   std::size_t total = 1;
-  for (const Axis& a : spec.axes) total *= a.size();
+  for (std::size_t i = 0; i < spec.axes.size(); ++i) {
+    const std::size_t s = spec.axes[i].size();
+    if (s != 0 && total > max_runs / s) {
+      const std::string lim = max_runs == kMaxStudyRuns
+                                  ? " (the limit is 10000000 runs; cdpr study --force lifts it)"
+                                  : "";
+      root.at("axes").fail("the grid of axes 0.." + std::to_string(i) + " has more than " +
+                           std::to_string(max_runs) + " runs (axis " + std::to_string(i) + " has " +
+                           std::to_string(s) + " values)" + lim);
+    }
+    total *= s;
+  }
   spec.runs.reserve(total);
   std::vector<std::size_t> idx(spec.axes.size(), 0);
   for (std::size_t r = 0; r < total; ++r) {

@@ -11,6 +11,7 @@
 
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/input_limits.hpp"
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
@@ -45,6 +46,7 @@ struct Table {
 };
 
 Table read_table(const std::string& path, const std::vector<std::string>& needed) {
+  check_input_file(path, kMaxCsvFileBytes);  // a FIFO or /dev/zero would never end
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the log file");
   Table t;
@@ -80,10 +82,8 @@ Table read_table(const std::string& path, const std::vector<std::string>& needed
     std::vector<double> row(cells.size(), std::numeric_limits<double>::quiet_NaN());
     for (std::size_t c : used) {
       const std::string& cell = cells[c];
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      const bool numeric = !cell.empty() && end != nullptr && *end == '\0';
-      if (!numeric || !std::isfinite(v)) {
+      double v = 0.0;
+      if (!parse_finite_number(cell, v)) {
         // Only the columns the fit reads must be finite; others may hold anything.
         const bool wanted = std::find(needed.begin(), needed.end(), t.header[c]) != needed.end();
         if (wanted)
@@ -252,6 +252,10 @@ IdentificationLog read_identification_log(const std::string& path, int m, bool n
       }
       s.twist << v, w;
       s.accel << a, al;
+      if (!s.twist.allFinite() || !s.accel.allFinite())
+        throw ConfigError(path + ": row " + std::to_string(t.line_of_row[k]) +
+                          ", columns t_s, x_m..qz: the velocity or acceleration derived from the "
+                          "poses is not finite (values too large or times too close)");
       log.dynamics.push_back(s);
     }
   }

@@ -1,23 +1,72 @@
 #include "cdpr/io/json_view.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+
+#include "cdpr/io/input_limits.hpp"
 
 namespace cdpr {
 
+namespace {
+
+// Refuses nesting deeper than kMaxJsonDepth with a non-recursive scan of the bytes (brackets
+// outside strings and comments), before the parser or anything recursive sees the document.
+void check_json_depth(const std::string& path, const std::string& text) {
+  int depth = 0;
+  long line = 1;
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+    } else if (c == '"') {
+      for (++i; i < n && text[i] != '"'; ++i) {
+        if (text[i] == '\\')
+          ++i;
+        else if (text[i] == '\n')
+          ++line;  // invalid JSON; the parser reports it
+      }
+    } else if (c == '/' && i + 1 < n && text[i + 1] == '/') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (c == '/' && i + 1 < n && text[i + 1] == '*') {
+      for (i += 2; i + 1 < n && !(text[i] == '*' && text[i + 1] == '/'); ++i)
+        if (text[i] == '\n') ++line;
+      ++i;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth)
+        throw ConfigError(path + ": line " + std::to_string(line) +
+                          ": arrays and objects nested deeper than " +
+                          std::to_string(kMaxJsonDepth) + " levels (the limit for JSON inputs)");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+}  // namespace
+
 nlohmann::json read_json_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
-    throw ConfigError(path + ": cannot open file (not a regular file)");
-  std::ifstream in(path);
+  check_input_file(path, kMaxJsonFileBytes);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw ConfigError(path + ": cannot read file");
+  check_json_depth(path, text);
   try {
-    return nlohmann::json::parse(in, nullptr, true, /*ignore_comments=*/true);
+    return nlohmann::json::parse(text, nullptr, true, /*ignore_comments=*/true);
   } catch (const nlohmann::json::exception& e) {  // parse errors and number overflow (1e999)
-    throw ConfigError(path + ": invalid JSON: " + e.what());
+    // The library's text carries the line and column ("parse error at line 3, column 5").
+    std::string what = e.what();
+    const std::size_t tag = what.find("] ");
+    if (what.rfind("[json.exception.", 0) == 0 && tag != std::string::npos)
+      what = what.substr(tag + 2);
+    throw ConfigError(path + ": invalid JSON: " + what);
   } catch (const std::exception& e) {
     throw ConfigError(path + ": cannot read file: " + e.what());
   }
@@ -115,6 +164,9 @@ double JsonView::positive(const std::string& key) const {
 long JsonView::integer(const std::string& key) const {
   const JsonView v = at(key);
   if (!v.raw().is_number_integer()) v.fail("expected an integer, got " + describe_json(v.raw()));
+  if (v.raw().is_number_unsigned() &&
+      v.raw().get<std::uint64_t>() > static_cast<std::uint64_t>(LONG_MAX))
+    v.fail("expected an integer <= " + std::to_string(LONG_MAX) + ", got " + v.raw().dump());
   return v.raw().get<long>();
 }
 

@@ -138,7 +138,17 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
     SimOptions& o = sc.sim;
     o.dt_s = sv.number_or("dt_s", o.dt_s);
     o.t_end_s = sv.number_or("t_end_s", o.t_end_s);
+    // Absent means the trajectory's recommended end; a given value must be a duration.
+    if (sv.has("t_end_s") && !(o.t_end_s > 0.0))
+      sv.fail_field("t_end_s",
+                    "expected a positive time (omit it for the trajectory's "
+                    "recommended end), got " +
+                        format_shortest(o.t_end_s));
     o.log_rate_hz = sv.number_or("log_rate_hz", o.log_rate_hz);
+    // 0 means no log; a rate below one row per 1000 s is almost surely a typo.
+    if (sv.has("log_rate_hz") && o.log_rate_hz != 0.0 && !(o.log_rate_hz >= 1e-3))
+      sv.fail_field("log_rate_hz", "expected 0 (no log) or a rate >= 0.001 Hz, got " +
+                                       format_shortest(o.log_rate_hz));
     o.linear_analysis = sv.boolean_or("linear_analysis", false);
     if (sv.has("control")) {
       const JsonView c = sv.at("control");

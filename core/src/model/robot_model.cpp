@@ -72,6 +72,9 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
     bad(source, "tension_N",
         "expected min < max, got min " + num(p.t_min_N) + " and max " + num(p.t_max_N));
   if (!finite3(p.gravity_m_s2)) bad(source, "gravity_m_s2", "expected finite numbers");
+  if (!finite3(p.mass_kg * p.gravity_m_s2))  // derived: the weight enters every wrench
+    bad(source, "platform.mass_kg",
+        "the weight mass x gravity is not finite (mass " + num(p.mass_kg) + " kg)");
 
   a_.resize(3, m_);
   b_.resize(3, m_);

@@ -65,27 +65,38 @@ SimResult simulate(const Scenario& sc) {
   int steps_per_sample = 1;
   // The step counts are checked as doubles before any cast: a float-to-integer conversion
   // out of range is undefined behaviour.
-  constexpr double kMaxStepsPerSample = 1e9, kMaxSteps = 1e10;
+  constexpr double kMaxStepsPerSample = 1e9;
+  const double max_steps = std::min(o.max_steps, kMaxStepsForced);
   if (o.sampled) {
     const double Ts = 1.0 / o.rate_hz;
     const double k = std::ceil(Ts / o.dt_s - 1e-9);
     if (!(k <= kMaxStepsPerSample))
-      throw ConfigError(
-          "simulator: control.rate_hz: the period 1/rate_hz = " + format_shortest(Ts) +
-          " s is more than 1e9 plant steps of dt_s = " + format_shortest(o.dt_s) + " s");
+      throw ConfigError("simulator: control.rate_hz: " + format_shortest(o.rate_hz) +
+                        " Hz: the period 1/rate_hz = " + format_shortest(Ts) +
+                        " s is more than 1e9 plant steps of dt_s = " + format_shortest(o.dt_s) +
+                        " s");
     steps_per_sample = std::max(1, static_cast<int>(k));
     h = Ts / steps_per_sample;
   }
   const double steps = std::ceil(t_end / h - 1e-9);
-  if (!(steps <= kMaxSteps))
-    throw ConfigError("simulator: t_end_s: " + format_shortest(t_end) + " s at a step of " +
-                      format_shortest(h) + " s is " + format_shortest(steps) +
-                      " steps, more than 1e10");
+  if (!(steps <= max_steps))
+    throw ConfigError("simulator: t_end_s: " + format_shortest(t_end) + " s" +
+                      (o.t_end_s >= 0.0 ? std::string()
+                                        : " (the end of the trajectory " + traj.describe() + ")") +
+                      " at a step of " + format_shortest(h) + " s is " + format_shortest(steps) +
+                      " steps, more than " + format_shortest(max_steps) +
+                      (max_steps < kMaxStepsForced ? " (--force allows up to 1e12)" : ""));
   const long n_steps = static_cast<long>(steps);
   // A log interval longer than the run logs the first and the last step only.
   const double every = o.log_rate_hz > 0 ? std::round(1.0 / (o.log_rate_hz * h)) : 0.0;
   const long log_every =
       o.log_rate_hz > 0 ? std::max(1L, static_cast<long>(std::min(every, steps + 1.0))) : 0;
+  constexpr double kMaxLogRows = 1e8;  // the log is kept in memory (~100 bytes a row per cable)
+  if (log_every > 0 && steps / static_cast<double>(log_every) > kMaxLogRows)
+    throw ConfigError("simulator: log_rate_hz: " + format_shortest(o.log_rate_hz) + " Hz over " +
+                      format_shortest(t_end) +
+                      " s is more than 1e8 log rows (lower the rate, or "
+                      "run without a log)");
 
   // gain_scale "auto": the rule of docs/MODEL.md §Stability at this run's rate. Continuous
   // control has no rate limit, so it keeps the configured gains.

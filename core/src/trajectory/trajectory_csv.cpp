@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "cdpr/io/input_limits.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
 
 namespace cdpr {
@@ -175,6 +176,11 @@ class CsvTrajectory final : public Trajectory {
         c[4] = (-30.0 * dy + (14.0 * v1 + 16.0 * v0) * h + (3.0 * a0 - 2.0 * a1) * h * h) /
                (2.0 * h * h * h * h);
         c[5] = (12.0 * dy - 6.0 * (v1 + v0) * h - (a0 - a1) * h * h) / (2.0 * h * h * h * h * h);
+        for (int j = 0; j < kCoeffs && bad_piece_ < 0; ++j)
+          if (!std::isfinite(c[j])) {
+            bad_piece_ = static_cast<long>(i);
+            bad_channel_ = ch;
+          }
       }
     }
     first_ = end_pose(knots, 0);
@@ -225,6 +231,9 @@ class CsvTrajectory final : public Trajectory {
   }
 
   double duration_s() const override { return t_.back(); }
+  /// The first piece whose polynomial overflowed (huge finite samples), or -1; its channel.
+  long bad_piece() const { return bad_piece_; }
+  int bad_channel() const { return bad_channel_; }
   std::string describe() const override { return desc_; }
 
  private:
@@ -241,6 +250,8 @@ class CsvTrajectory final : public Trajectory {
   std::vector<double> coef_;  // [piece][channel][power], (n - 1) * 7 * 6
   Pose first_, last_;
   std::string desc_;
+  long bad_piece_ = -1;
+  int bad_channel_ = 0;
 };
 
 [[noreturn]] void csv_fail(const std::string& path, const std::string& msg) {
@@ -252,6 +263,7 @@ class CsvTrajectory final : public Trajectory {
 std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double smoothing_s3) {
   if (!(std::isfinite(smoothing_s3) && smoothing_s3 >= 0.0))
     csv_fail(path, "smoothing_s3: expected a finite number >= 0, got " + fmt(smoothing_s3));
+  check_input_file(path, kMaxCsvFileBytes);  // a FIFO or /dev/zero would never end
   std::ifstream in(path);
   if (!in) csv_fail(path, "cannot open file");
 
@@ -312,6 +324,7 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
 
   // --- data rows ----------------------------------------------------------------------------
   std::array<std::vector<double>, kNumNames> data;
+  std::vector<long> row_of;  // file row of each sample, for errors found later
   while (std::getline(in, line)) {
     ++row;
     const std::string s = trim(line);
@@ -326,15 +339,18 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
       const std::string& f = fields[static_cast<std::size_t>(col[k])];
       const char* b = f.data();
       const char* e = f.data() + f.size();
-      if (b != e && *b == '+') ++b;  // from_chars does not take a leading '+'
+      // from_chars takes no leading '+'; skip one, but "+-0.05" is no number.
+      const bool plus = b != e && *b == '+';
+      if (plus) ++b;
       double v = 0.0;
       const auto r = std::from_chars(b, e, v);
-      if (f.empty() || r.ec != std::errc() || r.ptr != e)
+      if (f.empty() || (plus && b != e && *b == '-') || r.ec != std::errc() || r.ptr != e)
         csv_fail(path, where + kNames[k] + ": expected a number, got \"" + f + "\"");
       if (!std::isfinite(v))
         csv_fail(path, where + kNames[k] + ": expected a finite number, got " + f);
       data[k].push_back(v);
     }
+    row_of.push_back(row);
     const std::vector<double>& t = data[0];
     const std::size_t i = t.size() - 1;
     if (i > 0 && !(t[i] > t[i - 1]))
@@ -428,7 +444,18 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
     desc += std::string(has_vel ? "velocity given, " : "") +
             (has_acc ? "acceleration given, " : "") +
             "smoothing spline lambda = " + fmt(smoothing_s3) + " s^3)";
-  return std::make_unique<CsvTrajectory>(t, knots, desc);
+  auto traj = std::make_unique<CsvTrajectory>(t, knots, desc);
+  if (traj->bad_piece() >= 0) {
+    // Finite samples so large that the interpolant overflows: name the rows it came from.
+    const auto i = static_cast<std::size_t>(traj->bad_piece());
+    static constexpr std::array<const char*, kChannels> kChannelNames = {"x",  "y",  "z", "qw",
+                                                                         "qx", "qy", "qz"};
+    csv_fail(path, "rows " + std::to_string(row_of[i]) + " and " + std::to_string(row_of[i + 1]) +
+                       ": " + kChannelNames[static_cast<std::size_t>(traj->bad_channel())] +
+                       ": the interpolating polynomial between t = " + fmt(t[i]) + " and " +
+                       fmt(t[i + 1]) + " s is not finite (values or rates too large)");
+  }
+  return traj;
 }
 
 }  // namespace cdpr

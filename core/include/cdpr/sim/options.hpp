@@ -20,6 +20,11 @@ struct PlantOptions {
 /// second of motion leave the range where double time stamps stay exact to the step.
 inline constexpr double kMinControlPeriod_s = 1e-7;
 
+/// The most RK4 steps of a run unless explicitly allowed (`cdpr simulate --force`,
+/// `cdpr study --force` raise SimOptions::max_steps to kMaxStepsForced).
+inline constexpr double kMaxStepsDefault = 1e9;
+inline constexpr double kMaxStepsForced = 1e12;
+
 struct SimOptions {
   double dt_s = 5e-5;             ///< RK4 step (continuous control); upper bound when sampled
   double t_end_s = -1;            ///< < 0: the trajectory's recommended end (helix: T + 0.5 s)
@@ -35,8 +40,9 @@ struct SimOptions {
   Vec3 offset_rotation_rad = Vec3::Zero();
   double diverge_position_m = 0.05;  ///< a position error above this stops the run
   double diverge_rotation_rad = 0.5;
-  double log_rate_hz = 1000.0;  ///< <= 0: no log rows
-  bool progress = false;        ///< progress on stderr
+  double log_rate_hz = 1000.0;          ///< <= 0: no log rows
+  bool progress = false;                ///< progress on stderr
+  double max_steps = kMaxStepsDefault;  ///< a longer run is a ConfigError before it starts
   /// Also compute the linearised spectral radius of the sampled loop at this rate and gains
   /// (cdpr/sim/stability.hpp) into SimResult::spectral_radius: a study over gain scale x rate
   /// then maps the linear verdict beside the simulated class.

@@ -5,7 +5,8 @@
 //
 // Spec schema (studies/*.json):
 // {
-//   "name": "paper",                       // output folder results/<name>/ by default
+//   "name": "paper",                       // output folder results/<name>/ by default;
+//                                          // 1..100 of [A-Za-z0-9._-], not starting with '.'
 //   "description": "...",
 //   "base": { scenario, see core/include/cdpr/scenario.hpp; paths relative to the spec },
 //   "axes": [                              // crossed as a grid, in this order (last fastest)
@@ -18,6 +19,7 @@
 //   "logs": {"controllers": ["integrated"], "max_runs": 8},   // time-series CSVs to keep
 //   "claims": "paper"                       // optional: the paper's claims table
 // }
+// A grid of more than kMaxStudyRuns (1e7) runs is refused unless `cdpr study --force`.
 // A value may be the string "delete" under {"delete": true} to remove a field (e.g. switch
 // simulator.control.mode back to continuous).
 #pragma once

@@ -19,7 +19,7 @@
 //             "disturbance": {"type": "none" | "constant" | "sine" | "step" | "random",
 //                             "amplitude": number or [6], "frequency_hz": 1, "start_s": 0,
 //                             "bandwidth_hz": 5, "seed": 1}},
-//   "simulator": {"dt_s": 5e-5, "t_end_s": (trajectory end + 0.5 s),
+//   "simulator": {"dt_s": 5e-5, "t_end_s": (trajectory end + 0.5 s),  // if given, > 0
 //                 "control": {"mode": "continuous" | "sampled",
 //                             "rate_hz": 1000 | "continuous",  // a rate alone: sampled
 //                             "delay_samples": 0,              // measurement delay (samples)
@@ -27,7 +27,7 @@
 //                             "noise_rotation_rad": 0, "encoder_resolution_m": 0, "seed": 1},
 //                 "initial_offset": {"position_m": [0, 0, 0], "rotation_rad": [0, 0, 0]},
 //                 "divergence": {"position_m": 0.05, "rotation_rad": 0.5},
-//                 "log_rate_hz": 1000,
+//                 "log_rate_hz": 1000,              // 0: no log; else >= 0.001
 //                 "linear_analysis": false}   // also the linearised spectral radius
 // }
 #pragma once

@@ -12,7 +12,7 @@ void check_input_file(const std::string& path, std::uintmax_t max_bytes) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
-  if (ec || !fs::exists(st)) throw ConfigError(path + ": cannot open file (no such file)");
+  if (ec || !fs::exists(st)) return;  // the caller's open reports it in its own words
   if (!fs::is_regular_file(st))
     throw ConfigError(path +
                       ": cannot open file (not a regular file: a folder, FIFO or device is not "

@@ -17,8 +17,9 @@ constexpr int kMaxJsonDepth = 64;
 /// about 4 GiB, so the CSV limit is larger than the JSON one.
 constexpr std::uintmax_t kMaxCsvFileBytes = 8ull << 30;  // 8 GiB
 
-/// Throws ConfigError "PATH: ..." unless PATH is an existing regular file (not a FIFO, device
-/// or folder, which could block or never end) of at most `max_bytes`.
+/// Throws ConfigError "PATH: ..." if PATH exists but is no regular file (a FIFO, device or
+/// folder could block or never end) or is larger than `max_bytes`. A missing PATH is left to
+/// the caller's open.
 void check_input_file(const std::string& path, std::uintmax_t max_bytes);
 
 /// Strict number text: the whole token (no blanks, no second sign, no hex), finite. A leading

@@ -5,7 +5,8 @@
 //
 // Spec schema (studies/*.json):
 // {
-//   "name": "paper",                       // output folder results/<name>/ by default
+//   "name": "paper",                       // output folder results/<name>/ by default;
+//                                          // 1..100 of [A-Za-z0-9._-], not starting with '.'
 //   "description": "...",
 //   "base": { scenario, see core/include/cdpr/scenario.hpp; paths relative to the spec },
 //   "axes": [                              // crossed as a grid, in this order (last fastest)
@@ -18,6 +19,7 @@
 //   "logs": {"controllers": ["integrated"], "max_runs": 8},   // time-series CSVs to keep
 //   "claims": "paper"                       // optional: the paper's claims table
 // }
+// A grid of more than kMaxStudyRuns (1e7) runs is refused unless `cdpr study --force`.
 // A value may be the string "delete" under {"delete": true} to remove a field (e.g. switch
 // simulator.control.mode back to continuous).
 #pragma once
@@ -53,13 +55,17 @@ struct Spec {
   std::vector<std::string> log_controllers;
   std::size_t log_max_runs = 8;
   std::string claims;
+  bool force = false;  ///< runs may take more than 1e9 steps (`cdpr study --force`)
 };
 
 /// Parses and expands a spec, and validates every run's scenario before anything runs.
 /// Throws ConfigError naming the spec file and the field.
 /// validate = false skips the per-run scenario check (the costly part, ~1 ms a run): MPI
 /// workers use it, since rank 0 has checked every run before handing any out.
-Spec load_spec(const std::string& path, bool validate = true);
+/// A study of more than max_runs runs is refused (default kMaxStudyRuns; `cdpr study --force`
+/// lifts it).
+constexpr std::size_t kMaxStudyRuns = 10000000;
+Spec load_spec(const std::string& path, bool validate = true, std::size_t max_runs = kMaxStudyRuns);
 
 struct RunnerOptions {
   std::string out_dir;  ///< default results/<name>

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Quick-start command 2: set up, build, run the whole test suite, then install into
+# Quick-start command 2: set up, build, run the whole test suite (and, with clang, a 20 s fuzz
+# smoke run of each input reader), then install into
 # build/install and build and run examples/custom_controller against that prefix (an external
 # program that finds the package with find_package(cdpr) and registers its own controller).
 set -euo pipefail
@@ -8,6 +9,14 @@ BUILD="${CDPR_BUILD_DIR:-$ROOT/build}"
 "$ROOT/scripts/setup.sh"
 cd "$BUILD"
 ctest --output-on-failure -j"$(nproc)"
+
+# Fuzz smoke: each input reader's libFuzzer harness for 20 s, two at a time (scripts/fuzz.sh;
+# clang's build in build-fuzz/ next to the build directory). Needs clang.
+if command -v clang++ >/dev/null 2>&1; then
+  CDPR_FUZZ_BUILD_DIR="${CDPR_FUZZ_BUILD_DIR:-$BUILD-fuzz}" JOBS=2 "$ROOT/scripts/fuzz.sh" 20
+else
+  echo "test.sh: clang++ not found, SKIPPING the fuzz smoke run (scripts/fuzz.sh; apt-get install clang)" >&2
+fi
 
 echo "test.sh: installing into $BUILD/install and building examples/custom_controller" >&2
 PREFIX="$BUILD/install"

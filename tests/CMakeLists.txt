@@ -1,3 +1,18 @@
+# The sanitizer build: the runtime options of every test (and of the programs the tests start),
+# set in CTest's environment. Reports go to files in sanitizer-reports/ of the build (as well as
+# failing the process), so scripts/sanitize.sh can check that there were none even where a test
+# expects a child process to fail.
+if(CDPR_SANITIZE)
+  set(reports ${CMAKE_BINARY_DIR}/sanitizer-reports/report)
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/sanitizer_env.cmake CONTENT "\
+file(MAKE_DIRECTORY \"${CMAKE_BINARY_DIR}/sanitizer-reports\")
+set(ENV{ASAN_OPTIONS} \"halt_on_error=1:detect_leaks=1:check_initialization_order=1:log_path=${reports}\")
+set(ENV{UBSAN_OPTIONS} \"halt_on_error=1:print_stacktrace=1:log_path=${reports}\")
+set(ENV{LSAN_OPTIONS} \"suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitizer/lsan.supp:print_suppressions=0\")
+")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/sanitizer_env.cmake)
+endif()
+
 # One test executable per file tests/test_*.cpp; each is registered with CTest through
 # gtest_discover_tests so that `ctest` reports every case.
 include(GoogleTest)
@@ -26,3 +41,6 @@ endforeach()
 
 # Every result figure README.md quotes, against the committed files in results/ (no build needed).
 add_test(NAME readme COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_numbers.py)
+
+# The fuzz targets' replay test (and with CDPR_FUZZ the libFuzzer harnesses).
+add_subdirectory(fuzz)

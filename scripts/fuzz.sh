@@ -39,7 +39,7 @@ cmake --build "$BUILD" -j"$(nproc)" --target "${NAMES[@]/#/fuzz_}" >"$BUILD/buil
 echo "fuzz.sh: build $(($(date +%s) - t0)) s" >&2
 
 run_one() {
-  local name=$1 found="$BUILD/findings/$1" corpus="$BUILD/corpus/$1" dict=()
+  local name=$1 found="$BUILD/findings/$1" corpus="$BUILD/corpus/$1" dict=() rc=0
   mkdir -p "$found" "$corpus"
   [ -f "$ROOT/tests/fuzz/dict/$name.dict" ] && dict=(-dict="$ROOT/tests/fuzz/dict/$name.dict")
   # One OpenMP thread: JOBS harnesses share the cores. Sanitizer reports abort the input.
@@ -47,8 +47,7 @@ run_one() {
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     "$BUILD/tests/fuzz/fuzz_$name" -max_total_time="$SECONDS_EACH" -timeout=10 \
     -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 -artifact_prefix="$found/" \
-    "${dict[@]}" "$corpus" "$ROOT/tests/fuzz/corpus/$name" >"$BUILD/fuzz_$name.log" 2>&1
-  local rc=$?
+    "${dict[@]}" "$corpus" "$ROOT/tests/fuzz/corpus/$name" >"$BUILD/fuzz_$name.log" 2>&1 || rc=$?
   local execs
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$BUILD/fuzz_$name.log" | grep -o '[0-9]*$' || true)
   if [ $rc -eq 0 ]; then
@@ -62,15 +61,18 @@ run_one() {
 
 t1=$(date +%s)
 fail=0
-pids=()
+running=0
 for name in "${NAMES[@]}"; do
-  run_one "$name" &
-  pids+=($!)
-  if ((${#pids[@]} >= JOBS)); then
-    wait "${pids[0]}" || fail=1
-    pids=("${pids[@]:1}")
+  if ((running >= JOBS)); then
+    wait -n || fail=1
+    running=$((running - 1))
   fi
+  run_one "$name" &
+  running=$((running + 1))
 done
-for p in "${pids[@]}"; do wait "$p" || fail=1; done
+while ((running > 0)); do
+  wait -n || fail=1
+  running=$((running - 1))
+done
 echo "fuzz.sh: fuzzing $(($(date +%s) - t1)) s, ${#NAMES[@]} harnesses x ${SECONDS_EACH} s, $JOBS at a time" >&2
 ((fail == 0)) || { echo "fuzz.sh: findings; see above" >&2; exit 1; }

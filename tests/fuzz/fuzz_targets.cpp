@@ -105,7 +105,8 @@ double grid_size(const nlohmann::json& j) {
 }  // namespace
 
 const std::string& work_dir() {
-  static const std::string dir = [] {
+  // Never destroyed: the exit handler below runs after the static destructors.
+  static const std::string& dir = *new std::string([] {
     std::string tmpl = (fs::temp_directory_path() / "cdpr-fuzz-XXXXXX").string();
     if (mkdtemp(tmpl.data()) == nullptr) finding("setup", "mkdtemp failed");
     const fs::path d(tmpl), src(CDPR_SOURCE_DIR);
@@ -120,7 +121,7 @@ const std::string& work_dir() {
       fs::remove_all(work_dir(), ec);
     });
     return tmpl;
-  }();
+  }());
   return dir;
 }
 

@@ -47,9 +47,13 @@ TEST_P(FuzzReplay, SeedCorpus) {
   EXPECT_GE(replay(GetParam(), inputs("corpus", GetParam().name)), 3);
 }
 
-TEST_P(FuzzReplay, Regressions) { replay(GetParam(), inputs("regressions", GetParam().name)); }
+TEST_P(FuzzReplay, Regressions) {
+  const auto files = inputs("regressions", GetParam().name);
+  if (files.empty()) GTEST_SKIP() << "no saved findings for this reader";
+  replay(GetParam(), files);
+}
 
 INSTANTIATE_TEST_SUITE_P(Readers, FuzzReplay, ::testing::ValuesIn(cdpr::fuzz::targets()),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& tp) { return std::string(tp.param.name); });
 
 }  // namespace

@@ -181,6 +181,13 @@ class CsvTrajectory final : public Trajectory {
     last_ = end_pose(knots, n - 1);
   }
 
+  /// False when finite samples overflowed the pieces (a coordinate of 1e308, a step of 1e-70 s).
+  bool finite() const {
+    return std::all_of(coef_.begin(), coef_.end(), [](double c) { return std::isfinite(c); }) &&
+           first_.p_world.allFinite() && first_.R_world_platform.allFinite() &&
+           last_.p_world.allFinite() && last_.R_world_platform.allFinite();
+  }
+
   void evaluate(double t_s, Reference& out) const override {
     if (!(t_s >= t_.front()) || t_s > t_.back()) {  // outside (or NaN): hold the end at rest
       out.pose = (t_s > t_.back()) ? last_ : first_;
@@ -428,7 +435,9 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
     desc += std::string(has_vel ? "velocity given, " : "") +
             (has_acc ? "acceleration given, " : "") +
             "smoothing spline lambda = " + fmt(smoothing_s3) + " s^3)";
-  return std::make_unique<CsvTrajectory>(t, knots, desc);
+  auto traj = std::make_unique<CsvTrajectory>(t, knots, desc);
+  if (!traj->finite()) csv_fail(path, "the samples are too large: the interpolation overflows");
+  return traj;
 }
 
 }  // namespace cdpr

@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(CDPR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CDPR_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CDPR_BUILD_TESTS "Build the unit tests" ON)
+option(CDPR_FUZZ "Build the libFuzzer harnesses of tests/fuzz/ (clang; see scripts/fuzz.sh)" OFF)
 option(CDPR_INSTALL "Generate the install rules (headers, libraries, cdpr, package config)" ON)
 # Off by default: the committed results must come out of a build that any x86-64 machine makes
 # the same way. -march=native changes the instruction selection (FMA contraction), hence the
@@ -48,6 +49,21 @@ if(CDPR_SANITIZE)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
+if(CDPR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CDPR_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(CDPR_SANITIZE)
+    message(FATAL_ERROR "CDPR_FUZZ already builds with ASan and UBSan; leave CDPR_SANITIZE off")
+  endif()
+  # Coverage instrumentation and the sanitizers everywhere; the harnesses add -fsanitize=fuzzer
+  # (libFuzzer's main). -O1 with assertions on (Eigen's index checks are findings too).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -O1 -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)  # as for CDPR_SANITIZE
+endif()
+
 include(GNUInstallDirs)
 add_subdirectory(core)
 add_subdirectory(studies)
@@ -58,6 +74,9 @@ if(CDPR_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(CDPR_FUZZ AND NOT CDPR_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(CDPR_BUILD_BENCH)
   find_package(benchmark REQUIRED)

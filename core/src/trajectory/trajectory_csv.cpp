@@ -187,6 +187,13 @@ class CsvTrajectory final : public Trajectory {
     last_ = end_pose(knots, n - 1);
   }
 
+  /// False when finite samples overflowed the pieces (a coordinate of 1e308, a step of 1e-70 s).
+  bool finite() const {
+    return std::all_of(coef_.begin(), coef_.end(), [](double c) { return std::isfinite(c); }) &&
+           first_.p_world.allFinite() && first_.R_world_platform.allFinite() &&
+           last_.p_world.allFinite() && last_.R_world_platform.allFinite();
+  }
+
   void evaluate(double t_s, Reference& out) const override {
     if (!(t_s >= t_.front()) || t_s > t_.back()) {  // outside (or NaN): hold the end at rest
       out.pose = (t_s > t_.back()) ? last_ : first_;
@@ -455,6 +462,8 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
                        ": the interpolating polynomial between t = " + fmt(t[i]) + " and " +
                        fmt(t[i + 1]) + " s is not finite (values or rates too large)");
   }
+  // A backstop for anything else that overflows (the end poses, a step that underflows to 0).
+  if (!traj->finite()) csv_fail(path, "the samples are too large: the interpolation overflows");
   return traj;
 }
 

@@ -8,12 +8,18 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "fuzz_targets.hpp"
 
 namespace fs = std::filesystem;
+
+namespace cdpr::fuzz {
+// gtest prints a parameter in the test's listing; the reader's name instead of its bytes.
+void PrintTo(const TargetInfo& t, std::ostream* os) { *os << t.name; }
+}  // namespace cdpr::fuzz
 
 namespace {
 

@@ -17,17 +17,9 @@ using cdpr::test::run_cdpr;
 
 const std::string kRobot = std::string(CDPR_SOURCE_DIR) + "/studies/robots/kntu_cdrpm.json";
 
-class CliTest : public ::testing::Test {
+class CliTest : public cdpr::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cdpr_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  CliTest() : TempDirTest("cdpr_cli_") {}
 };
 
 // One line on stderr that names `needle` twice at most: the message, not a help text.

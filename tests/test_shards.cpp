@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include "cli_util.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -41,20 +43,16 @@ const char* kTables[] = {"runs.csv",       "norms.csv",     "norms.json",
                          "norms.md",       "REPORT.md",     "ratio_integrated_to_idc.csv",
                          "logs/run_3.csv", "logs/run_4.csv"};
 
-class ShardTest : public ::testing::Test {
+class ShardTest : public cdpr::test::TempDirTest {
  protected:
+  ShardTest() : TempDirTest("cdpr_shards_") {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cdpr_shards_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     spec_ = write_spec(R"([
       {"path": "controller.type", "values": ["idc", "integrated"]},
       {"path": "trajectory.duration_s", "values": [0.2, 0.25, 0.3]}])",
                        "small");
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // 6 short runs (2 controllers x 3 durations), two of them logged.
   fs::path write_spec(const std::string& axes, const std::string& name) {
@@ -106,7 +104,7 @@ class ShardTest : public ::testing::Test {
     EXPECT_FALSE(fs::exists(dir_ / "merged" / "runs.csv")) << dirs;
   }
 
-  fs::path dir_, spec_;
+  fs::path spec_;
 };
 
 TEST_F(ShardTest, ThreeShardsAndAMergeGiveTheSingleProcessTables) {

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 
+#include "cli_util.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -31,16 +33,9 @@ Cli cdpr(const std::string& args, const fs::path& dir) {
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read(err)};
 }
 
-class StudyTest : public ::testing::Test {
+class StudyTest : public cdpr::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cdpr_study_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  StudyTest() : TempDirTest("cdpr_study_") {}
 
   // A small, fast study: 2 controllers x 3 durations of a short helix, one sampled run that
   // diverges at the paper's gains.
@@ -57,7 +52,6 @@ class StudyTest : public ::testing::Test {
       "logs": {"controllers": ["integrated"], "max_runs": 2}})";
     return p;
   }
-  fs::path dir_;
 };
 
 const char* kAxes = R"([

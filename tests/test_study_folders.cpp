@@ -62,16 +62,9 @@ struct Result {
   std::string err;
 };
 
-class StudyFoldersTest : public ::testing::Test {
+class StudyFoldersTest : public cdpr::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cdpr_folders_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  StudyFoldersTest() : TempDirTest("cdpr_folders_") {}
 
   // 2 controllers x `n` durations of a short helix (ids: the idc runs first); the first two
   // integrated runs (ids n, n + 1) keep a log of about 200 kB each.
@@ -119,8 +112,6 @@ class StudyFoldersTest : public ::testing::Test {
       EXPECT_EQ(x, y) << f;
     }
   }
-
-  fs::path dir_;
 };
 
 TEST_F(StudyFoldersTest, ASecondProcessIsRefusedWhileTheFirstHoldsTheFolder) {

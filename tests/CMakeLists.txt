@@ -6,10 +6,15 @@ if(CDPR_SANITIZE)
   set(reports ${CMAKE_BINARY_DIR}/sanitizer-reports/report)
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/sanitizer_env.cmake CONTENT "\
 file(MAKE_DIRECTORY \"${CMAKE_BINARY_DIR}/sanitizer-reports\")
-set(ENV{ASAN_OPTIONS} \"halt_on_error=1:detect_leaks=1:check_initialization_order=1:log_path=${reports}\")
+set(ENV{ASAN_OPTIONS} \"halt_on_error=1:detect_leaks=1:check_initialization_order=1:fast_unwind_on_malloc=0:log_path=${reports}\")
 set(ENV{UBSAN_OPTIONS} \"halt_on_error=1:print_stacktrace=1:log_path=${reports}\")
 set(ENV{LSAN_OPTIONS} \"suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitizer/lsan.supp:print_suppressions=0\")
+set(ENV{OMPI_MCA_mca_base_component_disable_dlclose} 1)
 ")
+  # OpenMPI is built without frame pointers and unloads its plugins (mca_*.so) before
+  # LeakSanitizer runs at exit: with the fast unwinder its leaks have one-frame, unsymbolised
+  # stacks that no module suppression matches. The slow unwinder (fast_unwind_on_malloc=0) and
+  # plugins kept loaded give full stacks through libmpi, so tests/sanitizer/lsan.supp applies.
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/sanitizer_env.cmake)
 endif()
 

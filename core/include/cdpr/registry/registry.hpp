@@ -69,8 +69,11 @@ class Registry {
   std::vector<const Entry*> entries() const {
     std::vector<const Entry*> out;
     for (const auto& kv : entries_) out.push_back(&kv.second);
-    std::stable_sort(out.begin(), out.end(),
-                     [](const Entry* a, const Entry* b) { return a->rank < b->rank; });
+    // entries_ is ordered by name; (rank, name) is a total order, so std::sort gives the same
+    // listing as a stable sort by rank without std::stable_sort's temporary buffer.
+    std::sort(out.begin(), out.end(), [](const Entry* a, const Entry* b) {
+      return a->rank != b->rank ? a->rank < b->rank : a->name < b->name;
+    });
     return out;
   }
   std::vector<std::string> names() const {

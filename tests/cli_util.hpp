@@ -35,6 +35,21 @@ inline CliResult run_cdpr(const std::string& args, const std::filesystem::path& 
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read_file(out), read_file(err)};
 }
 
+/// Writes, to `path`, the small study the study, shard and study-folder tests share: short
+/// helix runs on the KNTU robot over the JSON array `axes`, the first two integrated runs logged
+/// (about 200 kB each).
+inline void write_small_study(const std::filesystem::path& path, const std::string& axes) {
+  std::ofstream(path) << R"({"name": "small",
+      "base": {"robot": ")"
+                      << CDPR_SOURCE_DIR << R"(/studies/robots/kntu_cdrpm.json",
+               "trajectory": {"type": "helix", "duration_s": 0.3, "radius_m": 0.05},
+               "plant": {"cable_model": "inertial"},
+               "simulator": {"dt_s": 5e-5, "t_end_s": 0.35}},
+      "axes": )" << axes
+                      << R"(,
+      "logs": {"controllers": ["integrated"], "max_runs": 2}})";
+}
+
 /// A fixture with a fresh folder per test, `<temp>/<prefix><test name>`, removed afterwards.
 class TempDirTest : public ::testing::Test {
  protected:

@@ -57,15 +57,7 @@ class ShardTest : public cdpr::test::TempDirTest {
   // 6 short runs (2 controllers x 3 durations), two of them logged.
   fs::path write_spec(const std::string& axes, const std::string& name) {
     const fs::path p = dir_ / (name + ".json");
-    std::ofstream(p) << R"({"name": "small",
-      "base": {"robot": ")"
-                     << CDPR_SOURCE_DIR << R"(/studies/robots/kntu_cdrpm.json",
-               "trajectory": {"type": "helix", "duration_s": 0.3, "radius_m": 0.05},
-               "plant": {"cable_model": "inertial"},
-               "simulator": {"dt_s": 5e-5, "t_end_s": 0.35}},
-      "axes": )" << axes
-                     << R"(,
-      "logs": {"controllers": ["integrated"], "max_runs": 2}})";
+    cdpr::test::write_small_study(p, axes);
     return p;
   }
 

@@ -72,16 +72,10 @@ class StudyFoldersTest : public cdpr::test::TempDirTest {
     std::string durations;
     for (int k = 0; k < n; ++k) durations += (k ? ", " : "") + std::to_string(0.2 + 0.005 * k);
     const fs::path p = dir_ / "small.json";
-    std::ofstream(p) << R"({"name": "small",
-      "base": {"robot": ")"
-                     << CDPR_SOURCE_DIR << R"(/studies/robots/kntu_cdrpm.json",
-               "trajectory": {"type": "helix", "duration_s": 0.3, "radius_m": 0.05},
-               "plant": {"cable_model": "inertial"},
-               "simulator": {"dt_s": 5e-5, "t_end_s": 0.35}},
-      "axes": [{"path": "controller.type", "values": ["idc", "integrated"]},
-               {"path": "trajectory.duration_s", "values": [)"
-                     << durations << R"(]}],
-      "logs": {"controllers": ["integrated"], "max_runs": 2}})";
+    cdpr::test::write_small_study(p,
+                                  R"([{"path": "controller.type", "values": ["idc", "integrated"]},
+        {"path": "trajectory.duration_s", "values": [)" +
+                                      durations + "]}]");
     return p;
   }
 

@@ -100,6 +100,17 @@ void sum_weighted_outer(const MatM6& J, const VecM& L, double c, double out[21])
   }
 }
 
+// w += Gamma^T f = [f; E x f]: a force f applied at the platform point E (world axes).
+inline void add_point_force(double Ex, double Ey, double Ez, double fx, double fy, double fz,
+                            double w[6]) {
+  w[0] += fx;
+  w[1] += fy;
+  w[2] += fz;
+  w[3] += Ey * fz - Ez * fy;
+  w[4] += Ez * fx - Ex * fz;
+  w[5] += Ex * fy - Ey * fx;
+}
+
 // The inertia terms of every cable, added to d.M and d.H (the model above). With
 // M_c = rho L (s s^T + P/3) = w (I + 2 s s^T), w = rho L / 3, and Gamma^T s = j (row i of J):
 //   Gamma^T M_c Gamma = w (Gamma^T Gamma + 2 j j^T),
@@ -118,7 +129,7 @@ void add_cable_inertia(double rho, const Vec6& twist, DynamicsData& d) {
   double qxx = 0.0, qyy = 0.0, qzz = 0.0, qxy = 0.0, qxz = 0.0, qyz = 0.0;  // Q
   double jj[21];  // sum 2 w j j^T, lower triangle by columns
   sum_weighted_outer(k.J, k.L, 2.0 * rho3, jj);
-  double fx = 0.0, fy = 0.0, fz = 0.0, nx = 0.0, ny = 0.0, nz = 0.0;  // sum Gamma^T f_v
+  double fv[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};  // sum Gamma^T f_v
   const double* E = k.E.data();
   const double* S = k.s.data();
   for (int i = 0; i < n; ++i) {
@@ -151,12 +162,7 @@ void add_cable_inertia(double rho, const Vec6& twist, DynamicsData& d) {
     const double fvx = wi * ux + as * sx + ap * px;
     const double fvy = wi * uy + as * sy + ap * py;
     const double fvz = wi * uz + as * sz + ap * pz;
-    fx += fvx;
-    fy += fvy;
-    fz += fvz;
-    nx += Ey * fvz - Ez * fvy;
-    ny += Ez * fvx - Ex * fvz;
-    nz += Ex * fvy - Ey * fvx;
+    add_point_force(Ex, Ey, Ez, fvx, fvy, fvz, fv);
   }
   Mat6& M = d.M;
   int idx = 0;
@@ -192,12 +198,7 @@ void add_cable_inertia(double rho, const Vec6& twist, DynamicsData& d) {
   M(5, 3) -= qxz;
   M(4, 5) -= qyz;
   M(5, 4) -= qyz;
-  d.H[0] += fx;
-  d.H[1] += fy;
-  d.H[2] += fz;
-  d.H[3] += nx;
-  d.H[4] += ny;
-  d.H[5] += nz;
+  for (int r = 0; r < 6; ++r) d.H[r] += fv[r];
 }
 
 // The weight of every cable, added to d.G: all of the axial weight and half of the transverse
@@ -207,26 +208,16 @@ void add_cable_weight(double rho, const Vec3& g, DynamicsData& d) {
   const int n = static_cast<int>(k.L.size());
   const double* E = k.E.data();
   const double* S = k.s.data();
-  double fx = 0.0, fy = 0.0, fz = 0.0, nx = 0.0, ny = 0.0, nz = 0.0;
+  double fw[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};  // sum Gamma^T f_w
   for (int i = 0; i < n; ++i) {
     const double Ex = E[3 * i], Ey = E[3 * i + 1], Ez = E[3 * i + 2];
     const double sx = S[3 * i], sy = S[3 * i + 1], sz = S[3 * i + 2];
     const double h = 0.5 * rho * k.L[i];
     const double gs = h * (g.x() * sx + g.y() * sy + g.z() * sz);
     const double fwx = h * g.x() + gs * sx, fwy = h * g.y() + gs * sy, fwz = h * g.z() + gs * sz;
-    fx += fwx;
-    fy += fwy;
-    fz += fwz;
-    nx += Ey * fwz - Ez * fwy;
-    ny += Ez * fwx - Ex * fwz;
-    nz += Ex * fwy - Ey * fwx;
+    add_point_force(Ex, Ey, Ez, fwx, fwy, fwz, fw);
   }
-  d.G[0] -= fx;
-  d.G[1] -= fy;
-  d.G[2] -= fz;
-  d.G[3] -= nx;
-  d.G[4] -= ny;
-  d.G[5] -= nz;
+  for (int r = 0; r < 6; ++r) d.G[r] -= fw[r];
 }
 
 // x = M^-1 b for a symmetric positive definite 6 x 6 M, by M = L D L^T with a unit lower L:

@@ -35,11 +35,12 @@ inline CliResult run_cdpr(const std::string& args, const std::filesystem::path& 
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read_file(out), read_file(err)};
 }
 
-/// Writes, to `path`, the small study the study, shard and study-folder tests share: short
+/// Writes, to `path`, the small study `name` the study, shard and study-folder tests share: short
 /// helix runs on the KNTU robot over the JSON array `axes`, the first two integrated runs logged
 /// (about 200 kB each).
-inline void write_small_study(const std::filesystem::path& path, const std::string& axes) {
-  std::ofstream(path) << R"({"name": "small",
+inline void write_small_study(const std::filesystem::path& path, const std::string& axes,
+                              const std::string& name = "small") {
+  std::ofstream(path) << R"({"name": ")" << name << R"(",
       "base": {"robot": ")"
                       << CDPR_SOURCE_DIR << R"(/studies/robots/kntu_cdrpm.json",
                "trajectory": {"type": "helix", "duration_s": 0.3, "radius_m": 0.05},

@@ -41,15 +41,7 @@ class StudyTest : public cdpr::test::TempDirTest {
   // diverges at the paper's gains.
   fs::path write_spec(const std::string& axes, const std::string& name = "small") {
     const fs::path p = dir_ / (name + ".json");
-    std::ofstream(p) << R"({"name": ")" << name << R"(",
-      "base": {"robot": ")"
-                     << CDPR_SOURCE_DIR << R"(/studies/robots/kntu_cdrpm.json",
-               "trajectory": {"type": "helix", "duration_s": 0.3, "radius_m": 0.05},
-               "plant": {"cable_model": "inertial"},
-               "simulator": {"dt_s": 5e-5, "t_end_s": 0.35}},
-      "axes": )" << axes
-                     << R"(,
-      "logs": {"controllers": ["integrated"], "max_runs": 2}})";
+    cdpr::test::write_small_study(p, axes, name);
     return p;
   }
 };

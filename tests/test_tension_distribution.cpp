@@ -70,7 +70,11 @@ TEST(TensionDistribution, SuccessMeansWrenchAndBoundsHold) {
       ASSERT_EQ(t.size(), 8);
       ASSERT_TRUE(finite(t)) << mth;
       const double res = (c.W * t - c.F).norm();
-      EXPECT_NEAR(r.residual_N, res, 1e-12);
+      // Two evaluations of W t - F in different orders differ by at most 2 gamma_9 (|W| |t| +
+      // |F|) per component (Higham, "Accuracy and Stability of Numerical Algorithms", §3.1),
+      // gamma_9 ~ 9 u; 32 u leaves a margin.
+      const double round = 32.0 * 0x1p-53 * (c.W.cwiseAbs() * t.cwiseAbs() + c.F.cwiseAbs()).norm();
+      EXPECT_NEAR(r.residual_N, res, 1e-13 + round);
       EXPECT_NEAR(r.bound_violation_N, violation(t), 1e-12);
       if (td_success(r.status)) {
         ++ok;
@@ -380,7 +384,8 @@ TEST(TensionDistribution, ExactMethodIsRobustAtSymmetricPoses) {
 namespace cdpr {
 namespace {
 
-// The m = 8 null space from the pivoted LU of W^T (detail::null_space_m8) against the
+// The m = 8 null space from the pivoted LU of W^T (detail::null_space_m8), with the pivot
+// order searched or reused from an earlier call, against the
 // identities it must satisfy: W N = 0 to rounding, N^T N = I (so full column rank), the same
 // null space as the Householder QR (equal projectors N N^T), W t0 = F and t0 orthogonal to N (the
 // minimum-norm solution). Besides random poses, W is altered so that a 6 x 6 block of it is
@@ -404,7 +409,12 @@ TEST(TensionNullSpace, LuNullSpaceIsExactIncludingNearSingularBlocks) {
       const int i = static_cast<int>(k % 8), j = (i + 1 + static_cast<int>(k % 7)) % 8;
       W.col(j) = (0.5 + std::abs(u(rng))) * W.col(i) + eps * test::random_vec6(rng, 1.0);
     }
-    detail::WFactor lu, qr;
+    // Every other case reuses one factor, so the LU first tries the previous case's pivot order
+    // (a stale one: the cases are unrelated) and falls back to the search when it fails the
+    // threshold test; the others start from the identity order.
+    static detail::WFactor stale;
+    detail::WFactor fresh, qr;
+    detail::WFactor& lu = k % 2 == 0 ? stale : fresh;
     VecM t_lu, t_qr;
     const bool ok_qr = detail::factor_w(W, qr, true, &c.F, &t_qr);
     const bool ok_lu = detail::null_space_m8(W, lu, &c.F, &t_lu);

@@ -20,7 +20,7 @@ void inverse_kinematics(const RobotModel& robot, const Pose& pose, KinematicsDat
   for (int i = 0; i < m; ++i) {
     const CableGeometry<double> c =
         cable_geometry<double>(pose.p_world, pose.R_world_platform, a.col(i), b.col(i));
-    const Vec3 si = c.l / c.L;
+    const Vec3 si = c.l * (1.0 / c.L);  // one division, not three
     d.E.col(i) = c.E;
     d.l.col(i) = c.l;
     d.L[i] = c.L;

@@ -22,14 +22,22 @@ Mat3 exp_so3(const Vec3& phi_rad) {
 
 Vec3 log_so3(const Mat3& R) {
   // Through the quaternion: atan2-based, so it stays accurate near 0 and near pi, where the
-  // acos(trace) form loses digits.
+  // acos(trace) form loses digits. The quaternion is not normalised: with q = k (cos(a/2),
+  // sin(a/2) u), k > 0, both a = 2 atan2(|v|, w) and a v / |v| are independent of k.
   Quat q(R);
-  q.normalize();
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // the short way round, angle in [0, pi]
   const Vec3 v = q.vec();
+  const double w = q.w();
   const double sn = v.norm();
-  if (sn < 1e-12) return 2.0 * v / q.w();  // 2 atan2(sn, w) / sn -> 2 / w
-  const double angle = 2.0 * std::atan2(sn, q.w());
+  // Small angles (tracking errors are ~1e-6 rad): a / |v| = (2 / w) atan(x) / x, x = |v| / w,
+  // by its series 1 - x^2/3 + x^4/5 - x^6/7 + x^8/9; the first term left out, x^10/11, is
+  // below 1e-21 for x < 1e-2, far under double rounding. No atan2 call on the common path.
+  if (sn < 1e-2 * w) {
+    const double x2 = (sn / w) * (sn / w);
+    const double series = 1.0 - x2 * (1.0 / 3 - x2 * (1.0 / 5 - x2 * (1.0 / 7 - x2 * (1.0 / 9))));
+    return (2.0 * series / w) * v;
+  }
+  const double angle = 2.0 * std::atan2(sn, w);
   return (angle / sn) * v;
 }
 

@@ -153,7 +153,11 @@ void finish(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t, 
     t.setConstant(W.cols(), t_min);
     res.status = TdStatus::Degenerate;
   }
-  res.residual_N = (W * t - F).norm();
+  // W t - F column by column in fixed-size 6-vectors (vectorised; Eigen's product with the
+  // dynamic-width W is not unrolled).
+  Vec6 r = -F;
+  for (int i = 0; i < t.size(); ++i) r.noalias() += W.col(i) * t[i];
+  res.residual_N = r.norm();
   res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
 }
 
@@ -250,18 +254,67 @@ bool factor_impl(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM
 // null(W) = P^T [-L1^-T L2^T; I_2] and a particular solution is s = [L1^-T U^-T F; 0].
 // About 150 multiply-adds against ~700 for the Householder route, and no square roots but the
 // two of the Gram-Schmidt step.
-bool null_space_m8_impl(const Mat6M& W, const Vec6* F, MatMM& N, VecM* t0) {
+//
+// Two ways to factor. The search (lu_m8_search) finds the pivots; its data-dependent row swaps
+// keep the rows in memory and serialise the steps. Along a path W changes little between
+// calls, so the fast way (lu_m8_ordered) reuses the previous call's row order with no search,
+// every index a constant, and only checks it: each pivot must be at least kLuThreshold times
+// the largest entry left in its column (threshold partial pivoting, Duff, Erisman & Reid,
+// "Direct Methods for Sparse Matrices", 1986, §5.4). That bounds the growth per step by
+// 1 + 1 / kLuThreshold instead of 2: 11^5 at worst over the 5 steps, i.e. still ~1e-11
+// relative to |W| at double precision. If the check fails the search runs instead.
+constexpr double kLuThreshold = 0.1;
+
+// Same rank test as the QR path: a rank-deficient W shows a (numerically) zero pivot.
+bool piv_ok(double dmin, double dmax) { return std::isfinite(dmax) && dmin > 1e-9 * dmax; }
+
+// Lower triangle: the multipliers l_ik (rows below the pivots, and L2); on and above: U.
+struct LuM8 {
+  double a[8][6];
+  double ipiv[6];  // 1 / U_kk: the substitutions below multiply instead of dividing
+  double dmin, dmax;
+};
+
+bool lu_m8_ordered(const Mat6M& W, const int order[8], LuM8& lu) {
+  constexpr int m = 8;
+  double(&a)[8][6] = lu.a;
+  for (int i = 0; i < m; ++i) {
+    const double* w = W.data() + 6 * order[i];  // column order[i] of W = row i of P A
+    for (int j = 0; j < 6; ++j) a[i][j] = w[j];
+  }
+  bool ok = true;
+  double dmax = 0.0, dmin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 6; ++k) {
+    double cmax = 0.0;
+    for (int i = k + 1; i < m; ++i) cmax = std::max(cmax, std::abs(a[i][k]));
+    const double piv = std::abs(a[k][k]);
+    ok &= piv >= kLuThreshold * cmax;
+    dmax = std::max(dmax, piv);
+    dmin = std::min(dmin, piv);
+    const double inv = 1.0 / a[k][k];
+    lu.ipiv[k] = inv;
+    for (int i = k + 1; i < m; ++i) {
+      const double l = a[i][k] * inv;
+      a[i][k] = l;
+      for (int j = k + 1; j < 6; ++j) a[i][j] -= l * a[k][j];
+    }
+  }
+  lu.dmin = dmin;
+  lu.dmax = dmax;
+  return ok && piv_ok(dmin, dmax);
+}
+
+// Partial pivoting with the search; `order` gets the rows' order for the next call.
+bool lu_m8_search(const Mat6M& W, int order[8], LuM8& lu) {
   constexpr int m = 8;
   double rows[m][6];
   double* a[m];  // row pointers: a pivot swaps two pointers, no data and no branch
-  int perm[m];
   for (int i = 0; i < m; ++i) {
-    perm[i] = i;
+    order[i] = i;
     a[i] = rows[i];
     for (int j = 0; j < 6; ++j) rows[i][j] = W(j, i);
   }
   double dmax = 0.0, dmin = std::numeric_limits<double>::infinity();
-  double ipiv[6];  // 1 / U_kk: the substitutions below multiply instead of dividing
   for (int k = 0; k < 6; ++k) {
     int p = k;
     double best = std::abs(a[k][k]);
@@ -273,10 +326,10 @@ bool null_space_m8_impl(const Mat6M& W, const Vec6* F, MatMM& N, VecM* t0) {
     dmax = std::max(dmax, best);
     dmin = std::min(dmin, best);
     std::swap(a[p], a[k]);
-    std::swap(perm[p], perm[k]);
+    std::swap(order[p], order[k]);
     if (best == 0.0) return false;
     const double inv = 1.0 / a[k][k];
-    ipiv[k] = inv;
+    lu.ipiv[k] = inv;
     const double* ak = a[k];
     for (int i = k + 1; i < m; ++i) {
       double* ai = a[i];
@@ -285,8 +338,20 @@ bool null_space_m8_impl(const Mat6M& W, const Vec6* F, MatMM& N, VecM* t0) {
       for (int j = k + 1; j < 6; ++j) ai[j] -= l * ak[j];
     }
   }
-  // Same rank test as the QR path: a rank-deficient W shows a (numerically) zero pivot.
-  if (!(std::isfinite(dmax) && dmin > 1e-9 * dmax)) return false;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < 6; ++j) lu.a[i][j] = a[i][j];
+  lu.dmin = dmin;
+  lu.dmax = dmax;
+  return piv_ok(dmin, dmax);
+}
+
+bool null_space_m8_impl(const Mat6M& W, const Vec6* F, int order[8], MatMM& N, VecM* t0) {
+  constexpr int m = 8;
+  LuM8 lu;
+  if (!lu_m8_ordered(W, order, lu) && !lu_m8_search(W, order, lu)) return false;
+  const double(&a)[8][6] = lu.a;
+  const double* ipiv = lu.ipiv;
+  const int* perm = order;
   // Three right-hand sides of the unit upper triangular L1^T, in one backward pass so that
   // their dependency chains overlap: x_j = -L1^-T L2^T e_j (the null vectors) and, with F,
   // y = L1^-T z where U^T z = F (forward first): s = [y; 0] solves W t = F.
@@ -396,7 +461,7 @@ bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM* t
 bool null_space_m8(const Mat6M& W, WFactor& f, const Vec6* F, VecM* t0) {
   f.m = static_cast<int>(W.cols());
   f.r = f.m - 6;
-  f.full_rank = f.m == 8 && null_space_m8_impl(W, F, f.N, t0);
+  f.full_rank = f.m == 8 && null_space_m8_impl(W, F, f.lu_order, f.N, t0);
   return f.full_rank;
 }
 

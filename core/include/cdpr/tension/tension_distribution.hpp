@@ -94,6 +94,9 @@ struct WFactor {
   double tau[6];    ///< Householder coefficients
   double rdiag[6];  ///< diagonal of R
   MatMM N;          ///< m x r orthonormal basis of null(W)
+  /// null_space_m8: the pivot order of the last LU, tried first on the next W (kept across
+  /// calls; any permutation of 0..7 is valid).
+  int lu_order[8] = {0, 1, 2, 3, 4, 5, 6, 7};
 };
 
 /// Returns false (and f.full_rank = false) if W is not 6 x m with m in [6, kMaxCables] of

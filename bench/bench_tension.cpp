@@ -96,8 +96,9 @@ void BM_DistributeExactWorst(benchmark::State& state) {
 }
 
 // The parts of the exact method on the same cases: the null space and W^+ F by the Householder
-// QR (any m) and by the pivoted LU (m = 8), and the polygon on the LU's null space.
-void BM_NullSpace(benchmark::State& state, bool lu) {
+// QR (any m) and by the pivoted Gauss-Jordan elimination (m = 8), and the polygon on the latter's
+// null space.
+void BM_NullSpace(benchmark::State& state, bool gj) {
   const auto& cs = cases();
   detail::WFactor f;
   VecM t0;
@@ -105,7 +106,7 @@ void BM_NullSpace(benchmark::State& state, bool lu) {
   for (auto _ : state) {
     const Case& c = cs[k];
     const bool ok =
-        lu ? detail::null_space_m8(c.W, f, &c.F, &t0) : detail::factor_w(c.W, f, true, &c.F, &t0);
+        gj ? detail::null_space_m8(c.W, f, &c.F, &t0) : detail::factor_w(c.W, f, true, &c.F, &t0);
     benchmark::DoNotOptimize(ok);
     benchmark::DoNotOptimize(t0.data());
     benchmark::DoNotOptimize(f.N.data());
@@ -167,7 +168,7 @@ BENCHMARK_CAPTURE(BM_Distribute, active_set, TdMethod::ActiveSetQP);
 BENCHMARK_CAPTURE(BM_Distribute, reference, TdMethod::Reference);
 BENCHMARK(BM_DistributeExactWorst);
 BENCHMARK_CAPTURE(BM_NullSpace, householder_qr, false);
-BENCHMARK_CAPTURE(BM_NullSpace, pivoted_lu, true);
+BENCHMARK_CAPTURE(BM_NullSpace, gauss_jordan, true);
 BENCHMARK(BM_Polygon);
 BENCHMARK(BM_Guard);
 

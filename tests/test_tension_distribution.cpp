@@ -384,7 +384,7 @@ TEST(TensionDistribution, ExactMethodIsRobustAtSymmetricPoses) {
 namespace cdpr {
 namespace {
 
-// The m = 8 null space from the pivoted LU of W^T (detail::null_space_m8), with the pivot
+// The m = 8 null space by pivoted Gauss-Jordan elimination (detail::null_space_m8), with the pivot
 // order searched or reused from an earlier call, against the
 // identities it must satisfy: W N = 0 to rounding, N^T N = I (so full column rank), the same
 // null space as the Householder QR (equal projectors N N^T), W t0 = F and t0 orthogonal to N (the

@@ -247,172 +247,116 @@ bool factor_impl(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM
   return true;
 }
 
-// LU with partial (row) pivoting of A = W^T (8 x 6): P A = L U, L = [L1; L2] unit lower
-// trapezoidal, U 6 x 6 upper triangular. Pivoting over the rows of W^T picks, column by column,
-// the cable with the largest remaining entry, so the 6 cables of L1 form a well-conditioned
-// block even where a fixed 6 x 6 block of W is singular. With s = P t, W t = U^T L^T s, so
-// null(W) = P^T [-L1^-T L2^T; I_2] and a particular solution is s = [L1^-T U^-T F; 0].
-// About 150 multiply-adds against ~700 for the Householder route, and no square roots but the
-// two of the Gram-Schmidt step.
+// The m = 8 null space by Gauss-Jordan elimination on [W | F] (6 x 9) with column pivoting.
+// Pivoting picks, row by row, the cable with the largest remaining entry, so the 6 basic cables
+// (the block B of W = [B C] after the permutation P) are well conditioned even where a fixed
+// 6 x 6 block of W is singular. Eliminating above and below each pivot leaves [I | B^-1 C |
+// B^-1 F], so with s = P t:
+//   null(W) = P^T [-B^-1 C; I_2],   W P^T [B^-1 F; 0] = F.
+// The pivots are those of the LU of W^T with row pivoting, so the rank test is the QR path's
+// on them. Gauss-Jordan does ~200 multiply-adds against the LU's ~150 plus two triangular
+// solves, but its 6 steps are the only dependency chain (each row update is independent), so it
+// is the faster one at this size; the Householder route costs ~700.
 //
-// Two ways to factor. The search (lu_m8_search) finds the pivots; its data-dependent row swaps
-// keep the rows in memory and serialise the steps. Along a path W changes little between
-// calls, so the fast way (lu_m8_ordered) reuses the previous call's row order with no search,
-// every index a constant, and only checks it: each pivot must be at least kLuThreshold times
-// the largest entry left in its column (threshold partial pivoting, Duff, Erisman & Reid,
-// "Direct Methods for Sparse Matrices", 1986, §5.4). That bounds the growth per step by
-// 1 + 1 / kLuThreshold instead of 2: 11^5 at worst over the 5 steps, i.e. still ~1e-11
-// relative to |W| at double precision. If the check fails the search runs instead.
-constexpr double kLuThreshold = 0.1;
+// Two orders. The search finds the pivots; its data-dependent column swaps keep the rows in
+// memory and serialise the steps. Along a path W changes little between calls, so the fast way
+// reuses the previous call's column order with no search, every index a constant, and only
+// checks it: each pivot must be at least kPivotThreshold times the largest entry left in its
+// row (threshold partial pivoting, Duff, Erisman & Reid, "Direct Methods for Sparse Matrices",
+// 1986, §5.4). That bounds the growth per step by 1 + 1 / kPivotThreshold instead of 2: 11^5 at
+// worst over the steps, still ~1e-11 relative to |W| in double precision. If the check fails
+// the search runs instead.
+constexpr double kPivotThreshold = 0.1;
 
 // Same rank test as the QR path: a rank-deficient W shows a (numerically) zero pivot.
-bool piv_ok(double dmin, double dmax) { return std::isfinite(dmax) && dmin > 1e-9 * dmax; }
+bool pivots_ok(double dmin, double dmax) { return std::isfinite(dmax) && dmin > 1e-9 * dmax; }
 
-// Lower triangle: the multipliers l_ik (rows below the pivots, and L2); on and above: U.
-struct LuM8 {
-  double a[8][6];
-  double ipiv[6];  // 1 / U_kk: the substitutions below multiply instead of dividing
-  double dmin, dmax;
-};
-
-bool lu_m8_ordered(const Mat6M& W, const int order[8], LuM8& lu) {
-  constexpr int m = 8;
-  double(&a)[8][6] = lu.a;
-  for (int i = 0; i < m; ++i) {
-    const double* w = W.data() + 6 * order[i];  // column order[i] of W = row i of P A
-    for (int j = 0; j < 6; ++j) a[i][j] = w[j];
+// a[k] = row k of [W P^T | F]; on success a[k][6], a[k][7], a[k][8] = row k of B^-1 C, B^-1 F.
+template <bool kSearch>
+bool gauss_jordan_m8(const Mat6M& W, const Vec6& F, int order[8], double a[6][9]) {
+  if (kSearch)
+    for (int j = 0; j < 8; ++j) order[j] = j;
+  for (int j = 0; j < 8; ++j) {
+    const double* w = W.data() + 6 * order[j];  // column order[j] of W
+    for (int k = 0; k < 6; ++k) a[k][j] = w[k];
   }
+  for (int k = 0; k < 6; ++k) a[k][8] = F[k];
   bool ok = true;
   double dmax = 0.0, dmin = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 6; ++k) {
-    double cmax = 0.0;
-    for (int i = k + 1; i < m; ++i) cmax = std::max(cmax, std::abs(a[i][k]));
-    const double piv = std::abs(a[k][k]);
-    ok &= piv >= kLuThreshold * cmax;
+    double* ak = a[k];
+    if (kSearch) {
+      int p = k;
+      double best = std::abs(ak[k]);
+      for (int j = k + 1; j < 8; ++j) {
+        const double v = std::abs(ak[j]);
+        p = v > best ? j : p;
+        best = v > best ? v : best;
+      }
+      if (best == 0.0) return false;
+      for (int i = 0; i < 6; ++i) std::swap(a[i][p], a[i][k]);
+      std::swap(order[p], order[k]);
+    } else {
+      double rmax = 0.0;
+      for (int j = k + 1; j < 8; ++j) rmax = std::max(rmax, std::abs(ak[j]));
+      ok &= std::abs(ak[k]) >= kPivotThreshold * rmax;
+    }
+    const double piv = std::abs(ak[k]);
     dmax = std::max(dmax, piv);
     dmin = std::min(dmin, piv);
-    const double inv = 1.0 / a[k][k];
-    lu.ipiv[k] = inv;
-    for (int i = k + 1; i < m; ++i) {
-      const double l = a[i][k] * inv;
-      a[i][k] = l;
-      for (int j = k + 1; j < 6; ++j) a[i][j] -= l * a[k][j];
+    const double inv = 1.0 / ak[k];
+    for (int j = k + 1; j < 9; ++j) ak[j] *= inv;
+    for (int i = 0; i < 6; ++i) {
+      if (i == k) continue;
+      const double l = a[i][k];
+      for (int j = k + 1; j < 9; ++j) a[i][j] -= l * ak[j];
     }
   }
-  lu.dmin = dmin;
-  lu.dmax = dmax;
-  return ok && piv_ok(dmin, dmax);
-}
-
-// Partial pivoting with the search; `order` gets the rows' order for the next call.
-bool lu_m8_search(const Mat6M& W, int order[8], LuM8& lu) {
-  constexpr int m = 8;
-  double rows[m][6];
-  double* a[m];  // row pointers: a pivot swaps two pointers, no data and no branch
-  for (int i = 0; i < m; ++i) {
-    order[i] = i;
-    a[i] = rows[i];
-    for (int j = 0; j < 6; ++j) rows[i][j] = W(j, i);
-  }
-  double dmax = 0.0, dmin = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 6; ++k) {
-    int p = k;
-    double best = std::abs(a[k][k]);
-    for (int i = k + 1; i < m; ++i) {  // branch-free argmax (the pivots are data-dependent)
-      const double v = std::abs(a[i][k]);
-      p = v > best ? i : p;
-      best = v > best ? v : best;
-    }
-    dmax = std::max(dmax, best);
-    dmin = std::min(dmin, best);
-    std::swap(a[p], a[k]);
-    std::swap(order[p], order[k]);
-    if (best == 0.0) return false;
-    const double inv = 1.0 / a[k][k];
-    lu.ipiv[k] = inv;
-    const double* ak = a[k];
-    for (int i = k + 1; i < m; ++i) {
-      double* ai = a[i];
-      const double l = ai[k] * inv;
-      ai[k] = l;
-      for (int j = k + 1; j < 6; ++j) ai[j] -= l * ak[j];
-    }
-  }
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < 6; ++j) lu.a[i][j] = a[i][j];
-  lu.dmin = dmin;
-  lu.dmax = dmax;
-  return piv_ok(dmin, dmax);
+  return ok && pivots_ok(dmin, dmax);
 }
 
 bool null_space_m8_impl(const Mat6M& W, const Vec6* F, int order[8], MatMM& N, VecM* t0) {
   constexpr int m = 8;
-  LuM8 lu;
-  if (!lu_m8_ordered(W, order, lu) && !lu_m8_search(W, order, lu)) return false;
-  const double(&a)[8][6] = lu.a;
-  const double* ipiv = lu.ipiv;
-  const int* perm = order;
-  // Three right-hand sides of the unit upper triangular L1^T, in one backward pass so that
-  // their dependency chains overlap: x_j = -L1^-T L2^T e_j (the null vectors) and, with F,
-  // y = L1^-T z where U^T z = F (forward first): s = [y; 0] solves W t = F.
   const bool want_t0 = F != nullptr && t0 != nullptr;
-  double z[6] = {};
-  if (want_t0) {
-    for (int k = 0; k < 6; ++k) {
-      double s = (*F)[k];
-      for (int i = 0; i < k; ++i) s -= a[i][k] * z[i];
-      z[k] = s * ipiv[k];
-    }
-  }
-  double x[2][6], y[m];
-  for (int k = 5; k >= 0; --k) {
-    double s0 = -a[6][k], s1 = -a[7][k], s2 = z[k];
-    for (int i = k + 1; i < 6; ++i) {
-      const double l = a[i][k];
-      s0 -= l * x[0][i];
-      s1 -= l * x[1][i];
-      s2 -= l * y[i];
-    }
-    x[0][k] = s0;
-    x[1][k] = s1;
-    y[k] = s2;
-  }
-  // Gram-Schmidt on the columns [x_0; e_0], [x_1; e_1] (in pivoted order), twice for the
-  // second column so that N^T N = I to rounding even if the two are far from orthogonal.
-  double n0[m], n1[m];
+  const Vec6 rhs = want_t0 ? *F : Vec6::Zero();
+  double a[6][9];
+  if (!gauss_jordan_m8<false>(W, rhs, order, a) && !gauss_jordan_m8<true>(W, rhs, order, a))
+    return false;
+  // Orthonormalise k0 = [-c0; 1; 0], k1 = [-c1; 0; 1] (c_j = column 6 + j of B^-1 C, pivoted
+  // order) by Gram-Schmidt. Their Gram matrix I_2 + C^T C has both eigenvalues >= 1, so the
+  // two are never close to parallel and one pass is enough: the dots g00 and g01 are
+  // independent, and u = k1 - (g01 / g00) k0 is normalised by its own computed norm.
+  double g00 = 1.0, g01 = 0.0;
   for (int k = 0; k < 6; ++k) {
-    n0[k] = x[0][k];
-    n1[k] = x[1][k];
+    g00 += a[k][6] * a[k][6];
+    g01 += a[k][6] * a[k][7];
   }
-  n0[6] = 1.0, n0[7] = 0.0, n1[6] = 0.0, n1[7] = 1.0;
-  double s00 = 0.0;
-  for (int i = 0; i < m; ++i) s00 += n0[i] * n0[i];
-  const double i0 = 1.0 / std::sqrt(s00);
-  for (int i = 0; i < m; ++i) n0[i] *= i0;
-  for (int pass = 0; pass < 2; ++pass) {
-    double d = 0.0;
-    for (int i = 0; i < m; ++i) d += n0[i] * n1[i];
-    for (int i = 0; i < m; ++i) n1[i] -= d * n0[i];
-  }
-  double s11 = 0.0;
-  for (int i = 0; i < m; ++i) s11 += n1[i] * n1[i];
-  const double i1 = 1.0 / std::sqrt(s11);
-  for (int i = 0; i < m; ++i) n1[i] *= i1;
+  const double r = g01 / g00;
+  double u[m];
+  for (int k = 0; k < 6; ++k) u[k] = r * a[k][6] - a[k][7];  // -c1 + r c0
+  u[6] = -r, u[7] = 1.0;
+  double uu = 0.0;
+  for (int i = 0; i < m; ++i) uu += u[i] * u[i];
+  const double i0 = 1.0 / std::sqrt(g00), i1 = 1.0 / std::sqrt(uu);
+  double n0[m], n1[m];
+  for (int k = 0; k < 6; ++k) n0[k] = -a[k][6] * i0;
+  n0[6] = i0, n0[7] = 0.0;
+  for (int i = 0; i < m; ++i) n1[i] = u[i] * i1;
   N.resize(m, 2);
   for (int k = 0; k < m; ++k) {
-    N(perm[k], 0) = n0[k];
-    N(perm[k], 1) = n1[k];
+    N(order[k], 0) = n0[k];
+    N(order[k], 1) = n1[k];
   }
   if (!want_t0) return true;
-  y[6] = 0.0, y[7] = 0.0;
-  // W^+ F = s - N N^T s: the component of the particular solution orthogonal to null(W).
+  // W^+ F = s - N N^T s with s = [B^-1 F; 0]: the part of s orthogonal to null(W).
   double c0 = 0.0, c1 = 0.0;
-  for (int i = 0; i < m; ++i) {
-    c0 += n0[i] * y[i];
-    c1 += n1[i] * y[i];
+  for (int k = 0; k < 6; ++k) {
+    c0 += n0[k] * a[k][8];
+    c1 += n1[k] * a[k][8];
   }
   t0->resize(m);
-  for (int k = 0; k < m; ++k) (*t0)[perm[k]] = y[k] - c0 * n0[k] - c1 * n1[k];
+  for (int k = 0; k < 6; ++k) (*t0)[order[k]] = a[k][8] - c0 * n0[k] - c1 * n1[k];
+  for (int k = 6; k < m; ++k) (*t0)[order[k]] = -c0 * n0[k] - c1 * n1[k];
   return true;
 }
 

@@ -94,8 +94,8 @@ struct WFactor {
   double tau[6];    ///< Householder coefficients
   double rdiag[6];  ///< diagonal of R
   MatMM N;          ///< m x r orthonormal basis of null(W)
-  /// null_space_m8: the pivot order of the last LU, tried first on the next W (kept across
-  /// calls; any permutation of 0..7 is valid).
+  /// null_space_m8: the pivot order of the last elimination, tried first on the next W (kept
+  /// across calls; any permutation of 0..7 is valid).
   int lu_order[8] = {0, 1, 2, 3, 4, 5, 6, 7};
 };
 
@@ -103,9 +103,10 @@ struct WFactor {
 /// rank 6. `want_null` also builds N; a non-null `F` also gives *t0 = W^+ F (same pass).
 bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F = nullptr,
               VecM* t0 = nullptr);
-/// m = 8 only: N (8 x 2, orthonormal) and, with F and t0, t0 = W^+ F from an LU factorisation
-/// of W^T with partial pivoting (cheaper than factor_w; the QR members a, tau, rdiag of `f` are
-/// not set, so min_norm_solution must not be called on it). False if W is not 6 x 8 of rank 6.
+/// m = 8 only: N (8 x 2, orthonormal) and, with F and t0, t0 = W^+ F by Gauss-Jordan
+/// elimination of [W | F] with column pivoting (cheaper than factor_w; the QR members a, tau, rdiag
+/// of `f` are not set, so min_norm_solution must not be called on it). False if W is not 6 x 8 of
+/// rank 6.
 bool null_space_m8(const Mat6M& W, WFactor& f, const Vec6* F = nullptr, VecM* t0 = nullptr);
 /// t0 = W^+ F (m).
 void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -51,13 +52,19 @@ inline void write_small_study(const std::filesystem::path& path, const std::stri
       "logs": {"controllers": ["integrated"], "max_runs": 2}})";
 }
 
-/// A fixture with a fresh folder per test, `<temp>/<prefix><test name>`, removed afterwards.
+/// `<temp>/<name>_<pid>`: a per-process path, so that two builds' test suites (or two ctest
+/// runs) on one machine never share, and delete, each other's folders.
+inline std::filesystem::path process_temp_path(const std::string& name) {
+  return std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+}
+
+/// A fixture with a fresh folder per test, `<temp>/<prefix><test name>_<pid>`, removed afterwards.
 class TempDirTest : public ::testing::Test {
  protected:
   explicit TempDirTest(std::string prefix) : prefix_(std::move(prefix)) {}
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           (prefix_ + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = process_temp_path(prefix_ +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }

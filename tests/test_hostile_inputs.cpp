@@ -414,7 +414,7 @@ const std::vector<Case>& all_cases() {
 class HostileInput : public ::testing::TestWithParam<std::size_t> {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cdpr_hostile_" + all_cases()[GetParam()].name);
+    dir_ = cdpr::test::process_temp_path("cdpr_hostile_" + all_cases()[GetParam()].name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -454,7 +454,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, HostileInput, ::testing::Range<std::size_t>(0, a
 // The unmodified inputs the cases start from are accepted, so each case fails by its one
 // hostile part.
 TEST(HostileInputLimits, BaselinesAreAccepted) {
-  const fs::path d = fs::temp_directory_path() / "cdpr_hostile_baselines";
+  const fs::path d = cdpr::test::process_temp_path("cdpr_hostile_baselines");
   fs::remove_all(d);
   fs::create_directories(d);
   files({{"scen.json", scenario()},
@@ -475,7 +475,7 @@ TEST(HostileInputLimits, BaselinesAreAccepted) {
 // The limits are limits, not refusals of ordinary input: 64 levels and brackets inside strings
 // and comments pass, so the depth scan counts only structure.
 TEST(HostileInputLimits, DepthLimitIsExact) {
-  const fs::path d = fs::temp_directory_path() / "cdpr_hostile_depth_limit";
+  const fs::path d = cdpr::test::process_temp_path("cdpr_hostile_depth_limit");
   fs::remove_all(d);
   fs::create_directories(d);
   fs::copy_file(kRobotFile, d / "robot.json");

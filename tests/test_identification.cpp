@@ -2,6 +2,7 @@
 // coverage under seeded noise, robust loss against outliers, degenerate excitations named,
 // bad logs rejected with clear messages, and the "identified" controller model.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -389,7 +390,8 @@ TEST(Calibration, SinglePoseIsUnidentifiable) {
 // Logs
 
 std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "cdpr_test_identification";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("cdpr_test_identification_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }

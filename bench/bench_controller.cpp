@@ -89,7 +89,8 @@ void BM_Rk4StepIntegrated(benchmark::State& st) {
       helix->evaluate(t, ref);
       ref_t = t;
     }
-    plant.derivative(xs, ctrl->compute(y, ref).tensions_N, Vec6::Zero(), dyn, dx, true);
+    plant.derivative(xs, y.pose, y.twist, ctrl->compute(y, ref).tensions_N, Vec6::Zero(), dyn, dx,
+                     true);
   };
   for (auto _ : st) {
     StateVec x = x0;

@@ -170,6 +170,10 @@ TEST(Plant, MassMatrixAndForwardDynamicsMatchTheDenseFormula) {
     const Pose x = test::random_pose(rng);
     compute_dynamics(robot, CableOptions{true, true}, x, test::random_vec6(rng, 1.0), d);
     const Mat6 Mp = platform_mass_matrix(robot, x.R_world_platform);
+    // The controllers' M xddot without the matrix (the Newton-Euler form) is the same product.
+    const Vec6 a = test::random_vec6(rng, 5.0);
+    EXPECT_LT((platform_mass_times(robot, x.R_world_platform, a) - Mp * a).norm(),
+              1e-13 * (Mp.norm() * a.norm()));
     Mat6 M = Mp;
     for (int i = 0; i < robot.num_cables(); ++i) {
       const Vec3 s = d.kin.s.col(i);

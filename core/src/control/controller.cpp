@@ -149,7 +149,7 @@ void Controller::add_workspace_pd(const Measurement& y, const Reference& ref, Ve
 void Controller::add_idc_feedforward(const Measurement& y, const Reference& ref, Vec6& F) const {
   // F_IDC = M^ xddot_d + G^ (paper eq. 13; eq. 18's M xdot_d is a typo, docs/MODEL.md §Errata).
   const Mat3& R = y.pose.R_world_platform;
-  F += platform_mass_matrix(*model_, R) * ref.accel;
+  F += platform_mass_times(*model_, R, ref.accel);
   if (config_.coriolis_feedforward) {
     const Vec3 wd = ref.twist.tail<3>();
     const Mat3 Ic = R * model_->inertia_kg_m2() * R.transpose();
@@ -173,11 +173,8 @@ void Controller::distribute(const Vec6& F) {
 void Controller::add_joint_pd(const Measurement& y, const Reference& ref) {
   // t_j = K_pj (L - L_d) + K_vj (Ldot - Ldot_d), L_d and Ldot_d = J(x_d) xdot_d from the
   // controller's model at the reference.
-  const int n = model_->num_cables();
-  for (int i = 0; i < n; ++i) {
-    const double Ldot_d = kin_d_.J.row(i).dot(ref.twist);
-    out_.tensions_N[i] += config_.Kpj * (y.L[i] - kin_d_.L[i]) + config_.Kvj * (y.Ldot[i] - Ldot_d);
-  }
+  Ldot_d_.noalias() = kin_d_.J * ref.twist;  // all cables at once, not row by strided row
+  out_.tensions_N += config_.Kpj * (y.L - kin_d_.L) + config_.Kvj * (y.Ldot - Ldot_d_);
   if (config_.guard == TensionGuard::NullSpaceShift) {
     // Reuses the null space of W_ if distribute() left it in td_ws_ (exact, active_set).
     const TdResult g =

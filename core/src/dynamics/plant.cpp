@@ -31,17 +31,22 @@ PlantState unpack(const StateVec& x) {
 void Plant::derivative(const StateVec& x, const VecM& tensions_N, const Vec6& w_d, DynamicsData& d,
                        StateVec& dx, bool kinematics_ready) const {
   const PlantState s = unpack(x);
-  const Vec6 xdot = s.twist();
+  derivative(x, s.pose(), s.twist(), tensions_N, w_d, d, dx, kinematics_ready);
+}
+
+void Plant::derivative(const StateVec& x, const Pose& pose, const Vec6& xdot,
+                       const VecM& tensions_N, const Vec6& w_d, DynamicsData& d, StateVec& dx,
+                       bool kinematics_ready) const {
   if (kinematics_ready)
-    compute_dynamics_given_kinematics(*robot_, cables_, s.pose(), xdot, d);
+    compute_dynamics_given_kinematics(*robot_, cables_, pose, xdot, d);
   else
-    compute_dynamics(*robot_, cables_, s.pose(), xdot, d);
+    compute_dynamics(*robot_, cables_, pose, xdot, d);
   const Vec6 xddot = forward_dynamics(d, tensions_N, w_d);
-  dx.segment<3>(0) = s.v_world;
+  dx.segment<3>(0) = xdot.head<3>();
   // qdot = 1/2 [0; w] (x) q for a world-frame angular velocity w.
   const double qw = x[3];
   const Vec3 qv = x.segment<3>(4);
-  const Vec3& w = s.w_world;
+  const Vec3 w = xdot.tail<3>();
   dx[3] = -0.5 * w.dot(qv);
   dx.segment<3>(4) = 0.5 * (qw * w + w.cross(qv));
   dx.segment<3>(7) = xddot.head<3>();

@@ -180,7 +180,10 @@ SimResult simulate(const Scenario& sc) {
       }
       apply(out.tensions_N);
     }
-    plant.derivative(xs, applied, dist->at(t), dyn, dx, /*kinematics_ready=*/!o.sampled);
+    if (o.sampled)
+      plant.derivative(xs, applied, dist->at(t), dyn, dx);
+    else  // y holds xs's exact pose and twist, and dyn.kin its kinematics (command_at)
+      plant.derivative(xs, y.pose, y.twist, applied, dist->at(t), dyn, dx, true);
   };
 
   Metrics& M = r.metrics;

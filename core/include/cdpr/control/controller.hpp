@@ -134,6 +134,7 @@ class Controller {
   /// Null space of W_ shared by distribute() and the guard, and the polygon's warm start.
   TdWorkspace td_ws_;
   KinematicsData kin_d_;  ///< at the reference pose
+  VecM Ldot_d_;           ///< J(x_d) xdot_d, the joint PD's reference rates
   KinematicsData kin_x_;  ///< at the measured pose
   Pose kin_d_pose_;       ///< the pose kin_d_ holds (valid once kin_d_valid_)
   bool kin_d_valid_ = false;

@@ -73,5 +73,7 @@ double kinetic_energy(const RobotModel& robot, const CableOptions& cables, const
 
 /// Spatial mass matrix of the rigid platform alone about G, in the world frame (6 x 6).
 Mat6 platform_mass_matrix(const RobotModel& robot, const Mat3& R_world_platform);
+/// platform_mass_matrix(robot, R) * xddot, without forming the matrix.
+Vec6 platform_mass_times(const RobotModel& robot, const Mat3& R_world_platform, const Vec6& xddot);
 
 }  // namespace cdpr

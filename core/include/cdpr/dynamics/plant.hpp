@@ -44,6 +44,10 @@ class Plant {
   /// at x (the simulator measures the cable lengths with it first).
   void derivative(const StateVec& x, const VecM& tensions_N, const Vec6& w_d, DynamicsData& d,
                   StateVec& dx, bool kinematics_ready = false) const;
+  /// The same with x's pose and twist already unpacked (unpack(x).pose() and .twist(): the
+  /// simulator has them from measuring x, and saves a second normalisation and rotation matrix).
+  void derivative(const StateVec& x, const Pose& pose, const Vec6& twist, const VecM& tensions_N,
+                  const Vec6& w_d, DynamicsData& d, StateVec& dx, bool kinematics_ready) const;
 
  private:
   const RobotModel* robot_;

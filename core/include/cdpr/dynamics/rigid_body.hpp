@@ -46,12 +46,15 @@ inline Eigen::Matrix<T, 3, 3> skew_matrix(const Eigen::Matrix<T, 3, 1>& v) {
 /// Spatial mass matrix M about G (6 x 6, world frame).
 template <class T>
 inline Eigen::Matrix<T, 6, 6> rigid_body_mass_matrix(const RigidBodyInWorld<T>& b) {
-  const Eigen::Matrix<T, 3, 3> Cx = skew_matrix(b.c);
+  // -[c]x [c]x = |c|^2 I - c c^T: no 3 x 3 product.
+  const T m = b.mass;
+  const Eigen::Matrix<T, 3, 1> mc = m * b.c;
   Eigen::Matrix<T, 6, 6> M;
-  M.template topLeftCorner<3, 3>() = b.mass * Eigen::Matrix<T, 3, 3>::Identity();
-  M.template topRightCorner<3, 3>() = -b.mass * Cx;
-  M.template bottomLeftCorner<3, 3>() = b.mass * Cx;
-  M.template bottomRightCorner<3, 3>() = b.I - b.mass * Cx * Cx;
+  M.template topLeftCorner<3, 3>() = m * Eigen::Matrix<T, 3, 3>::Identity();
+  M.template topRightCorner<3, 3>() = -skew_matrix(mc);
+  M.template bottomLeftCorner<3, 3>() = skew_matrix(mc);
+  M.template bottomRightCorner<3, 3>() = b.I - mc * b.c.transpose();
+  M.template bottomRightCorner<3, 3>().diagonal().array() += mc.dot(b.c);
   return M;
 }
 

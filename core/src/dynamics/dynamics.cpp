@@ -226,31 +226,40 @@ void add_cable_weight(double rho, const Vec3& g, DynamicsData& d) {
   for (int r = 0; r < 6; ++r) d.G[r] -= fw[r];
 }
 
-// x = M^-1 b for a symmetric positive definite 6 x 6 M, by Gauss-Jordan elimination of [M | b]
-// without pivoting (every pivot of an SPD matrix is positive, and elimination without pivoting
-// is stable for it: Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed., ch. 10;
-// Gauss-Jordan's forward error is of the order of an LU solve's, §14.4). At this size the cost is
-// latency, not arithmetic: the 6 elimination steps are the only dependency chain (each row's
-// update is independent), where an L D L^T factorisation is followed by two triangular solves,
-// each another chain of 6. About 120 multiply-adds; the bounds are constants, so the compiler
-// unrolls it completely.
+// x = M^-1 b for a symmetric positive definite 6 x 6 M, by M = L D L^T with a unit lower L:
+// no square roots, one division per pivot kept as a reciprocal, only the lower triangle of M
+// read. The bounds are constants, so the compiler unrolls it completely.
 Vec6 solve_spd6(const Mat6& M, const Vec6& b) {
-  double a[6][7];
-  for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) a[i][j] = M(i, j);
-    a[i][6] = b[i];
-  }
-  for (int k = 0; k < 6; ++k) {
-    const double inv = 1.0 / a[k][k];
-    for (int j = k + 1; j < 7; ++j) a[k][j] *= inv;
-    for (int i = 0; i < 6; ++i) {
-      if (i == k) continue;
-      const double l = a[i][k];
-      for (int j = k + 1; j < 7; ++j) a[i][j] -= l * a[k][j];
+  double L[6][6];
+  double D[6], Dinv[6];
+#pragma GCC unroll 6
+  for (int j = 0; j < 6; ++j) {
+    double v[6];
+    double djj = M(j, j);
+    for (int q = 0; q < j; ++q) {
+      v[q] = L[j][q] * D[q];
+      djj -= L[j][q] * v[q];
+    }
+    D[j] = djj;
+    Dinv[j] = 1.0 / djj;
+    for (int i = j + 1; i < 6; ++i) {
+      double a = M(i, j);
+      for (int q = 0; q < j; ++q) a -= L[i][q] * v[q];
+      L[i][j] = a * Dinv[j];
     }
   }
+  double z[6];
+  for (int i = 0; i < 6; ++i) {
+    double a = b[i];
+    for (int q = 0; q < i; ++q) a -= L[i][q] * z[q];
+    z[i] = a;
+  }
   Vec6 x;
-  for (int i = 0; i < 6; ++i) x[i] = a[i][6];
+  for (int i = 5; i >= 0; --i) {
+    double a = z[i] * Dinv[i];
+    for (int q = i + 1; q < 6; ++q) a -= L[q][i] * x[q];
+    x[i] = a;
+  }
   return x;
 }
 

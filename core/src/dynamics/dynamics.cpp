@@ -45,6 +45,12 @@ Mat6 platform_mass_matrix(const RobotModel& robot, const Mat3& R) {
   return rigid_body_mass_matrix(platform_in_world(robot, R));
 }
 
+Vec6 platform_mass_times(const RobotModel& robot, const Mat3& R, const Vec6& xddot) {
+  // M xddot alone is the Newton-Euler wrench at w = 0 without gravity.
+  return rigid_body_wrench(platform_in_world(robot, R), Vec3::Zero().eval(), xddot,
+                           Vec3::Zero().eval());
+}
+
 // Cable inertia: a consistent form of paper eq. 6 (docs/MODEL.md §Cable inertia, §Errata).
 //
 // Model: cable i is a straight, inextensible line from A_i (a fixed eyelet that can push

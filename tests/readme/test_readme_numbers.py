@@ -599,15 +599,16 @@ def thr_wall(study, threads):
 m = row(r"paper study \(4 controllers, default helix\), 2 threads", rf"{NUM} s", "met")
 check(m, 1, thr_wall("paper", 2), THR, 1.0, "paper study wall time, s")
 check_true(m, (thr_wall("paper", 2) or 1e9) <= 10, THR, "<= 10 s: met")
-m = row("1000 runs of the default scenario, 2 threads", rf"{NUM} min", rf"\*\*missed\*\* by {NUM} %")
+m = row("1000 runs of the default scenario, 2 threads", rf"{NUM} min",
+        rf"\*\*missed\*\* \({NUM}x the target\)")
 w1000 = thr_wall("throughput", 2)
 check(m, 1, w1000 / 60 if w1000 else None, THR, what="1000 runs, min")
-check(m, 2, 100 * (w1000 / 300 - 1) if w1000 else None, THR, what="over the 5 min target by, %")
-m = row(r"2 threads against 1 \(200 runs\)", rf"{NUM}x, byte-identical tables", "met")
+check(m, 2, w1000 / 120 if w1000 else None, THR, what="times the 2 min target")
+m = row(r"2 threads against 1 \(200 runs\)", rf"{NUM}x, byte-identical tables", r"\*\*missed\*\*")
 w1, w2 = thr_wall("throughput_200", 1), thr_wall("throughput_200", 2)
 check(m, 1, w1 / w2 if w1 and w2 else None, THR, what="200 runs, 1-thread / 2-thread wall time")
-check_true(m, w1 and w2 and w1 / w2 >= 1.8 and "byte-identical" in thr, THR,
-           ">= 1.8x met, byte-identical tables")
+check_true(m, w1 and w2 and w1 / w2 < 1.9 and "byte-identical" in thr, THR,
+           ">= 1.9x missed, byte-identical tables")
 cl, CLUSTER = read_text("studies", "CLUSTER.md")
 m = row(r"`mpirun -np 2` against 2 OpenMP threads \(1000 short runs\)", rf"\+{NUM} % CPU",
         r"borderline; see `studies/CLUSTER.md`")

@@ -212,7 +212,12 @@ TEST(Allocation, PlantDerivativeAndRk4StepAreAllocationFree) {
       y.Ldot = d.kin.J * y.twist;
       traj->evaluate(time, ref);
       const ControlOutput& o = ctrl->compute(y, ref);
-      plant.derivative(xs, o.tensions_N, dist->at(time), d, out, true);
+      // Both entry points: the one that unpacks x itself, and the simulator's, which hands over
+      // the pose and twist it has already unpacked.
+      if (time == 0.1)
+        plant.derivative(xs, o.tensions_N, dist->at(time), d, out, true);
+      else
+        plant.derivative(xs, y.pose, y.twist, o.tensions_N, dist->at(time), d, out, true);
     };
     StateVec x = x0;
     EXPECT_EQ(allocations([&] { rk4_step(x, 0.1, 5e-5, rhs); }), 0);

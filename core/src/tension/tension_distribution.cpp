@@ -405,7 +405,7 @@ bool factor_w(const Mat6M& W, WFactor& f, bool want_null, const Vec6* F, VecM* t
 bool null_space_m8(const Mat6M& W, WFactor& f, const Vec6* F, VecM* t0) {
   f.m = static_cast<int>(W.cols());
   f.r = f.m - 6;
-  f.full_rank = f.m == 8 && null_space_m8_impl(W, F, f.lu_order, f.N, t0);
+  f.full_rank = f.m == 8 && null_space_m8_impl(W, F, f.pivot_order, f.N, t0);
   return f.full_rank;
 }
 

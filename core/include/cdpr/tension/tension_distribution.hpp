@@ -96,7 +96,7 @@ struct WFactor {
   MatMM N;          ///< m x r orthonormal basis of null(W)
   /// null_space_m8: the pivot order of the last elimination, tried first on the next W (kept
   /// across calls; any permutation of 0..7 is valid).
-  int lu_order[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  int pivot_order[8] = {0, 1, 2, 3, 4, 5, 6, 7};
 };
 
 /// Returns false (and f.full_rank = false) if W is not 6 x m with m in [6, kMaxCables] of

@@ -32,6 +32,25 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 if(CDPR_NATIVE)
   add_compile_options(-march=native)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # False positives of GCC 12 inside Eigen's AVX-512 packet code, not in this project's code:
+    # -Wmaybe-uninitialized on the intrinsic headers' own `__Y = __Y` placeholders, and
+    # -Warray-bounds on 8-wide loads of fixed-capacity vectors that the run-time size guards.
+    add_compile_options(-Wno-maybe-uninitialized -Wno-array-bounds)
+  endif()
+  # Debian's Ceres package config names the static libceres.a, built for baseline x86-64. Linked
+  # statically, its Eigen template instantiations (matrix-product packing and kernels, BDCSVD)
+  # merge with this project's -march=native ones of the same name, and the two disagree on packet
+  # sizes and blocking: the Ceres fits corrupt the heap. The shared libceres exports only the Ceres
+  # API and keeps its Eigen code private, so link that instead.
+  find_library(CDPR_CERES_SHARED NAMES libceres.so.3 libceres.so
+               PATHS /usr/lib/x86_64-linux-gnu /usr/lib NO_DEFAULT_PATH)
+  if(NOT CDPR_CERES_SHARED)
+    message(FATAL_ERROR "CDPR_NATIVE: the shared libceres (libceres3) was not found; linking the "
+                        "static one with -march=native corrupts the heap in the Ceres fits")
+  endif()
+  set_target_properties(Ceres::ceres PROPERTIES IMPORTED_LOCATION_RELEASE "${CDPR_CERES_SHARED}"
+                                                IMPORTED_LOCATION "${CDPR_CERES_SHARED}")
 endif()
 if(CDPR_LTO)
   include(CheckIPOSupported)

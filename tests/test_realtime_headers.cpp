@@ -6,9 +6,11 @@
 #include "cdpr/dynamics/disturbance.hpp"
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/kinematics/pulley.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
+#include "cdpr/workspace/interference.hpp"
 
 #if defined(INCLUDE_NLOHMANN_JSON_HPP_) || defined(NLOHMANN_JSON_VERSION_MAJOR)
 #error "a control-path header includes nlohmann/json.hpp"

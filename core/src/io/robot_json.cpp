@@ -25,6 +25,21 @@ Mat3 read_inertia(const JsonView& v) {
          describe_json(j));
 }
 
+// "pulley": {"radius_m": r >= 0, "axis": [x, y, z] non-zero, default [0, 0, 1]}
+// (docs/MODEL.md §Pulleys).
+PulleyParams read_pulley(const JsonView& v) {
+  v.require_object();
+  v.only_keys({"radius_m", "axis"});
+  PulleyParams q;
+  q.radius_m = v.number("radius_m");
+  if (q.radius_m < 0.0)
+    v.fail_field("radius_m", "expected a radius >= 0 m, got " + v.at("radius_m").raw().dump());
+  q.axis = v.vec3_or("axis", Vec3::UnitZ());
+  if (!(q.axis.norm() > 1e-12))
+    v.fail_field("axis", "expected a non-zero direction, got " + v.at("axis").raw().dump());
+  return q;
+}
+
 }  // namespace
 
 RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
@@ -59,9 +74,13 @@ RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   for (std::size_t i = 0; i < cables.size(); ++i) {
     const JsonView c = cables.at(i);
     c.require_object();
-    c.only_keys({"frame_anchor_m", "platform_anchor_m"});
+    c.only_keys({"frame_anchor_m", "platform_anchor_m", "pulley"});
     p.frame_anchors_m.push_back(c.vec3("frame_anchor_m"));
     p.platform_anchors_m.push_back(c.vec3("platform_anchor_m"));
+    if (c.has("pulley")) {
+      p.pulleys.resize(cables.size());
+      p.pulleys[i] = read_pulley(c.at("pulley"));
+    }
   }
   return RobotModel(std::move(p), source);
 }
@@ -88,9 +107,13 @@ nlohmann::json robot_to_json(const RobotModel& robot) {
   j["tension_N"] = {{"min", p.t_min_N}, {"max", p.t_max_N}};
   j["gravity_m_s2"] = v3(p.gravity_m_s2);
   j["cables"] = nlohmann::json::array();
-  for (std::size_t i = 0; i < p.frame_anchors_m.size(); ++i)
-    j["cables"].push_back({{"frame_anchor_m", v3(p.frame_anchors_m[i])},
-                           {"platform_anchor_m", v3(p.platform_anchors_m[i])}});
+  for (std::size_t i = 0; i < p.frame_anchors_m.size(); ++i) {
+    nlohmann::json c = {{"frame_anchor_m", v3(p.frame_anchors_m[i])},
+                        {"platform_anchor_m", v3(p.platform_anchors_m[i])}};
+    if (i < p.pulleys.size() && p.pulleys[i])
+      c["pulley"] = {{"radius_m", p.pulleys[i]->radius_m}, {"axis", v3(p.pulleys[i]->axis)}};
+    j["cables"].push_back(std::move(c));
+  }
   return j;
 }
 

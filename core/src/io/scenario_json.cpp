@@ -134,7 +134,7 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
     const JsonView sv = root.at("simulator");
     sv.require_object();
     sv.only_keys({"dt_s", "t_end_s", "control", "initial_offset", "divergence", "log_rate_hz",
-                  "linear_analysis"});
+                  "linear_analysis", "check_interference", "interference_cable_radius_m"});
     SimOptions& o = sc.sim;
     o.dt_s = sv.number_or("dt_s", o.dt_s);
     o.t_end_s = sv.number_or("t_end_s", o.t_end_s);
@@ -150,6 +150,9 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
       sv.fail_field("log_rate_hz", "expected 0 (no log) or a rate >= 0.001 Hz, got " +
                                        format_shortest(o.log_rate_hz));
     o.linear_analysis = sv.boolean_or("linear_analysis", false);
+    o.check_interference = sv.boolean_or("check_interference", false);
+    o.interference_cable_radius_m =
+        sv.number_or("interference_cable_radius_m", o.interference_cable_radius_m);
     if (sv.has("control")) {
       const JsonView c = sv.at("control");
       c.require_object();

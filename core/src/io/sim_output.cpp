@@ -68,6 +68,12 @@ nlohmann::json metrics_to_json(const SimResult& r) {
   j["substeps_per_sample"] = r.substeps_per_sample;
   j["gain_scale"] = r.gain_scale;
   if (std::isfinite(r.spectral_radius)) j["spectral_radius"] = r.spectral_radius;
+  if (r.interference.checked > 0)
+    j["interference"] = {{"checked_steps", r.interference.checked},
+                         {"steps", r.interference.samples},
+                         {"cable_cable_steps", r.interference.cable_cable_samples},
+                         {"cable_platform_steps", r.interference.cable_platform_samples},
+                         {"min_cable_distance_m", r.interference.min_cable_distance_m}};
   const StabilityVerdict& V = r.stability;
   j["stability"] = {{"class", to_string(V.cls)},
                     {"reason", V.reason},

@@ -13,6 +13,7 @@
 
 #include "cdpr/kinematics/cable_length.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/kinematics/pulley.hpp"
 #include "cdpr/model/so3.hpp"
 
 namespace cdpr {
@@ -97,6 +98,7 @@ struct CableLengthResiduals {
   const Mat3M* a;
   const Mat3M* b;
   const VecM* lengths_m;
+  const RobotModel* robot;  // for the pulleys (docs/MODEL.md §Pulleys)
 
   template <typename T>
   bool operator()(const T* p, const T* q, T* residuals) const {
@@ -106,6 +108,14 @@ struct CableLengthResiduals {
     const Eigen::Map<const Eigen::Quaternion<T>> q_world_platform(q);
     for (int i = 0; i < lengths_m->size(); ++i) {
       const Vec3T<T> a_i = a->col(i).template cast<T>(), b_i = b->col(i).template cast<T>();
+      if (robot->has_pulley(i)) {
+        const Vec3T<T> B = p_world + q_world_platform * b_i;
+        residuals[i] =
+            pulley_geometry<T>(B, a->col(i), robot->pulley_axes().col(i), robot->pulley_radii()[i])
+                .length -
+            T((*lengths_m)[i]);
+        continue;
+      }
       residuals[i] = cable_length(p_world, q_world_platform, a_i, b_i) - T((*lengths_m)[i]);
     }
     return true;
@@ -122,6 +132,8 @@ struct CableLengthResiduals {
 // convergence linear, and slow, at the non-zero minimum of inconsistent lengths: a 5 cm error on
 // one cable needs about 50 Gauss-Newton iterations, as the weakly determined rotation (0.1 m
 // lever arms) has a curvature J^T J comparable to S.
+// For a cable over a pulley (docs/MODEL.md §Pulleys) this is the straight cable's term with the
+// wrapped length: an approximation (the gradient J^T r, and so the minimum, stay exact).
 Mat6 second_order_term(const KinematicsData& kd, const VecM& r) {
   // Summed over cables with w_i = r_i / L_i, m_i = E_i x s_i (the moment row of J) and
   // K = [E]x, using K s = m, K K = E E^T - |E|^2 I and K^T = -K:
@@ -211,7 +223,8 @@ FkResult forward_kinematics(const RobotModel& robot, const VecM& lengths_m, cons
   double q[4] = {q0.x(), q0.y(), q0.z(), q0.w()};
 
   // Functor, cost function and manifold live on the stack; the problem only borrows them.
-  CableLengthResiduals functor{&robot.frame_anchors(), &robot.platform_anchors(), &lengths_m};
+  CableLengthResiduals functor{&robot.frame_anchors(), &robot.platform_anchors(), &lengths_m,
+                               &robot};
   ceres::AutoDiffCostFunction<CableLengthResiduals, ceres::DYNAMIC, 3, 4> cost(
       &functor, robot.num_cables(), ceres::DO_NOT_TAKE_OWNERSHIP);
   ceres::EigenQuaternionManifold quaternion_manifold;

@@ -1,6 +1,7 @@
 #include "cdpr/kinematics/kinematics.hpp"
 
 #include "cdpr/kinematics/cable_length.hpp"
+#include "cdpr/kinematics/pulley.hpp"
 
 namespace cdpr {
 
@@ -11,9 +12,11 @@ KinematicsData::KinematicsData(const RobotModel& robot) {
   L.setZero(m);
   s.setZero(3, m);
   J.setZero(m, 6);
+  exit = robot.frame_anchors();
 }
 
 void inverse_kinematics(const RobotModel& robot, const Pose& pose, KinematicsData& d) {
+  if (robot.has_pulleys()) return inverse_kinematics_with_pulleys(robot, pose, d);
   const int m = robot.num_cables();
   const Mat3M& a = robot.frame_anchors();
   const Mat3M& b = robot.platform_anchors();

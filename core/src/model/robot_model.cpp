@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "cdpr/kinematics/pulley.hpp"
+
 namespace cdpr {
 namespace {
 
@@ -87,6 +89,37 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
     a_.col(i) = p.frame_anchors_m[i];
     b_.col(i) = p.platform_anchors_m[i];
   }
+  pulley_r_.setZero(m_);
+  pulley_axis_.setZero(3, m_);
+  if (!p.pulleys.empty() && p.pulleys.size() != m)
+    bad(source, "cables",
+        "expected a pulley entry for every cable or none, got " + std::to_string(p.pulleys.size()) +
+            " for " + std::to_string(m));
+  for (std::size_t i = 0; i < p.pulleys.size(); ++i) {
+    if (!p.pulleys[i]) continue;
+    const std::string where = "cables[" + std::to_string(i) + "].pulley";
+    const PulleyParams& q = *p.pulleys[i];
+    if (!std::isfinite(q.radius_m) || q.radius_m < 0.0)
+      bad(source, where + ".radius_m", "expected a finite radius >= 0 m, got " + num(q.radius_m));
+    if (!finite3(q.axis) || !(q.axis.norm() > 1e-12))
+      bad(source, where + ".axis",
+          "expected a finite non-zero direction, got [" + num(q.axis.x()) + ", " + num(q.axis.y()) +
+              ", " + num(q.axis.z()) + "]");
+    const int k = static_cast<int>(i);
+    pulley_mask_[i] = true;
+    has_pulleys_ = true;
+    pulley_r_[k] = q.radius_m;
+    pulley_axis_.col(k) = q.axis.normalized();
+    // The platform anchor must be outside the pulley circle at home, or no tangent exists.
+    const Vec3 d = b_.col(k) - a_.col(k);
+    const Vec3 z = pulley_axis_.col(k);
+    const double h = z.dot(d), rho = (d - h * z).norm();
+    if (std::hypot(rho - q.radius_m, h) <= q.radius_m)
+      bad(source, where + ".radius_m",
+          "the platform anchor lies within the pulley at the home pose (radius " + num(q.radius_m) +
+              " m)");
+  }
+
   constexpr double kCoincident_m = 1e-9;
   for (int i = 0; i < m_; ++i) {
     for (int j = 0; j < i; ++j) {
@@ -107,7 +140,9 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
   MatM6 J(m_, 6);
   for (int i = 0; i < m_; ++i) {
     const Vec3 l = b_.col(i) - a_.col(i);
-    const Vec3 s = l.normalized();
+    Vec3 s = l.normalized();
+    if (has_pulley(i))  // the free segment's direction (docs/MODEL.md §Pulleys)
+      s = pulley_geometry<double>(b_.col(i), a_.col(i), pulley_axis_.col(i), pulley_r_[i]).u;
     J.row(i).head<3>() = s.transpose();
     J.row(i).tail<3>() = b_.col(i).cross(s).transpose();
   }

@@ -22,6 +22,10 @@ bool SimOptions::validate(std::string* why) const {
   if (sampled && 1.0 / rate_hz < kMinControlPeriod_s)
     return fail("control.rate_hz: expected a period 1/rate_hz >= 1e-7 s (rate <= 1e7 Hz), got " +
                 format_shortest(rate_hz) + " Hz");
+  if (check_interference &&
+      (!(interference_cable_radius_m >= 0.0) || !std::isfinite(interference_cable_radius_m)))
+    return fail("interference_cable_radius_m: expected a finite radius >= 0 m, got " +
+                format_shortest(interference_cable_radius_m));
   if (delay_samples < 0 || delay_samples > 100)
     return fail("control.delay_samples: expected an integer in 0..100");
   if (!sampled && delay_samples > 0)

@@ -49,7 +49,13 @@ std::string SimResult::report() const {
                   "%.2f] N",
                   steps, metrics.max_position_m, metrics.max_rotation_deg, metrics.min_tension_N,
                   metrics.max_tension_N);
-  return buf;
+  std::string out = buf;
+  if (interference.checked > 0) {
+    std::snprintf(buf, sizeof buf, ", interference in %ld of %ld steps (closest cables %.3e m)",
+                  interference.samples, interference.checked, interference.min_cable_distance_m);
+    out += buf;
+  }
+  return out;
 }
 
 }  // namespace cdpr

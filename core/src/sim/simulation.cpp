@@ -16,6 +16,7 @@
 #include "cdpr/model/errors.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/stability.hpp"
+#include "cdpr/workspace/interference.hpp"
 #include "measure.hpp"
 
 namespace cdpr {
@@ -117,6 +118,9 @@ SimResult simulate(const Scenario& sc) {
   DynamicsData dyn(truth);
   KinematicsData kin_meas(truth);
   KinematicsData kin_true(truth);  // the internal-force metric's
+  KinematicsData kin_interference(truth);
+  const InterferenceOptions interference_options =
+      default_interference_options(truth, o.interference_cable_radius_m);
   Measurement y;
   y.L.setZero(m);
   y.Ldot.setZero(m);
@@ -200,6 +204,18 @@ SimResult simulate(const Scenario& sc) {
 
   auto record = [&](long k, double t, const StateVec& xs, const ControlOutput& out) {
     const PlantState s = unpack(xs);
+    if (o.check_interference) {
+      SimResult::Interference& I = r.interference;
+      inverse_kinematics(truth, s.pose(), kin_interference);
+      const InterferenceResult ir =
+          check_interference(truth, s.pose(), kin_interference, interference_options);
+      ++I.checked;
+      I.samples += ir.any();
+      I.cable_cable_samples += ir.cable_cable > 0;
+      I.cable_platform_samples += ir.cable_platform > 0;
+      if (!(I.min_cable_distance_m <= ir.min_distance_m))  // NaN at the start
+        I.min_cable_distance_m = ir.min_distance_m;
+    }
     const Reference& ref_k = reference_at(t);
     const Vec6 e = pose_error(ref_k.pose, s.pose());
     // Trapezoid weights for the RMS integral over [0, t_end].

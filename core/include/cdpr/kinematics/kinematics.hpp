@@ -10,14 +10,16 @@ namespace cdpr {
 /// (one per thread), no allocation afterwards.
 struct KinematicsData {
   explicit KinematicsData(const RobotModel& robot);
-  Mat3M E;  ///< 3 x m, E_i = R b_i (world)
-  Mat3M l;  ///< 3 x m, l_i = p + E_i - a_i
-  VecM L;   ///< m, cable lengths |l_i| (m)
-  Mat3M s;  ///< 3 x m, unit vectors s_i = l_i / L_i (A_i -> B_i)
-  MatM6 J;  ///< m x 6, row i = [s_i^T, (E_i x s_i)^T], so Ldot = J xdot
+  Mat3M E;     ///< 3 x m, E_i = R b_i (world)
+  Mat3M l;     ///< 3 x m, the free segment l_i = p + E_i - C_i
+  VecM L;      ///< m, cable lengths (m): |l_i|, plus the arc on the pulley if there is one
+  Mat3M s;     ///< 3 x m, unit vectors s_i = l_i / |l_i| (C_i -> B_i)
+  MatM6 J;     ///< m x 6, row i = [s_i^T, (E_i x s_i)^T], so Ldot = J xdot
+  Mat3M exit;  ///< 3 x m, C_i, where cable i leaves its pulley; a_i (set once) without one
 };
 
-/// Fills E, l, L, s and J of `d` at `pose`.
+/// Fills E, l, L, s and J of `d` at `pose` (and `exit` for cables with a pulley,
+/// docs/MODEL.md §Pulleys).
 void inverse_kinematics(const RobotModel& robot, const Pose& pose, KinematicsData& d);
 
 /// Cable lengths only (m).

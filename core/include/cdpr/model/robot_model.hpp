@@ -5,10 +5,13 @@
 // file is read by cdpr/io/robot_json.hpp.
 #pragma once
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cdpr/model/errors.hpp"
+#include "cdpr/model/pulley_params.hpp"
 #include "cdpr/model/types.hpp"
 
 namespace cdpr {
@@ -28,6 +31,8 @@ struct RobotParams {
   Vec3 gravity_m_s2 = Vec3(0.0, 0.0, -kGravity_m_s2);
   std::vector<Vec3> frame_anchors_m;     ///< a_i in A
   std::vector<Vec3> platform_anchors_m;  ///< b_i in B
+  /// Optional pulley at each frame anchor: empty (no pulleys) or one entry per cable.
+  std::vector<std::optional<PulleyParams>> pulleys;
 };
 
 class RobotModel {
@@ -49,6 +54,13 @@ class RobotModel {
   double t_max_N() const { return params_.t_max_N; }
   const Vec3& gravity_m_s2() const { return params_.gravity_m_s2; }
 
+  /// Pulleys (docs/MODEL.md §Pulleys): whether any cable has one, whether cable i has one, and
+  /// its radius and unit swivel axis (radius 0 and axis 0 for a cable without one).
+  bool has_pulleys() const { return has_pulleys_; }
+  bool has_pulley(int i) const { return pulley_mask_[static_cast<std::size_t>(i)]; }
+  const VecM& pulley_radii() const { return pulley_r_; }
+  const Mat3M& pulley_axes() const { return pulley_axis_; }
+
   /// Gravity-holding wrench G = -[m g; c x m g] (so that M xddot + H + G = W t + w_d).
   /// For the default robot (c = 0, g = -9.81 z) this is [0, 0, m g, 0, 0, 0]
   /// (docs/MODEL.md §Conventions).
@@ -58,6 +70,10 @@ class RobotModel {
   RobotParams params_;
   int m_ = 0;
   Mat3M a_, b_;
+  bool has_pulleys_ = false;
+  std::array<bool, kMaxCables> pulley_mask_{};
+  VecM pulley_r_;
+  Mat3M pulley_axis_;
 };
 
 /// The robot of docs/MODEL.md §Default robot built in code (the same numbers as

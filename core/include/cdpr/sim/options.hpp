@@ -47,6 +47,12 @@ struct SimOptions {
   /// (cdpr/sim/stability.hpp) into SimResult::spectral_radius: a study over gain scale x rate
   /// then maps the linear verdict beside the simulated class.
   bool linear_analysis = false;
+  /// Check the true pose for cable-cable and cable-platform interference at every step
+  /// (cdpr/workspace/interference.hpp, every cable of radius interference_cable_radius_m, the
+  /// platform the cube of half size platform_half_size_m) into SimResult::interference. Off by
+  /// default: it costs an inverse kinematics and a check per step.
+  bool check_interference = false;
+  double interference_cable_radius_m = 1e-3;
 
   bool validate(std::string* why) const;
 };

@@ -89,6 +89,15 @@ struct SimResult {
   /// With SimOptions::linear_analysis and sampled control: the linearised spectral radius of
   /// the one-period map at this rate (worst over the frozen poses); NaN otherwise.
   double spectral_radius = std::numeric_limits<double>::quiet_NaN();
+  /// With SimOptions::check_interference: the steps checked, those with any interference, and
+  /// the smallest distance between two cables' centre lines over the run (m; NaN when off).
+  struct Interference {
+    long checked = 0;
+    long samples = 0;
+    long cable_cable_samples = 0;
+    long cable_platform_samples = 0;
+    double min_cable_distance_m = std::numeric_limits<double>::quiet_NaN();
+  } interference;
 
   /// One line in the style of Ceres' Summary::BriefReport(): status, why, when, main errors.
   std::string report() const;

@@ -82,8 +82,8 @@ inline PulleyGeometry<T> pulley_geometry(const Vec3T<T>& B, const Eigen::Vector3
 void inverse_kinematics_with_pulleys(const RobotModel& robot, const Pose& pose, KinematicsData& d);
 
 namespace detail {
-/// atan2 for doubles within 4.5e-16 of std::atan2 (a few ulp), about twice as fast; for the
-/// wrap angle in the inverse kinematics. No special handling of infinities or NaN.
+/// The inverse kinematics' atan2 for the wrap angle, within 4.5e-16 of std::atan2 (a few ulp)
+/// and about twice as fast; (0, 0) as std::atan2. No special handling of infinities or NaN.
 double atan2_fast(double y, double x);
 }  // namespace detail
 

@@ -20,16 +20,14 @@ constexpr double kNearParallel = 1e-6;
 // clamped (which leaves s unchanged when t needed no clamping). Branch-free. For nearly parallel
 // segments, where that s is ill-determined, the minimum over the square's four edges (each a
 // point-segment distance) and the clamped interior point: the exact minimum up to rounding.
-inline double closest2(const Vec3& r, const Vec3& d1, double a, double inv_a, const Vec3& d2,
-                       double e, double inv_e, double& s, double& t) {
-  const double b = d1.dot(d2), c = d1.dot(r), f = d2.dot(r);
-  const double denom = a * e - b * b;  // >= 0, e a sin^2 of the angle
-  if (denom > kNearParallel * a * e) {
-    const double s0 = clamp01((b * f - c * e) / denom);
-    t = clamp01((b * s0 + f) * inv_e);
-    s = clamp01((b * t - c) * inv_a);
-    return (r + s * d1 - t * d2).squaredNorm();
-  }
+// The nearly parallel case of closest2, out of line (it is rare).
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+double
+near_parallel2(const Vec3& r, const Vec3& d1, double inv_a, const Vec3& d2, double inv_e, double b,
+               double c, double f, double denom, double& s, double& t) {
+  const double e = 1.0 / inv_e;
   const double cand[5][2] = {{denom > 0.0 ? clamp01((b * f - c * e) / denom) : 0.0, 0.0},
                              {0.0, clamp01(f * inv_e)},
                              {1.0, clamp01((b + f) * inv_e)},
@@ -37,8 +35,7 @@ inline double closest2(const Vec3& r, const Vec3& d1, double a, double inv_a, co
                              {clamp01((b - c) * inv_a), 1.0}};
   double best = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 5; ++k) {
-    double sk = cand[k][0], tk = cand[k][1];
-    if (k == 0) tk = clamp01((b * sk + f) * inv_e);
+    const double sk = cand[k][0], tk = k == 0 ? clamp01((b * sk + f) * inv_e) : cand[k][1];
     const double dk = (r + sk * d1 - tk * d2).squaredNorm();
     if (dk < best) {
       best = dk;
@@ -47,6 +44,18 @@ inline double closest2(const Vec3& r, const Vec3& d1, double a, double inv_a, co
     }
   }
   return best;
+}
+
+inline double closest2(const Vec3& r, const Vec3& d1, double a, double inv_a, const Vec3& d2,
+                       double e, double inv_e, double& s, double& t) {
+  const double b = d1.dot(d2), c = d1.dot(r), f = d2.dot(r);
+  const double denom = a * e - b * b;  // >= 0, e a sin^2 of the angle
+  if (!(denom > kNearParallel * a * e))
+    return near_parallel2(r, d1, inv_a, d2, inv_e, b, c, f, denom, s, t);
+  const double s0 = clamp01((b * f - c * e) / denom);
+  t = clamp01((b * s0 + f) * inv_e);
+  s = clamp01((b * t - c) * inv_a);
+  return (r + s * d1 - t * d2).squaredNorm();
 }
 
 // Squared distance of two segments, degenerate ones (points) included.
@@ -104,6 +113,14 @@ InterferenceOptions default_interference_options(const RobotModel& robot, double
   o.cable_radius_m.setConstant(robot.num_cables(), cable_radius_m);
   o.box_centre_m.setZero();
   o.box_half_m.setConstant(robot.params().platform_half_size_m);
+  const Mat3M& a = robot.frame_anchors();
+  const Mat3M& b = robot.platform_anchors();
+  constexpr double kShared2 = 1e-18;  // anchors within 1e-9 m are one anchor
+  for (int i = 0; i < robot.num_cables(); ++i)
+    for (int j = 0; j < robot.num_cables(); ++j)
+      if (j != i && ((a.col(i) - a.col(j)).squaredNorm() < kShared2 ||
+                     (b.col(i) - b.col(j)).squaredNorm() < kShared2))
+        o.shared_anchor[static_cast<std::size_t>(i)] |= static_cast<std::uint16_t>(1u << j);
   return o;
 }
 
@@ -121,7 +138,6 @@ InterferenceResult check_interference(const RobotModel& robot, const Pose& pose,
                                       const KinematicsData& kd,
                                       const InterferenceOptions& options) {
   const int m = robot.num_cables();
-  const Mat3M& a = robot.frame_anchors();
   const Mat3M& b = robot.platform_anchors();
   InterferenceResult res;
   double best2 = std::numeric_limits<double>::infinity();
@@ -130,13 +146,11 @@ InterferenceResult check_interference(const RobotModel& robot, const Pose& pose,
     len2[i] = kd.l.col(i).squaredNorm();
     inv_len2[i] = 1.0 / len2[i];
   }
-  constexpr double kShared2 = 1e-18;  // anchors within 1e-9 m are one anchor
   for (int i = 0; i < m; ++i) {
     const Vec3 pi = kd.exit.col(i), di = kd.l.col(i);
+    const unsigned skip = options.shared_anchor[static_cast<std::size_t>(i)];
     for (int j = i + 1; j < m; ++j) {
-      if ((a.col(i) - a.col(j)).squaredNorm() < kShared2 ||
-          (b.col(i) - b.col(j)).squaredNorm() < kShared2)
-        continue;
+      if (skip & (1u << j)) continue;
       double s, t;
       const double d2 =
           len2[i] > 0.0 && len2[j] > 0.0
@@ -157,14 +171,13 @@ InterferenceResult check_interference(const RobotModel& robot, const Pose& pose,
   }
   res.min_distance_m = std::sqrt(best2);
 
-  // Cable-platform, in the platform frame: the cable runs from R^T (C - p) to b_i.
+  // Cable-platform, in the platform frame: the cable runs from R^T (C - p) to b_i. The box is
+  // shrunk by end_tolerance_m, so an anchor on its surface stays outside it.
   const Mat3& R = pose.R_world_platform;
   const Vec3 half = (options.box_half_m.array() - options.end_tolerance_m).max(0.0).matrix();
   for (int i = 0; i < m; ++i) {
     const Vec3 c = R.transpose() * (kd.exit.col(i) - pose.p_world);
-    const double len = std::sqrt(len2[i]);
-    const double t_end = len > 0.0 ? 1.0 - options.end_tolerance_m / len : 0.0;
-    const Vec3 w = 0.5 * t_end * (b.col(i) - c);
+    const Vec3 w = 0.5 * (b.col(i) - c);
     if (segment_in_open_box(c + w - options.box_centre_m, w, half)) {
       ++res.cable_platform;
       res.cables |= 1u << i;

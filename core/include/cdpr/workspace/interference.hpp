@@ -3,6 +3,8 @@
 // the platform's box. Allocation-free; for the workspace tools and the simulator.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <limits>
 
 #include "cdpr/kinematics/kinematics.hpp"
@@ -28,9 +30,12 @@ struct InterferenceOptions {
   /// The platform as a box in the platform frame B: centre and half extents (m).
   Vec3 box_centre_m = Vec3::Zero();
   Vec3 box_half_m = Vec3::Constant(0.1);
-  /// The last end_tolerance_m of each cable (at its own platform anchor, which lies on the box)
-  /// and a shell this thick inside the box's faces are not counted as crossings (m).
+  /// A shell this thick inside the box's faces does not count: a cable's own platform anchor,
+  /// on the box's surface, is not a crossing (m).
   double end_tolerance_m = 1e-6;
+  /// Bit j of shared_anchor[i] set: cables i and j share a frame or a platform anchor (within
+  /// 1 nm) and touch by construction, so the pair is not checked. Filled by the functions below.
+  std::array<std::uint16_t, kMaxCables> shared_anchor{};
 };
 
 /// Options for `robot`: every cable of radius `cable_radius_m`, and the platform the cube of
@@ -52,8 +57,7 @@ struct InterferenceResult {
 };
 
 /// Checks the pose of `kd` (inverse_kinematics done at `pose`). Each cable is its free segment
-/// from kd.exit to the platform anchor. Pairs sharing a frame or a platform anchor touch by
-/// construction and are not checked.
+/// from kd.exit to the platform anchor. Pairs marked in options.shared_anchor are not checked.
 InterferenceResult check_interference(const RobotModel& robot, const Pose& pose,
                                       const KinematicsData& kd, const InterferenceOptions& options);
 

@@ -25,6 +25,8 @@ struct Case {
 };
 
 constexpr double kTmin = 10.0, kTmax = 500.0;
+// The default robot's bounds on its 8 cables.
+const TensionBounds kBounds = TensionBounds::uniform(8, kTmin, kTmax);
 
 const std::vector<Case>& cases() {
   static const std::vector<Case> c = [] {
@@ -42,7 +44,7 @@ const std::vector<Case>& cases() {
       d.tail<3>() *= 10.0 * amp;
       k.F = robot.gravity_wrench(Mat3::Identity()) + d;
       VecM t;
-      if (distribute_tensions(TdMethod::Reference, k.W, k.F, kTmin, kTmax, t).status ==
+      if (distribute_tensions(TdMethod::Reference, k.W, k.F, kBounds, t).status ==
           TdStatus::Optimal)
         out.push_back(k);
     }
@@ -56,11 +58,11 @@ void BM_Distribute(benchmark::State& state, TdMethod method) {
   VecM t;
   int found = 0;
   for (const Case& c : cs)
-    found += td_success(distribute_tensions(method, c.W, c.F, kTmin, kTmax, t).status) ? 1 : 0;
+    found += td_success(distribute_tensions(method, c.W, c.F, kBounds, t).status) ? 1 : 0;
   std::size_t k = 0;
   for (auto _ : state) {
     const Case& c = cs[k];
-    TdResult r = distribute_tensions(method, c.W, c.F, kTmin, kTmax, t);
+    TdResult r = distribute_tensions(method, c.W, c.F, kBounds, t);
     benchmark::DoNotOptimize(r);
     benchmark::DoNotOptimize(t.data());
     k = k + 1 == cs.size() ? 0 : k + 1;
@@ -75,7 +77,7 @@ void BM_DistributeExactWorst(benchmark::State& state) {
   std::vector<std::pair<int, std::size_t>> rank;
   for (std::size_t k = 0; k < cs.size(); ++k) {
     VecM t0;
-    distribute_tensions(TdMethod::PseudoInverse, cs[k].W, cs[k].F, kTmin, kTmax, t0);
+    distribute_tensions(TdMethod::PseudoInverse, cs[k].W, cs[k].F, kBounds, t0);
     int out = 0;
     for (int i = 0; i < t0.size(); ++i) out += (t0[i] < kTmin || t0[i] > kTmax) ? 1 : 0;
     rank.emplace_back(-out, k);
@@ -87,7 +89,7 @@ void BM_DistributeExactWorst(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const Case& c = worst[k];
-    TdResult r = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, t);
+    TdResult r = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kBounds, t);
     benchmark::DoNotOptimize(r);
     benchmark::DoNotOptimize(t.data());
     k = k + 1 == worst.size() ? 0 : k + 1;
@@ -126,7 +128,7 @@ void BM_Polygon(benchmark::State& state) {
   Eigen::Vector2d lam;
   std::size_t k = 0;
   for (auto _ : state) {
-    const bool ok = detail::nearest_in_polygon(in[k].first, in[k].second, kTmin, kTmax, lam);
+    const bool ok = detail::nearest_in_polygon(in[k].first, in[k].second, kBounds, lam);
     benchmark::DoNotOptimize(ok);
     benchmark::DoNotOptimize(lam.data());
     k = k + 1 == in.size() ? 0 : k + 1;
@@ -140,19 +142,19 @@ void BM_Guard(benchmark::State& state) {
   std::vector<VecM> perturbed;
   for (const Case& c : cs) {
     VecM t;
-    distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, t);
+    distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kBounds, t);
     for (int i = 0; i < t.size(); ++i) t[i] += 40.0 * test::random_vec6(rng, 1.0)[0];
     perturbed.push_back(t);
   }
   int found = 0;
   for (std::size_t k = 0; k < cs.size(); ++k) {
     VecM t = perturbed[k];
-    found += guard_tensions(cs[k].W, kTmin, kTmax, t).status == TdStatus::Optimal ? 1 : 0;
+    found += guard_tensions(cs[k].W, kBounds, t).status == TdStatus::Optimal ? 1 : 0;
   }
   std::size_t k = 0;
   for (auto _ : state) {
     VecM t = perturbed[k];
-    TdResult r = guard_tensions(cs[k].W, kTmin, kTmax, t);
+    TdResult r = guard_tensions(cs[k].W, kBounds, t);
     benchmark::DoNotOptimize(r);
     benchmark::DoNotOptimize(t.data());
     k = k + 1 == cs.size() ? 0 : k + 1;

@@ -155,22 +155,24 @@ TEST(Allocation, EveryRealtimeTensionMethodIsAllocationFree) {
     if (!e->realtime) continue;
     for (const Vec6& F : {G, Vec6(G + big)}) {
       VecM t;
-      EXPECT_EQ(allocations([&] { e->solve(W, F, 10.0, 500.0, t); }), 0) << e->name;
+      EXPECT_EQ(allocations([&] { e->solve(W, F, test::bounds(W, 10.0, 500.0), t); }), 0)
+          << e->name;
     }
   }
   // The Ceres reference is flagged non-real-time because it allocates: the counter sees it.
   const TensionMethodEntry& ref = tension_method_registry().at("reference");
   EXPECT_FALSE(ref.realtime);
   VecM tr;
-  EXPECT_GT(allocations([&] { ref.solve(W, G, 10.0, 500.0, tr); }), 0);
+  EXPECT_GT(allocations([&] { ref.solve(W, G, test::bounds(W, 10.0, 500.0), tr); }), 0);
   for (const TdMethod m :
        {TdMethod::PseudoInverse, TdMethod::ClosedForm, TdMethod::ImprovedClosedForm,
         TdMethod::ExactPolygon, TdMethod::ActiveSetQP}) {
     VecM t;
-    EXPECT_EQ(allocations([&] { distribute_tensions(m, W, G, 10.0, 500.0, t); }), 0);
+    EXPECT_EQ(allocations([&] { distribute_tensions(m, W, G, test::bounds(W, 10.0, 500.0), t); }),
+              0);
     VecM tg = VecM::Constant(fx.robot.num_cables(), 5.0);
-    EXPECT_EQ(allocations([&] { guard_tensions(W, 10.0, 500.0, tg); }), 0);
-    EXPECT_EQ(allocations([&] { tension_slack(W, G, 10.0, 500.0); }), 0);
+    EXPECT_EQ(allocations([&] { guard_tensions(W, test::bounds(W, 10.0, 500.0), tg); }), 0);
+    EXPECT_EQ(allocations([&] { tension_slack(W, G, test::bounds(W, 10.0, 500.0)); }), 0);
   }
 }
 

@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
+#include "cdpr/io/robot_json.hpp"
 #include "cli_util.hpp"
 
 namespace {
@@ -101,6 +104,63 @@ TEST_F(CliTest, MissingArgumentsAreCommandLineErrors) {
   expect_one_line_error(run_cdpr("workspace '" + kRobot + "'", dir_), "--out is required");
   expect_one_line_error(run_cdpr("robot nope.json", dir_), "nope.json");
   expect_one_line_error(run_cdpr("study", dir_), "expected one study spec JSON file");
+}
+
+}  // namespace
+
+namespace {
+
+// `cdpr robot` on every shipped robot: it loads and the summary runs. Wrench closure is known
+// for each layout without the program: the suspended ones (every frame anchor above every
+// platform anchor at home, checked here) cannot pull the platform down, the others surround it.
+TEST_F(CliTest, RobotSummaryOnEveryShippedRobot) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(CDPR_SOURCE_DIR) / "studies/robots")) {
+    if (e.path().extension() != ".json") continue;
+    ++n;
+    const std::string file = e.path().string();
+    const CliResult r = run_cdpr("robot '" + file + "'", dir_);
+    ASSERT_EQ(r.code, 0) << file << ": " << r.err;
+    EXPECT_EQ(r.out.rfind(file + ": valid\n", 0), 0u) << r.out;
+    for (const char* part :
+         {"condition number of W at home: ", "home pose under gravity: ", "tension slack at home: ",
+          "wrench closure at home: ", "cable lengths at home: "})
+      EXPECT_NE(r.out.find(part), std::string::npos) << file << " lacks " << part << "\n" << r.out;
+    const cdpr::RobotModel robot = cdpr::load_robot(file);
+    const bool suspended =
+        robot.frame_anchors().row(2).minCoeff() > robot.platform_anchors().row(2).maxCoeff();
+    EXPECT_NE(r.out.find(suspended ? "wrench closure at home: no" : "wrench closure at home: yes"),
+              std::string::npos)
+        << file << "\n"
+        << r.out;
+    // Every shipped robot can hold its platform at home.
+    EXPECT_NE(r.out.find("home pose under gravity: feasible"), std::string::npos) << file << "\n"
+                                                                                  << r.out;
+    EXPECT_EQ(r.err, "") << file;
+  }
+  EXPECT_GE(n, 5);
+}
+
+// Per-cable limits in the summary: a length range cable 2 misses at home, a tension maximum
+// below what holding the 49 N weight needs from 8 cables (at most 8 x 5 N = 40 N in total):
+// infeasible, a warning on stderr, still exit status 0.
+TEST_F(CliTest, RobotSummaryReportsLimits) {
+  nlohmann::json j = nlohmann::json::parse(read_file(kRobot));
+  j["cables"][2]["length_m"] = {{"max", 1.0}};  // home length sqrt(0.9^2 + 1.9^2 + 0.4^2) m
+  const std::string ok_path = (dir_ / "lengths.json").string();
+  std::ofstream(ok_path) << j.dump();
+  const CliResult r = run_cdpr("robot lengths.json", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 outside their limits"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("NO"), std::string::npos) << r.out;
+
+  j["tension_N"] = {{"min", 0.0}, {"max", 5.0}};
+  std::ofstream((dir_ / "weak.json").string()) << j.dump();
+  const CliResult w = run_cdpr("robot weak.json", dir_);
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_NE(w.out.find("home pose under gravity: INFEASIBLE"), std::string::npos) << w.out;
+  EXPECT_NE(w.err.find("warning: weak.json: the home pose is infeasible"), std::string::npos)
+      << w.err;
 }
 
 }  // namespace

@@ -235,7 +235,7 @@ TEST(HonestIdentification, HeldPoseIsAFailedFitAndTheCliExitsNonZero) {
   KinematicsData kin(truth);
   for (auto& s : samples) {
     inverse_kinematics(truth, s.pose, kin);
-    guard_tensions(-kin.J.transpose(), truth.t_min_N(), truth.t_max_N(), s.tensions_N);
+    guard_tensions(-kin.J.transpose(), truth.tension_bounds(), s.tensions_N);
     ASSERT_GE(s.tensions_N.minCoeff(), truth.t_min_N() - 1e-6);
   }
   DynIdOptions o;

@@ -125,7 +125,7 @@ TEST(Registries, EveryTensionMethodSolvesAFeasibleCase) {
     for (const TensionMethodEntry* e : tension_method_registry().entries()) {
       ASSERT_NE(e->solve, nullptr) << e->name;
       VecM t;
-      const TdResult r = e->solve(W, F, tmin, tmax, t);
+      const TdResult r = e->solve(W, F, test::bounds(W, tmin, tmax), t);
       ASSERT_EQ(t.size(), m) << e->name;
       EXPECT_NEAR(r.residual_N, (W * t - F).norm(), 1e-8) << e->name;
       if (e->name == "pseudo_inverse") {

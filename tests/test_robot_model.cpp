@@ -85,7 +85,20 @@ void expect_same_params(const RobotParams& a, const RobotParams& b) {
   EXPECT_EQ(a.cable_density_kg_per_m, b.cable_density_kg_per_m);
   EXPECT_EQ(a.t_min_N, b.t_min_N);
   EXPECT_EQ(a.t_max_N, b.t_max_N);
+  EXPECT_EQ(a.length_min_m, b.length_min_m);
+  EXPECT_EQ(a.length_max_m, b.length_max_m);
+  EXPECT_EQ(a.cable_diameter_m, b.cable_diameter_m);
+  EXPECT_EQ(a.source, b.source);
   EXPECT_EQ(a.gravity_m_s2, b.gravity_m_s2);
+  ASSERT_EQ(a.cable_limits.size(), b.cable_limits.size());
+  for (std::size_t i = 0; i < a.cable_limits.size(); ++i) {
+    const CableLimits &x = a.cable_limits[i], &y = b.cable_limits[i];
+    EXPECT_EQ(x.t_min_N, y.t_min_N) << "cable " << i;
+    EXPECT_EQ(x.t_max_N, y.t_max_N) << "cable " << i;
+    EXPECT_EQ(x.length_min_m, y.length_min_m) << "cable " << i;
+    EXPECT_EQ(x.length_max_m, y.length_max_m) << "cable " << i;
+    EXPECT_EQ(x.diameter_m, y.diameter_m) << "cable " << i;
+  }
   ASSERT_EQ(a.frame_anchors_m.size(), b.frame_anchors_m.size());
   ASSERT_EQ(a.platform_anchors_m.size(), b.platform_anchors_m.size());
   for (std::size_t i = 0; i < a.frame_anchors_m.size(); ++i) {
@@ -111,8 +124,8 @@ TEST(RobotModel, ShippedFileMatchesDesignTable) {
   EXPECT_EQ(r.mass_kg(), 5.0);
   EXPECT_EQ(r.inertia_kg_m2(), 0.033 * Mat3::Identity());
   EXPECT_EQ(r.cable_density_kg_per_m(), 0.007);
-  EXPECT_EQ(r.t_min_N(), 10.0);
-  EXPECT_EQ(r.t_max_N(), 500.0);
+  EXPECT_EQ(r.t_min_N(), VecM::Constant(8, 10.0));
+  EXPECT_EQ(r.t_max_N(), VecM::Constant(8, 500.0));
   // Cable i joins the frame corner and the platform corner of the same sign pattern.
   for (int i = 0; i < r.num_cables(); ++i) {
     const Vec3 a = r.frame_anchors().col(i), b = r.platform_anchors().col(i);
@@ -129,6 +142,144 @@ TEST(RobotModel, ShippedFileMatchesDesignTable) {
 TEST(RobotModel, JsonRoundTripPreservesParams) {
   const RobotModel r(default_robot_params());
   expect_same_params(robot_from_json(robot_to_json(r), "round trip").params(), r.params());
+}
+
+// ---- shared anchors, per-cable limits ------------------------------------------------------
+
+// The default robot with per-cable fields on cables 1 and 6 and robot-wide length and diameter
+// defaults.
+nlohmann::json robot_with_cable_limits() {
+  nlohmann::json j = default_robot_json();
+  j["length_m"] = {{"min", 0.5}, {"max", 4.0}};
+  j["cable_diameter_m"] = 0.003;
+  j["cables"][1]["tension_N"] = {{"min", 20.0}, {"max", 300.0}};
+  j["cables"][1]["diameter_m"] = 0.004;
+  j["cables"][6]["tension_N"] = {{"max", 250.0}};  // min: the robot's 10 N
+  j["cables"][6]["length_m"] = {{"min", 1.0}};     // max: the robot's 4 m
+  return j;
+}
+
+TEST(RobotModel, PerCableLimitsOverrideTheDefaults) {
+  const RobotModel r = robot_from_json(robot_with_cable_limits(), "limits.json");
+  for (int i = 0; i < 8; ++i) {
+    const bool c1 = i == 1, c6 = i == 6;
+    EXPECT_EQ(r.t_min_N()[i], c1 ? 20.0 : 10.0) << i;
+    EXPECT_EQ(r.t_max_N()[i], c1 ? 300.0 : c6 ? 250.0 : 500.0) << i;
+    EXPECT_EQ(r.length_min_m()[i], c6 ? 1.0 : 0.5) << i;
+    EXPECT_EQ(r.length_max_m()[i], 4.0) << i;
+    EXPECT_EQ(r.cable_diameter_m()[i], c1 ? 0.004 : 0.003) << i;
+  }
+  EXPECT_EQ(r.tension_bounds().lo, r.t_min_N());
+  EXPECT_EQ(r.tension_bounds().hi, r.t_max_N());
+}
+
+TEST(RobotModel, WithoutPerCableFieldsEveryCableTakesTheDefaults) {
+  const RobotModel r = load_robot(kDefaultRobotFile);
+  EXPECT_TRUE(r.params().cable_limits.empty());
+  EXPECT_EQ(r.length_min_m(), VecM::Zero(8));
+  for (int i = 0; i < 8; ++i) EXPECT_TRUE(std::isinf(r.length_max_m()[i])) << i;
+  EXPECT_EQ(r.cable_diameter_m(), VecM::Constant(8, RobotParams().cable_diameter_m));
+}
+
+TEST(RobotModel, JsonRoundTripPreservesPerCableLimits) {
+  nlohmann::json j = robot_with_cable_limits();
+  j["source"] = "a test";
+  const RobotModel r = robot_from_json(j, "limits.json");
+  const nlohmann::json back = robot_to_json(r);
+  expect_same_params(robot_from_json(back, "round trip").params(), r.params());
+  // Only the given fields are written back: cable 6 has no diameter, cable 0 no fields at all.
+  EXPECT_FALSE(back["cables"][6].contains("diameter_m"));
+  EXPECT_FALSE(back["cables"][6]["tension_N"].contains("min"));
+  EXPECT_EQ(back["cables"][0].size(), 2u);
+}
+
+// IPAnema 1's pattern: two cables on each platform anchor (cables i and i + 4), and a frame
+// anchor feeding two cables. Loads, and W keeps rank 6.
+TEST(RobotModel, SharedAnchorsAreAllowed) {
+  nlohmann::json j = default_robot_json();
+  for (int i = 4; i < 8; ++i)
+    j["cables"][i]["platform_anchor_m"] = j["cables"][i - 4]["platform_anchor_m"];
+  const RobotModel r = robot_from_json(j, "shared.json");
+  for (int i = 4; i < 8; ++i)
+    EXPECT_EQ(r.platform_anchors().col(i), r.platform_anchors().col(i - 4));
+  nlohmann::json k = default_robot_json();
+  k["cables"][5]["frame_anchor_m"] = k["cables"][2]["frame_anchor_m"];
+  EXPECT_NO_THROW(robot_from_json(k, "shared_frame.json"));
+}
+
+// m from 7 to 12 loads (extra cables: copies of existing ones moved along the frame's x edge).
+TEST(RobotModel, SevenToTwelveCablesLoad) {
+  for (int m = 7; m <= 12; ++m) {
+    nlohmann::json j = default_robot_json();
+    while (static_cast<int>(j["cables"].size()) > m) j["cables"].erase(j["cables"].size() - 1);
+    for (int i = 8; i < m; ++i) {
+      nlohmann::json c = j["cables"][i - 8];
+      c["frame_anchor_m"][0] = 0.5;
+      j["cables"].push_back(c);
+    }
+    const RobotModel r = robot_from_json(j, "m.json");
+    EXPECT_EQ(r.num_cables(), m);
+    EXPECT_EQ(r.t_min_N().size(), m);
+  }
+}
+
+TEST(RobotModelErrors, PerCableTensionMinAboveMax) {
+  expect_load_error(
+      [](nlohmann::json& j) {
+        j["cables"][2]["tension_N"] = {{"min", 400.0}, {"max", 300.0}};
+      },
+      {"cables[2].tension_N: ", "expected min < max", "min 400", "max 300"});
+  // Against the robot-wide default: max 5 N below the robot's 10 N minimum.
+  expect_load_error(
+      [](nlohmann::json& j) {
+        j["cables"][4]["tension_N"] = {{"max", 5.0}};
+      },
+      {"cables[4].tension_N: ", "expected min < max", "min 10", "max 5"});
+  expect_load_error(
+      [](nlohmann::json& j) {
+        j["cables"][0]["tension_N"] = {{"min", -1.0}};
+      },
+      {"cables[0].tension_N.min: ", "expected a finite tension >= 0 N, got -1"});
+  expect_load_error(
+      [](nlohmann::json& j) {
+        j["cables"][0]["tension_N"] = {{"mid", 1.0}};
+      },
+      {"cables[0].tension_N", "mid"});
+}
+
+TEST(RobotModelErrors, LengthMinAboveMax) {
+  expect_load_error(
+      [](nlohmann::json& j) {
+        j["cables"][3]["length_m"] = {{"min", 3.0}, {"max", 2.0}};
+      },
+      {"cables[3].length_m: ", "expected min < max", "min 3", "max 2"});
+  expect_load_error(
+      [](nlohmann::json& j) {
+        j["length_m"] = {{"min", 3.0}, {"max", 2.0}};
+      },
+      {"length_m: ", "expected min < max", "min 3", "max 2"});
+  expect_load_error(
+      [](nlohmann::json& j) {
+        j["length_m"] = {{"min", -0.1}};
+      },
+      {"length_m.min: ", "expected a finite length >= 0 m, got -0.1"});
+  expect_load_error(
+      [](nlohmann::json& j) {
+        j["cables"][7]["length_m"] = {{"min", -2.0}};
+      },
+      {"cables[7].length_m.min: ", "expected a finite length >= 0 m, got -2"});
+}
+
+TEST(RobotModelErrors, NonPositiveDiameter) {
+  expect_load_error([](nlohmann::json& j) { j["cable_diameter_m"] = 0.0; },
+                    {"cable_diameter_m: ", "expected a finite diameter > 0 m, got 0"});
+  expect_load_error([](nlohmann::json& j) { j["cables"][1]["diameter_m"] = -0.002; },
+                    {"cables[1].diameter_m: ", "expected a finite diameter > 0 m, got -0.002"});
+}
+
+TEST(RobotModelErrors, PerCableLimitsForSomeCablesOnlyInParams) {
+  expect_params_error([](RobotParams& p) { p.cable_limits.resize(3); },
+                      {"cables: ", "expected per-cable limits for none or all 8 cables, got 3"});
 }
 
 // ---- bad files -------------------------------------------------------------------------------
@@ -311,17 +462,22 @@ TEST(RobotModelErrors, FewerThanSevenCables) {
       {"cables: ", "expected at least 7 cables", "got 6"});
 }
 
-TEST(RobotModelErrors, CoincidentAnchors) {
+// Two cables with both anchors equal are one cable listed twice: refused, naming both.
+TEST(RobotModelErrors, DuplicateCable) {
   expect_load_error(
       [](nlohmann::json& j) {
         j["cables"][5]["frame_anchor_m"] = j["cables"][2]["frame_anchor_m"];
+        j["cables"][5]["platform_anchor_m"] = j["cables"][2]["platform_anchor_m"];
       },
-      {"cables[5].frame_anchor_m: ", "coincides with cables[2].frame_anchor_m"});
+      {"cables[5]: ", "duplicates cables[2]", "the same frame_anchor_m and platform_anchor_m"});
+}
+
+TEST(RobotModelErrors, ZeroCableLengthAtHome) {
   expect_load_error(
       [](nlohmann::json& j) {
-        j["cables"][6]["platform_anchor_m"] = j["cables"][1]["platform_anchor_m"];
+        j["cables"][3]["platform_anchor_m"] = j["cables"][3]["frame_anchor_m"];
       },
-      {"cables[6].platform_anchor_m: ", "coincides with cables[1].platform_anchor_m"});
+      {"cables[3]: ", "zero cable length"});
 }
 
 // Distinct anchors, yet every cable line passes through G at the home pose: with

@@ -189,8 +189,7 @@ TEST_F(StudyAxes, WorkspaceSamplesAreFeasibleAndReproducible) {
     for (int vtx = 0; vtx < 64; ++vtx) {
       Vec6 F = G;
       for (int k = 0; k < 6; ++k) F[k] += ((vtx >> k) & 1 ? 1.0 : -1.0) * (k < 3 ? 5.0 : 0.5);
-      EXPECT_GT(tension_slack(W, F, robot.t_min_N(), robot.t_max_N()), 0.0)
-          << p.dump() << " vertex " << vtx;
+      EXPECT_GT(tension_slack(W, F, robot.tension_bounds()), 0.0) << p.dump() << " vertex " << vtx;
     }
   }
 }

@@ -66,7 +66,7 @@ TEST(TensionDistribution, SuccessMeansWrenchAndBoundsHold) {
     int ok = 0;
     for (const Case& c : cases10k()) {
       VecM t;
-      const TdResult r = e->solve(c.W, c.F, kTmin, kTmax, t);
+      const TdResult r = e->solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), t);
       ASSERT_EQ(t.size(), 8);
       ASSERT_TRUE(finite(t)) << mth;
       const double res = (c.W * t - c.F).norm();
@@ -97,12 +97,16 @@ TEST(TensionDistribution, ExactAndActiveSetAgreeAndDominateBaselines) {
   int feasible = 0, infeasible = 0;
   for (const Case& c : cases10k()) {
     VecM te, ta, tp, tc, ti;
-    const TdResult re = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, te);
-    const TdResult ra = distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, kTmin, kTmax, ta);
-    const TdResult rp = distribute_tensions(TdMethod::PseudoInverse, c.W, c.F, kTmin, kTmax, tp);
-    const TdResult rc = distribute_tensions(TdMethod::ClosedForm, c.W, c.F, kTmin, kTmax, tc);
-    const TdResult ri =
-        distribute_tensions(TdMethod::ImprovedClosedForm, c.W, c.F, kTmin, kTmax, ti);
+    const TdResult re =
+        distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, test::bounds(c.W, kTmin, kTmax), te);
+    const TdResult ra =
+        distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, test::bounds(c.W, kTmin, kTmax), ta);
+    const TdResult rp =
+        distribute_tensions(TdMethod::PseudoInverse, c.W, c.F, test::bounds(c.W, kTmin, kTmax), tp);
+    const TdResult rc =
+        distribute_tensions(TdMethod::ClosedForm, c.W, c.F, test::bounds(c.W, kTmin, kTmax), tc);
+    const TdResult ri = distribute_tensions(TdMethod::ImprovedClosedForm, c.W, c.F,
+                                            test::bounds(c.W, kTmin, kTmax), ti);
     ASSERT_EQ(re.status == TdStatus::Optimal, ra.status == TdStatus::Optimal);
     if (re.status == TdStatus::Optimal) {
       ++feasible;
@@ -143,8 +147,10 @@ TEST(TensionDistribution, ExactMatchesCeresReference) {
   for (std::size_t k = 0; k < cases10k().size(); ++k) {
     const Case& c = cases10k()[k];
     VecM te, tr;
-    const TdResult re = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, te);
-    const TdResult rr = distribute_tensions(TdMethod::Reference, c.W, c.F, kTmin, kTmax, tr);
+    const TdResult re =
+        distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, test::bounds(c.W, kTmin, kTmax), te);
+    const TdResult rr =
+        distribute_tensions(TdMethod::Reference, c.W, c.F, test::bounds(c.W, kTmin, kTmax), tr);
     ASSERT_TRUE(finite(tr));
     EXPECT_LT(violation(tr), kBoundTol);
     ASSERT_EQ(re.status == TdStatus::Optimal, rr.status == TdStatus::Optimal)
@@ -180,8 +186,10 @@ TEST(TensionDistribution, ActiveSetMatchesReferenceForOtherCableCounts) {
         W.col(j) = w;
       }
       VecM ta, tr;
-      const TdResult ra = distribute_tensions(TdMethod::ActiveSetQP, W, c.F, kTmin, kTmax, ta);
-      const TdResult rr = distribute_tensions(TdMethod::Reference, W, c.F, kTmin, kTmax, tr);
+      const TdResult ra =
+          distribute_tensions(TdMethod::ActiveSetQP, W, c.F, test::bounds(W, kTmin, kTmax), ta);
+      const TdResult rr =
+          distribute_tensions(TdMethod::Reference, W, c.F, test::bounds(W, kTmin, kTmax), tr);
       ASSERT_EQ(ta.size(), m);
       ASSERT_EQ(ra.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << "m " << m;
       if (ra.status == TdStatus::Optimal) {
@@ -214,30 +222,39 @@ TEST(TensionDistribution, DegenerateAndNonFiniteInputsGiveStatus) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (TdMethod mth : methods) {
     VecM t;
-    EXPECT_EQ(distribute_tensions(mth, rank5, c.F, kTmin, kTmax, t).status, TdStatus::Degenerate);
+    EXPECT_EQ(distribute_tensions(mth, rank5, c.F, test::bounds(rank5, kTmin, kTmax), t).status,
+              TdStatus::Degenerate);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, planar, c.F, kTmin, kTmax, t).status, TdStatus::Degenerate);
+    EXPECT_EQ(distribute_tensions(mth, planar, c.F, test::bounds(planar, kTmin, kTmax), t).status,
+              TdStatus::Degenerate);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, five, c.F, kTmin, kTmax, t).status, TdStatus::Degenerate);
+    EXPECT_EQ(distribute_tensions(mth, five, c.F, test::bounds(five, kTmin, kTmax), t).status,
+              TdStatus::Degenerate);
     EXPECT_EQ(t.size(), 5);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, nanW, c.F, kTmin, kTmax, t).status, TdStatus::InvalidInput);
+    EXPECT_EQ(distribute_tensions(mth, nanW, c.F, test::bounds(nanW, kTmin, kTmax), t).status,
+              TdStatus::InvalidInput);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, c.W, infF, kTmin, kTmax, t).status, TdStatus::InvalidInput);
+    EXPECT_EQ(distribute_tensions(mth, c.W, infF, test::bounds(c.W, kTmin, kTmax), t).status,
+              TdStatus::InvalidInput);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, c.W, c.F, nan, kTmax, t).status, TdStatus::InvalidInput);
+    EXPECT_EQ(distribute_tensions(mth, c.W, c.F, test::bounds(c.W, nan, kTmax), t).status,
+              TdStatus::InvalidInput);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, c.W, c.F, kTmax, kTmin, t).status, TdStatus::InvalidInput);
+    EXPECT_EQ(distribute_tensions(mth, c.W, c.F, test::bounds(c.W, kTmax, kTmin), t).status,
+              TdStatus::InvalidInput);
     EXPECT_TRUE(finite(t));
   }
   VecM t = VecM::Constant(8, 20.0);
   t[3] = nan;
-  EXPECT_EQ(guard_tensions(c.W, kTmin, kTmax, t).status, TdStatus::InvalidInput);
+  EXPECT_EQ(guard_tensions(c.W, test::bounds(c.W, kTmin, kTmax), t).status, TdStatus::InvalidInput);
   EXPECT_TRUE(finite(t));
   t = VecM::Constant(8, 20.0);
-  EXPECT_EQ(guard_tensions(rank5, kTmin, kTmax, t).status, TdStatus::Degenerate);
+  EXPECT_EQ(guard_tensions(rank5, test::bounds(rank5, kTmin, kTmax), t).status,
+            TdStatus::Degenerate);
   EXPECT_TRUE(finite(t));
-  EXPECT_EQ(tension_slack(rank5, c.F, kTmin, kTmax), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(tension_slack(rank5, c.F, test::bounds(rank5, kTmin, kTmax)),
+            -std::numeric_limits<double>::infinity());
 }
 
 // The controllers' use: optimal tensions for the model wrench plus a joint-space PD term that
@@ -248,20 +265,21 @@ TEST(TensionGuard, KeepsWrenchAndRestoresBounds) {
   for (std::size_t k = 0; k < 10000; ++k) {
     const Case& c = cases10k()[k];
     VecM t0;
-    if (distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, t0).status !=
-        TdStatus::Optimal)
+    if (distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, test::bounds(c.W, kTmin, kTmax), t0)
+            .status != TdStatus::Optimal)
       continue;
     VecM t = t0;
     for (int i = 0; i < t.size(); ++i) t[i] += 40.0 * test::random_vec6(rng, 1.0)[0];
     const VecM t_in = t;
     const Vec6 w_in = c.W * t_in;
-    const TdResult r = guard_tensions(c.W, kTmin, kTmax, t);
+    const TdResult r = guard_tensions(c.W, test::bounds(c.W, kTmin, kTmax), t);
     ASSERT_TRUE(finite(t));
     EXPECT_LT((c.W * t - w_in).norm(), kWrenchTol);
     EXPECT_NEAR(r.residual_N, (c.W * (t - t_in)).norm(), 1e-12);
     // Same verdict as distributing the wrench of t_in from scratch.
     VecM tf;
-    const TdResult rf = distribute_tensions(TdMethod::ActiveSetQP, c.W, w_in, kTmin, kTmax, tf);
+    const TdResult rf =
+        distribute_tensions(TdMethod::ActiveSetQP, c.W, w_in, test::bounds(c.W, kTmin, kTmax), tf);
     ASSERT_EQ(r.status == TdStatus::Optimal, rf.status == TdStatus::Optimal);
     if (r.status == TdStatus::Optimal) {
       EXPECT_LT(violation(t), kBoundTol);
@@ -289,19 +307,20 @@ TEST(TensionSlack, IsTheLargestFeasibleShrinkOfTheBounds) {
   int pos = 0, neg = 0;
   for (std::size_t k = 0; k < 2000; ++k) {
     const Case& c = cases10k()[k];
-    const double s = tension_slack(c.W, c.F, kTmin, kTmax);
+    const double s = tension_slack(c.W, c.F, test::bounds(c.W, kTmin, kTmax));
     ASSERT_TRUE(std::isfinite(s));
     VecM t;
-    const TdResult r = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin, kTmax, t);
+    const TdResult r =
+        distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, test::bounds(c.W, kTmin, kTmax), t);
     if (s > 1e-6) {
       ++pos;
       EXPECT_EQ(r.status, TdStatus::Optimal);
-      EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kTmin + s - 1e-7,
-                                    kTmax - s + 1e-7, t)
+      EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, c.W, c.F,
+                                    test::bounds(c.W, kTmin + s - 1e-7, kTmax - s + 1e-7), t)
                     .status,
                 TdStatus::Optimal);
-      EXPECT_EQ(distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, kTmin + s + 1e-5,
-                                    kTmax - s - 1e-5, t)
+      EXPECT_EQ(distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F,
+                                    test::bounds(c.W, kTmin + s + 1e-5, kTmax - s - 1e-5), t)
                     .status,
                 TdStatus::Infeasible);
     } else if (s < -1e-6) {
@@ -335,9 +354,8 @@ TEST(TensionDistribution, RegistryEntriesAreTheBuiltInMethods) {
     ASSERT_NE(e, nullptr) << name;
     EXPECT_EQ(e->realtime, method != TdMethod::Reference) << name;
     VecM t_reg, t_enum;
-    const TdResult r_reg = e->solve(W, F, robot.t_min_N(), robot.t_max_N(), t_reg);
-    const TdResult r_enum =
-        distribute_tensions(method, W, F, robot.t_min_N(), robot.t_max_N(), t_enum);
+    const TdResult r_reg = e->solve(W, F, robot.tension_bounds(), t_reg);
+    const TdResult r_enum = distribute_tensions(method, W, F, robot.tension_bounds(), t_enum);
     EXPECT_EQ(r_reg.status, r_enum.status) << name;
     EXPECT_EQ(t_reg, t_enum) << name;
   }
@@ -369,8 +387,10 @@ TEST(TensionDistribution, ExactMethodIsRobustAtSymmetricPoses) {
     Vec6 F = robot.gravity_wrench(Mat3::Identity());
     for (int j = 0; j < 6; ++j) F[j] += scale * n(rng);
     VecM te, ta;
-    const TdResult re = distribute_tensions(TdMethod::ExactPolygon, W, F, 10.0, 500.0, te);
-    const TdResult ra = distribute_tensions(TdMethod::ActiveSetQP, W, F, 10.0, 500.0, ta);
+    const TdResult re =
+        distribute_tensions(TdMethod::ExactPolygon, W, F, test::bounds(W, 10.0, 500.0), te);
+    const TdResult ra =
+        distribute_tensions(TdMethod::ActiveSetQP, W, F, test::bounds(W, 10.0, 500.0), ta);
     ASSERT_EQ(re.status, TdStatus::Optimal) << k;
     ASSERT_EQ(ra.status, TdStatus::Optimal) << k;
     ASSERT_LT((te - ta).cwiseAbs().maxCoeff(), 1e-6) << k;
@@ -465,20 +485,184 @@ TEST(TensionWorkspace, WarmStartAndReuseGiveTheStatelessAnswers) {
     F.head<3>() += 120.0 * Vec3(std::sin(3 * s), std::cos(2 * s), std::sin(5 * s));
     F.tail<3>() += 12.0 * Vec3(std::cos(3 * s), std::sin(4 * s), std::cos(s));
     VecM tw, tc;
-    const TdResult rw = distribute_tensions(TdMethod::ExactPolygon, W, F, 10.0, 500.0, tw, ws);
-    const TdResult rc = distribute_tensions(TdMethod::ExactPolygon, W, F, 10.0, 500.0, tc);
+    const TdResult rw =
+        distribute_tensions(TdMethod::ExactPolygon, W, F, test::bounds(W, 10.0, 500.0), tw, ws);
+    const TdResult rc =
+        distribute_tensions(TdMethod::ExactPolygon, W, F, test::bounds(W, 10.0, 500.0), tc);
     ASSERT_EQ(rw.status, rc.status) << k;
     ASSERT_LT((tw - tc).cwiseAbs().maxCoeff(), 1e-9) << k;
     if (ws.active[1] >= 0) ++vertices;
     // The guard on a perturbation, reusing the distribution's null space.
     VecM gw = tw, gc = tw;
     for (int i = 0; i < gw.size(); ++i) gw[i] = gc[i] += 30.0 * test::random_vec6(rng, 1.0)[0];
-    const TdResult qw = guard_tensions(W, 10.0, 500.0, gw, ws);
-    const TdResult qc = guard_tensions(W, 10.0, 500.0, gc);
+    const TdResult qw = guard_tensions(W, test::bounds(W, 10.0, 500.0), gw, ws);
+    const TdResult qc = guard_tensions(W, test::bounds(W, 10.0, 500.0), gc);
     ASSERT_EQ(qw.status, qc.status) << k;
     ASSERT_LT((gw - gc).cwiseAbs().maxCoeff(), 1e-9) << k;
   }
   EXPECT_GT(vertices, 1000);  // optima at a vertex, whose warm start is the KKT test
+}
+
+}  // namespace
+}  // namespace cdpr
+
+namespace cdpr {
+namespace {
+
+// Unequal per-cable bounds: lo_i in [0, 40] N, hi_i in [150, 500] N, drawn per case.
+TensionBounds random_bounds(std::mt19937_64& rng, int m) {
+  std::uniform_real_distribution<double> ulo(0.0, 40.0), uhi(150.0, 500.0);
+  TensionBounds b = TensionBounds::uniform(m, 0.0, 0.0);
+  for (int i = 0; i < m; ++i) {
+    b.lo[i] = ulo(rng);
+    b.hi[i] = uhi(rng);
+  }
+  return b;
+}
+
+double violation(const VecM& t, const TensionBounds& b) {
+  double v = 0.0;
+  for (int i = 0; i < t.size(); ++i) v = std::max({v, b.lo[i] - t[i], t[i] - b.hi[i]});
+  return v;
+}
+
+// Each cable's own bounds hold wherever a method reports success, W t = F, and the exact and
+// active-set methods agree with the Ceres reference (its dual clips each cable to its own
+// bounds, an independent formulation) on the optimum and on the verdict.
+TEST(TensionDistributionPerCable, ExactAndActiveSetMatchReference) {
+  std::mt19937_64 rng(31);
+  int feasible = 0, infeasible = 0;
+  for (int k = 0; k < 600; ++k) {
+    const Case& c = cases10k()[static_cast<std::size_t>(k)];
+    const TensionBounds b = random_bounds(rng, 8);
+    VecM te, ta, tr;
+    const TdResult re = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, b, te);
+    const TdResult ra = distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, b, ta);
+    const TdResult rr = distribute_tensions(TdMethod::Reference, c.W, c.F, b, tr);
+    ASSERT_EQ(re.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << k;
+    ASSERT_EQ(ra.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << k;
+    if (re.status != TdStatus::Optimal) {
+      ++infeasible;
+      continue;
+    }
+    ++feasible;
+    EXPECT_LT((c.W * te - c.F).norm(), kWrenchTol) << k;
+    EXPECT_LT((c.W * ta - c.F).norm(), kWrenchTol) << k;
+    EXPECT_LT(violation(te, b), kBoundTol) << k;
+    EXPECT_LT(violation(ta, b), kBoundTol) << k;
+    EXPECT_LT((te - tr).cwiseAbs().maxCoeff(), kAgreeTol) << k;
+    EXPECT_LT((ta - tr).cwiseAbs().maxCoeff(), kAgreeTol) << k;
+  }
+  EXPECT_GT(feasible, 100);
+  EXPECT_GT(infeasible, 10);
+}
+
+// The same for m = 7, 9 and 10 (the active set, and the exact entry point's fallback to it).
+TEST(TensionDistributionPerCable, OtherCableCountsMatchReference) {
+  std::mt19937_64 rng(32);
+  for (int m : {7, 9, 10}) {
+    int feasible = 0;
+    for (int k = 0; k < 200; ++k) {
+      const Case& c = cases10k()[static_cast<std::size_t>(k)];
+      Mat6M W(6, m);
+      for (int j = 0; j < std::min(m, 8); ++j) W.col(j) = c.W.col(j);
+      for (int j = 8; j < m; ++j) {
+        Vec6 w = Vec6::Zero();
+        w.head<3>() = test::random_vec6(rng, 1.0).head<3>().normalized();
+        W.col(j) = w;
+      }
+      const TensionBounds b = random_bounds(rng, m);
+      VecM ta, tr;
+      const TdResult ra = distribute_tensions(TdMethod::ExactPolygon, W, c.F, b, ta);
+      const TdResult rr = distribute_tensions(TdMethod::Reference, W, c.F, b, tr);
+      ASSERT_EQ(ra.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << m << " " << k;
+      if (ra.status != TdStatus::Optimal) continue;
+      ++feasible;
+      EXPECT_LT((W * ta - c.F).norm(), kWrenchTol);
+      EXPECT_LT(violation(ta, b), kBoundTol);
+      EXPECT_LT((ta - tr).cwiseAbs().maxCoeff(), kAgreeTol) << m << " " << k;
+    }
+    EXPECT_GT(feasible, 10) << "m " << m;
+  }
+}
+
+// The guard restores each cable's own bounds without changing the wrench; the slack is the
+// exact margin to each cable's own bounds (feasible just inside it, infeasible just beyond).
+TEST(TensionDistributionPerCable, GuardAndSlackUseEachCablesBounds) {
+  std::mt19937_64 rng(33);
+  int guarded = 0, slack_checked = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Case& c = cases10k()[static_cast<std::size_t>(k)];
+    const TensionBounds b = random_bounds(rng, 8);
+    VecM t;
+    if (distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, b, t).status != TdStatus::Optimal)
+      continue;
+    VecM tg = t;
+    for (int i = 0; i < 8; ++i) tg[i] += 30.0 * test::random_vec6(rng, 1.0)[0];
+    const Vec6 w_in = c.W * tg;
+    const TdResult g = guard_tensions(c.W, b, tg);
+    if (g.status == TdStatus::Optimal) {
+      ++guarded;
+      EXPECT_LT(violation(tg, b), kBoundTol) << k;
+      EXPECT_LT((c.W * tg - w_in).norm(), kWrenchTol) << k;
+    }
+    const double s = tension_slack(c.W, c.F, b);
+    ASSERT_GT(s, -1e-9) << k;  // the wrench is feasible, so the slack is not negative
+    const double half_gap = 0.5 * (b.hi - b.lo).minCoeff();
+    if (s + 1e-5 >= half_gap) continue;  // shrinking by more would invert a cable's bounds
+    ++slack_checked;
+    EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, b.shrunk(s - 1e-7), t).status,
+              TdStatus::Optimal)
+        << k;
+    EXPECT_NE(distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, b.shrunk(s + 1e-5), t).status,
+              TdStatus::Optimal)
+        << k;
+  }
+  EXPECT_GT(guarded, 50);
+  EXPECT_GT(slack_checked, 50);
+}
+
+// A robot file with one cable's minimum raised: at the home pose under gravity, the uniform
+// optimum has cable 3 below 60 N; with t_min = 60 N on cable 3 alone the answer moves to hold
+// cable 3 at or above 60 N, the others within 10 to 500 N, matching the reference.
+TEST(TensionDistributionPerCable, RobotWithRaisedMinimumOnOneCable) {
+  RobotParams p = default_robot_params();
+  const RobotModel uniform(p);
+  p.cable_limits.resize(8);
+  p.cable_limits[3].t_min_N = 60.0;
+  const RobotModel raised(p);
+  KinematicsData kd(raised);
+  inverse_kinematics(raised, Pose{}, kd);
+  const Mat6M W = structure_matrix(kd);
+  const Vec6 G = raised.gravity_wrench(Mat3::Identity());
+  VecM tu, t, tr;
+  ASSERT_EQ(distribute_tensions(TdMethod::ExactPolygon, W, G, uniform.tension_bounds(), tu).status,
+            TdStatus::Optimal);
+  ASSERT_LT(tu[3], 60.0);  // otherwise the raised bound would not bind
+  ASSERT_EQ(distribute_tensions(TdMethod::ExactPolygon, W, G, raised.tension_bounds(), t).status,
+            TdStatus::Optimal);
+  ASSERT_EQ(distribute_tensions(TdMethod::Reference, W, G, raised.tension_bounds(), tr).status,
+            TdStatus::Optimal);
+  EXPECT_GE(t[3], 60.0 - kBoundTol);
+  for (int i = 0; i < 8; ++i) {
+    if (i == 3) continue;
+    EXPECT_GE(t[i], 10.0 - kBoundTol) << i;
+    EXPECT_LE(t[i], 500.0 + kBoundTol) << i;
+  }
+  EXPECT_LT((W * t - G).norm(), kWrenchTol);
+  EXPECT_LT((t - tr).cwiseAbs().maxCoeff(), kAgreeTol);
+}
+
+// Bounds of the wrong size are invalid input, with finite tensions.
+TEST(TensionDistributionPerCable, BoundsOfTheWrongSizeAreInvalid) {
+  const Case& c = cases10k()[0];
+  VecM t;
+  const TensionBounds seven = TensionBounds::uniform(7, 10.0, 500.0);
+  EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, seven, t).status,
+            TdStatus::InvalidInput);
+  EXPECT_EQ(t.size(), 8);
+  EXPECT_TRUE(t.allFinite());
+  EXPECT_EQ(tension_slack(c.W, c.F, seven), -std::numeric_limits<double>::infinity());
 }
 
 }  // namespace

@@ -20,6 +20,11 @@ inline Pose random_pose(std::mt19937_64& rng, double max_angle_rad = 0.3) {
   return x;
 }
 
+/// The same bounds [lo, hi] on each of W's cables.
+inline TensionBounds bounds(const Mat6M& W, double lo, double hi) {
+  return TensionBounds::uniform(static_cast<int>(W.cols()), lo, hi);
+}
+
 inline Vec6 random_vec6(std::mt19937_64& rng, double scale) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Vec6 v;

@@ -61,7 +61,8 @@ TEST(Workspace, VertexVerdictHoldsInsideTheBox) {
     for (int v = 0; v < 64; ++v) {
       Vec6 d;
       for (int k = 0; k < 6; ++k) d[k] = ((v >> k) & 1) ? half[k] : -half[k];
-      min_vertex = std::min(min_vertex, tension_slack(W, set.nominal + d, 10.0, 500.0));
+      min_vertex =
+          std::min(min_vertex, tension_slack(W, set.nominal + d, test::bounds(W, 10.0, 500.0)));
     }
     EXPECT_NEAR(c.margin_N, min_vertex, 1e-9);
     if (c.feasible)
@@ -72,10 +73,11 @@ TEST(Workspace, VertexVerdictHoldsInsideTheBox) {
       Vec6 d;
       for (int k = 0; k < 6; ++k) d[k] = half[k] * u(rng);
       const Vec6 F = set.nominal + d;
-      EXPECT_GE(tension_slack(W, F, 10.0, 500.0), c.margin_N - 1e-9);
+      EXPECT_GE(tension_slack(W, F, test::bounds(W, 10.0, 500.0)), c.margin_N - 1e-9);
       if (c.feasible) {
         VecM t;
-        EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, W, F, 10.0, 500.0, t).status,
+        EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, W, F, test::bounds(W, 10.0, 500.0), t)
+                      .status,
                   TdStatus::Optimal);
       }
     }

@@ -100,7 +100,7 @@ int run_identify(const IdentifyArgs& a) {
   const bool dyn = a.fit == "dynamics" || a.fit == "all";
   const bool kin = a.fit != "dynamics";
   const IdentificationLog log = read_identification_log(log_path, robot.num_cables(), dyn, kin,
-                                                        a.window, robot.t_max_N(), !a.keep_slack);
+                                                        a.window, &robot.t_max_N(), !a.keep_slack);
   const auto stride = static_cast<std::size_t>(a.stride);
 
   nlohmann::json out = {{"log", log_path},

@@ -1,4 +1,9 @@
-// `cdpr robot`: validate a robot file and print its summary.
+// `cdpr robot`: validate a robot file and print its summary: per-cable limits, the cable lengths
+// at the home pose against their limits, the condition number of W there, and whether the home
+// pose can hold the platform's weight (exact tension distribution of the gravity wrench, and its
+// tension slack).
+#include <Eigen/SVD>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -7,6 +12,8 @@
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
+#include "cdpr/tension/tension_distribution.hpp"
+#include "cdpr/workspace/workspace.hpp"
 #include "cli.hpp"
 
 namespace cdpr::cli {
@@ -17,20 +24,88 @@ struct RobotArgs {
   bool json = false;
 };
 
+// Cables that share an anchor with an earlier cable (frame or platform side).
+int shared_anchors(const Mat3M& anchors) {
+  int n = 0;
+  for (int i = 0; i < anchors.cols(); ++i)
+    for (int j = 0; j < i; ++j)
+      if ((anchors.col(i) - anchors.col(j)).norm() < 1e-9) {
+        ++n;
+        break;
+      }
+  return n;
+}
+
 int run_robot(const RobotArgs& a) {
   const RobotModel robot = load_robot(a.robot);
   if (a.json) {
     std::cout << robot_to_json(robot).dump(2) << "\n";
     return 0;
   }
+  const int m = robot.num_cables();
   KinematicsData kd(robot);
   inverse_kinematics(robot, Pose{}, kd);
-  std::printf("%s: valid\n  name: %s\n  cables: %d\n  mass: %g kg\n  tension range: [%g, %g] N\n",
-              a.robot.c_str(), robot.name().c_str(), robot.num_cables(), robot.mass_kg(),
-              robot.t_min_N(), robot.t_max_N());
-  std::printf("  cable lengths at home (m):");
-  for (int i = 0; i < robot.num_cables(); ++i) std::printf(" %.4f", kd.L[i]);
-  std::printf("\n");
+  const Mat6M W = -kd.J.transpose();
+  const TensionBounds& tb = robot.tension_bounds();
+
+  std::printf("%s: valid\n  name: %s\n", a.robot.c_str(), robot.name().c_str());
+  if (!robot.params().source.empty()) std::printf("  source: %s\n", robot.params().source.c_str());
+  std::printf("  cables: %d (%d share a frame anchor, %d a platform anchor with another)\n", m,
+              shared_anchors(robot.frame_anchors()), shared_anchors(robot.platform_anchors()));
+  std::printf("  mass: %g kg\n", robot.mass_kg());
+
+  std::printf(
+      "  cable  t_min_N  t_max_N  diameter_mm  length_min_m  length_max_m  "
+      "L_home_m  in_range\n");
+  int outside = 0;
+  for (int i = 0; i < m; ++i) {
+    const double L = kd.L[i], lo = robot.length_min_m()[i], hi = robot.length_max_m()[i];
+    const bool in = L >= lo && L <= hi;
+    outside += in ? 0 : 1;
+    char hi_s[32];
+    if (std::isfinite(hi))
+      std::snprintf(hi_s, sizeof hi_s, "%.4f", hi);
+    else
+      std::snprintf(hi_s, sizeof hi_s, "none");
+    std::printf("  %5d  %7g  %7g  %11g  %12.4f  %12s  %8.4f  %s\n", i, tb.lo[i], tb.hi[i],
+                1e3 * robot.cable_diameter_m()[i], lo, hi_s, L, in ? "yes" : "NO");
+  }
+  std::printf("  cable lengths at home: %s\n",
+              outside == 0 ? "all within their limits"
+                           : (std::to_string(outside) + " outside their limits").c_str());
+
+  const Eigen::JacobiSVD<Mat6M> svd(W);
+  const auto sv = svd.singularValues();
+  std::printf("  condition number of W at home: %.4g (singular values %.4g to %.4g)\n",
+              sv[0] / sv[5], sv[5], sv[0]);
+
+  // Holding the platform still at home: W t = G, t within each cable's bounds.
+  const Vec6 G = robot.gravity_wrench(Mat3::Identity());
+  VecM t;
+  const TdResult r = distribute_tensions(TdMethod::ExactPolygon, W, G, tb, t);
+  const bool feasible = td_success(r.status);
+  std::printf("  home pose under gravity: %s (exact distribution: %s",
+              feasible ? "feasible" : "INFEASIBLE", to_string(r.status));
+  if (feasible)
+    std::printf(", tensions %.4g to %.4g N)\n", t.minCoeff(), t.maxCoeff());
+  else
+    std::printf(", bound violation %.4g N)\n", r.bound_violation_N);
+  const double slack = tension_slack(W, G, tb);
+  if (std::isfinite(slack))
+    std::printf("  tension slack at home: %.4g N (%s)\n", slack,
+                slack > 0 ? "some distribution keeps every cable this far inside both its bounds"
+                          : "no distribution keeps every cable within its bounds");
+  else
+    std::printf("  tension slack at home: not computed (m = %d; the exact slack needs m <= 10)\n",
+                m);
+  const bool closure = m <= 10 && wrench_closure(W);
+  std::printf("  wrench closure at home: %s\n",
+              m > 10 ? "not computed (m > 10)"
+              : closure
+                  ? "yes (any wrench near home can be produced with tensions scaled up)"
+                  : "no (suspended or one-sided layout: poses are feasible only under gravity)");
+  if (!feasible)
+    std::fprintf(stderr, "warning: %s: the home pose is infeasible\n", a.robot.c_str());
   return 0;
 }
 
@@ -41,10 +116,14 @@ Action configure(CLI::App& app) {
   return [a] { return run_robot(*a); };
 }
 
-const CommandRegistrar reg({"robot", "validate a robot JSON file and print a summary",
-                            "cdpr robot ROBOT.json [--json]",
-                            "Loads the robot with full validation; errors name the field.",
-                            configure});
+const CommandRegistrar reg(
+    {"robot", "validate a robot JSON file and print a summary", "cdpr robot ROBOT.json [--json]",
+     "Loads the robot with full validation (errors name the field) and prints, at the home pose\n"
+     "(p = 0, R = I): each cable's tension and length limits and its length, the condition\n"
+     "number of W, whether the exact tension distribution can hold the platform's weight within\n"
+     "every cable's bounds, the tension slack, and whether the layout has wrench closure.\n"
+     "An infeasible home pose is a warning on stderr, not an error.",
+     configure});
 
 }  // namespace
 }  // namespace cdpr::cli

@@ -42,6 +42,14 @@ def main():
     r["tension_N"] = {"min": 500, "max": 10}
     write("robot", "degenerate.json", json.dumps(r))
     write("robot", "truncated.json", robot_text[: len(robot_text) // 2])
+    # Shared platform anchors, and per-cable tension, length and diameter fields.
+    write("robot", "ipanema1.json", (ROOT / "studies/robots/ipanema1.json").read_text())
+    r = json.loads(robot_text)
+    r["length_m"] = {"min": 0.5, "max": 4.0}
+    r["cable_diameter_m"] = 0.003
+    r["cables"][1].update({"tension_N": {"min": 20, "max": 300}, "diameter_m": 0.004})
+    r["cables"][6].update({"tension_N": {"max": 250}, "length_m": {"min": 1.0}})
+    write("robot", "per_cable_limits.json", json.dumps(r))
 
     # Scenarios (from scenarios/ of the work directory).
     sc = json.loads((ROOT / "studies/scenarios/paper_helix.json").read_text())

@@ -160,9 +160,9 @@ void Controller::add_idc_feedforward(const Measurement& y, const Reference& ref,
 void Controller::distribute(const Vec6& F) {
   out_.wrench_request = F;
   if (td_ws_fn_ != nullptr) {
-    out_.td = td_ws_fn_(W_, F, model_->t_min_N(), model_->t_max_N(), out_.tensions_N, td_ws_);
+    out_.td = td_ws_fn_(W_, F, model_->tension_bounds(), out_.tensions_N, td_ws_);
   } else {
-    out_.td = td_(W_, F, model_->t_min_N(), model_->t_max_N(), out_.tensions_N);
+    out_.td = td_(W_, F, model_->tension_bounds(), out_.tensions_N);
   }
   if (out_.td.status == TdStatus::Infeasible) out_.flags |= kTdInfeasible;
   if (out_.td.status == TdStatus::Degenerate || out_.td.status == TdStatus::InvalidInput)
@@ -177,16 +177,22 @@ void Controller::add_joint_pd(const Measurement& y, const Reference& ref) {
   out_.tensions_N += config_.Kpj * (y.L - kin_d_.L) + config_.Kvj * (y.Ldot - Ldot_d_);
   if (config_.guard == TensionGuard::NullSpaceShift) {
     // Reuses the null space of W_ if distribute() left it in td_ws_ (exact, active_set).
-    const TdResult g =
-        guard_tensions(W_, model_->t_min_N(), model_->t_max_N(), out_.tensions_N, td_ws_);
+    const TdResult g = guard_tensions(W_, model_->tension_bounds(), out_.tensions_N, td_ws_);
     if (!td_success(g.status)) out_.flags |= kGuardInfeasible;
   }
 }
 
 const ControlOutput& Controller::finish() {
   // 1 uN: below any physical meaning, above the solvers' rounding at the bounds.
-  if (out_.tensions_N.minCoeff() < model_->t_min_N() - kTensionTolerance_N) out_.flags |= kBelowMin;
-  if (out_.tensions_N.maxCoeff() > model_->t_max_N() + kTensionTolerance_N) out_.flags |= kAboveMax;
+  // Each cable against its own bounds.
+  const TensionBounds& b = model_->tension_bounds();
+  bool below = false, above = false;
+  for (int i = 0; i < out_.tensions_N.size(); ++i) {
+    below |= out_.tensions_N[i] < b.lo[i] - kTensionTolerance_N;
+    above |= out_.tensions_N[i] > b.hi[i] + kTensionTolerance_N;
+  }
+  if (below) out_.flags |= kBelowMin;
+  if (above) out_.flags |= kAboveMax;
   return out_;
 }
 

@@ -120,9 +120,12 @@ void local_quadratic(const std::vector<double>& t, const std::vector<Eigen::Vect
 }  // namespace
 
 IdentificationLog read_identification_log(const std::string& path, int m, bool need_dynamics,
-                                          bool need_kinematics, int half_window, double t_max_N,
-                                          bool exclude_slack_saturated) {
+                                          bool need_kinematics, int half_window,
+                                          const VecM* t_max_N, bool exclude_slack_saturated) {
   if (half_window < 1) throw ConfigError(path + ": differentiation half window must be >= 1");
+  if (t_max_N != nullptr && t_max_N->size() != m)
+    throw ConfigError(path + ": expected " + std::to_string(m) + " cable tension limits, got " +
+                      std::to_string(t_max_N->size()));
   std::vector<std::string> needed = {"t_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"};
   if (need_kinematics)
     for (int i = 1; i <= m; ++i) needed.push_back("L" + std::to_string(i) + "_m");
@@ -211,14 +214,16 @@ IdentificationLog read_identification_log(const std::string& path, int m, bool n
     // Per row: 1 slack (clipped or a tension <= 0), 2 saturated (a tension above t_max_N).
     std::vector<int> bad(n, 0);
     for (std::size_t r = 0; r < n; ++r) {
-      double lo = INFINITY, hi = -INFINITY;
-      for (const auto& c : tension_cols) {
-        lo = std::min(lo, get(r, c));
-        hi = std::max(hi, get(r, c));
+      double lo = INFINITY;
+      bool saturated = false;  // some cable above its own t_max_N
+      for (std::size_t i = 0; i < tension_cols.size(); ++i) {
+        const double ti = get(r, tension_cols[i]);
+        lo = std::min(lo, ti);
+        saturated |= t_max_N != nullptr && ti > (*t_max_N)[static_cast<Eigen::Index>(i)];
       }
       if ((has_clipped && get(r, "clipped") != 0.0) || !(lo > 0.0))
         bad[r] = 1;
-      else if (hi > t_max_N)
+      else if (saturated)
         bad[r] = 2;
     }
     const std::size_t hw = log.had_derivatives ? 0 : h;
@@ -494,8 +499,7 @@ bool feasible(const RobotModel& robot, const Trajectory& traj) {
     compute_dynamics(robot, rigid, ref.pose, ref.twist, d);
     const Vec6 F = inverse_dynamics(d, ref.accel);
     if (!(d.kin.L.minCoeff() > 0.05)) return false;
-    if (!(tension_slack(-d.kin.J.transpose(), F, robot.t_min_N(), robot.t_max_N()) > 0.0))
-      return false;
+    if (!(tension_slack(-d.kin.J.transpose(), F, robot.tension_bounds()) > 0.0)) return false;
   }
   return true;
 }

@@ -1,5 +1,7 @@
 #include "cdpr/io/robot_json.hpp"
 
+#include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "cdpr/io/json_view.hpp"
@@ -25,15 +27,24 @@ Mat3 read_inertia(const JsonView& v) {
          describe_json(j));
 }
 
+// {"min": a, "max": b}, each optional.
+void read_range(const JsonView& v, std::optional<double>& lo, std::optional<double>& hi) {
+  v.require_object();
+  v.only_keys({"min", "max"});
+  if (v.has("min")) lo = v.number("min");
+  if (v.has("max")) hi = v.number("max");
+}
+
 }  // namespace
 
 RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   const JsonView root(j, source);
   root.require_object();
-  root.only_keys({"name", "frame", "platform", "cable_density_kg_per_m", "tension_N",
-                  "gravity_m_s2", "cables"});
+  root.only_keys({"name", "source", "frame", "platform", "cable_density_kg_per_m", "tension_N",
+                  "length_m", "cable_diameter_m", "gravity_m_s2", "cables"});
   RobotParams p;
   p.name = root.string_or("name", "robot");
+  p.source = root.string_or("source", "");
 
   const JsonView frame = root.at("frame");
   frame.only_keys({"half_length_m", "half_width_m", "half_height_m"});
@@ -52,17 +63,33 @@ RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   ten.only_keys({"min", "max"});
   p.t_min_N = ten.number("min");
   p.t_max_N = ten.number("max");
+  if (root.has("length_m")) {
+    std::optional<double> lo, hi;
+    read_range(root.at("length_m"), lo, hi);
+    p.length_min_m = lo.value_or(p.length_min_m);
+    p.length_max_m = hi.value_or(p.length_max_m);
+  }
+  p.cable_diameter_m = root.number_or("cable_diameter_m", p.cable_diameter_m);
   p.gravity_m_s2 = root.vec3_or("gravity_m_s2", Vec3(0.0, 0.0, -kGravity_m_s2));
 
   const JsonView cables = root.at("cables");
   cables.require_array();
+  bool any_limits = false;
   for (std::size_t i = 0; i < cables.size(); ++i) {
     const JsonView c = cables.at(i);
     c.require_object();
-    c.only_keys({"frame_anchor_m", "platform_anchor_m"});
+    c.only_keys({"frame_anchor_m", "platform_anchor_m", "tension_N", "length_m", "diameter_m"});
     p.frame_anchors_m.push_back(c.vec3("frame_anchor_m"));
     p.platform_anchors_m.push_back(c.vec3("platform_anchor_m"));
+    CableLimits l;
+    if (c.has("tension_N")) read_range(c.at("tension_N"), l.t_min_N, l.t_max_N);
+    if (c.has("length_m")) read_range(c.at("length_m"), l.length_min_m, l.length_max_m);
+    if (c.has("diameter_m")) l.diameter_m = c.number("diameter_m");
+    any_limits =
+        any_limits || l.t_min_N || l.t_max_N || l.length_min_m || l.length_max_m || l.diameter_m;
+    p.cable_limits.push_back(l);
   }
+  if (!any_limits) p.cable_limits.clear();
   return RobotModel(std::move(p), source);
 }
 
@@ -75,6 +102,7 @@ nlohmann::json robot_to_json(const RobotModel& robot) {
   auto v3 = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
   nlohmann::json j;
   j["name"] = p.name;
+  if (!p.source.empty()) j["source"] = p.source;
   j["frame"] = {{"half_length_m", p.frame_half_extent_m.x()},
                 {"half_width_m", p.frame_half_extent_m.y()},
                 {"half_height_m", p.frame_half_extent_m.z()}};
@@ -86,11 +114,34 @@ nlohmann::json robot_to_json(const RobotModel& robot) {
                    {"com_m", v3(p.com_platform_m)}};
   j["cable_density_kg_per_m"] = p.cable_density_kg_per_m;
   j["tension_N"] = {{"min", p.t_min_N}, {"max", p.t_max_N}};
+  // Only what differs from the built-in defaults, so that a robot file without the optional
+  // fields round-trips to the same fields (and no infinity reaches JSON, which has none).
+  const RobotParams def;
+  nlohmann::json len = nlohmann::json::object();
+  if (p.length_min_m != def.length_min_m) len["min"] = p.length_min_m;
+  if (std::isfinite(p.length_max_m)) len["max"] = p.length_max_m;
+  if (!len.empty()) j["length_m"] = len;
+  if (p.cable_diameter_m != def.cable_diameter_m) j["cable_diameter_m"] = p.cable_diameter_m;
   j["gravity_m_s2"] = v3(p.gravity_m_s2);
   j["cables"] = nlohmann::json::array();
-  for (std::size_t i = 0; i < p.frame_anchors_m.size(); ++i)
-    j["cables"].push_back({{"frame_anchor_m", v3(p.frame_anchors_m[i])},
-                           {"platform_anchor_m", v3(p.platform_anchors_m[i])}});
+  for (std::size_t i = 0; i < p.frame_anchors_m.size(); ++i) {
+    nlohmann::json c = {{"frame_anchor_m", v3(p.frame_anchors_m[i])},
+                        {"platform_anchor_m", v3(p.platform_anchors_m[i])}};
+    if (i < p.cable_limits.size()) {
+      const CableLimits& l = p.cable_limits[i];
+      auto range = [&](const char* key, const std::optional<double>& lo,
+                       const std::optional<double>& hi) {
+        nlohmann::json r = nlohmann::json::object();
+        if (lo) r["min"] = *lo;
+        if (hi && std::isfinite(*hi)) r["max"] = *hi;
+        if (!r.empty()) c[key] = r;
+      };
+      range("tension_N", l.t_min_N, l.t_max_N);
+      range("length_m", l.length_min_m, l.length_max_m);
+      if (l.diameter_m) c["diameter_m"] = *l.diameter_m;
+    }
+    j["cables"].push_back(c);
+  }
   return j;
 }
 

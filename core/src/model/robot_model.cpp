@@ -71,13 +71,30 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
   if (!(p.t_min_N < p.t_max_N))
     bad(source, "tension_N",
         "expected min < max, got min " + num(p.t_min_N) + " and max " + num(p.t_max_N));
+  if (!std::isfinite(p.length_min_m) || p.length_min_m < 0.0)
+    bad(source, "length_m.min", "expected a finite length >= 0 m, got " + num(p.length_min_m));
+  if (std::isnan(p.length_max_m) || !(p.length_max_m > p.length_min_m))
+    bad(source, "length_m",
+        "expected min < max, got min " + num(p.length_min_m) + " and max " + num(p.length_max_m));
+  if (!std::isfinite(p.cable_diameter_m) || !(p.cable_diameter_m > 0.0))
+    bad(source, "cable_diameter_m",
+        "expected a finite diameter > 0 m, got " + num(p.cable_diameter_m));
   if (!finite3(p.gravity_m_s2)) bad(source, "gravity_m_s2", "expected finite numbers");
   if (!finite3(p.mass_kg * p.gravity_m_s2))  // derived: the weight enters every wrench
     bad(source, "platform.mass_kg",
         "the weight mass x gravity is not finite (mass " + num(p.mass_kg) + " kg)");
 
+  if (!p.cable_limits.empty() && p.cable_limits.size() != m)
+    bad(source, "cables",
+        "expected per-cable limits for none or all " + std::to_string(m) + " cables, got " +
+            std::to_string(p.cable_limits.size()));
+
   a_.resize(3, m_);
   b_.resize(3, m_);
+  bounds_ = TensionBounds::uniform(m_, p.t_min_N, p.t_max_N);
+  len_min_.setConstant(m_, p.length_min_m);
+  len_max_.setConstant(m_, p.length_max_m);
+  diameter_.setConstant(m_, p.cable_diameter_m);
   for (int i = 0; i < m_; ++i) {
     const std::string where = "cables[" + std::to_string(i) + "]";
     if (!finite3(p.frame_anchors_m[i]))
@@ -86,16 +103,57 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
       bad(source, where + ".platform_anchor_m", "expected finite numbers");
     a_.col(i) = p.frame_anchors_m[i];
     b_.col(i) = p.platform_anchors_m[i];
+    if (p.cable_limits.empty()) continue;
+    const CableLimits& c = p.cable_limits[static_cast<std::size_t>(i)];
+    if (c.t_min_N) {
+      if (!std::isfinite(*c.t_min_N) || *c.t_min_N < 0.0)
+        bad(source, where + ".tension_N.min",
+            "expected a finite tension >= 0 N, got " + num(*c.t_min_N));
+      bounds_.lo[i] = *c.t_min_N;
+    }
+    if (c.t_max_N) {
+      if (!std::isfinite(*c.t_max_N))
+        bad(source, where + ".tension_N.max", "expected a finite tension, got " + num(*c.t_max_N));
+      bounds_.hi[i] = *c.t_max_N;
+    }
+    if (!(bounds_.lo[i] < bounds_.hi[i]))
+      bad(source, where + ".tension_N",
+          "expected min < max (a missing one is the robot's tension_N), got min " +
+              num(bounds_.lo[i]) + " and max " + num(bounds_.hi[i]));
+    if (c.length_min_m) {
+      if (!std::isfinite(*c.length_min_m) || *c.length_min_m < 0.0)
+        bad(source, where + ".length_m.min",
+            "expected a finite length >= 0 m, got " + num(*c.length_min_m));
+      len_min_[i] = *c.length_min_m;
+    }
+    if (c.length_max_m) {
+      if (std::isnan(*c.length_max_m) || !(*c.length_max_m > 0.0))
+        bad(source, where + ".length_m.max",
+            "expected a length > 0 m, got " + num(*c.length_max_m));
+      len_max_[i] = *c.length_max_m;
+    }
+    if (!(len_min_[i] < len_max_[i]))
+      bad(source, where + ".length_m",
+          "expected min < max (a missing one is the robot's length_m), got min " +
+              num(len_min_[i]) + " and max " + num(len_max_[i]));
+    if (c.diameter_m) {
+      if (!std::isfinite(*c.diameter_m) || !(*c.diameter_m > 0.0))
+        bad(source, where + ".diameter_m",
+            "expected a finite diameter > 0 m, got " + num(*c.diameter_m));
+      diameter_[i] = *c.diameter_m;
+    }
   }
+  // Shared anchors are allowed (IPAnema 1 pairs two cables on each platform anchor; a frame
+  // anchor may feed two cables). Two cables with both anchors equal are one cable listed twice,
+  // far more likely a typing error than a doubled cable: refused.
   constexpr double kCoincident_m = 1e-9;
   for (int i = 0; i < m_; ++i) {
     for (int j = 0; j < i; ++j) {
-      if ((a_.col(i) - a_.col(j)).norm() < kCoincident_m)
-        bad(source, "cables[" + std::to_string(i) + "].frame_anchor_m",
-            "coincides with cables[" + std::to_string(j) + "].frame_anchor_m");
-      if ((b_.col(i) - b_.col(j)).norm() < kCoincident_m)
-        bad(source, "cables[" + std::to_string(i) + "].platform_anchor_m",
-            "coincides with cables[" + std::to_string(j) + "].platform_anchor_m");
+      if ((a_.col(i) - a_.col(j)).norm() < kCoincident_m &&
+          (b_.col(i) - b_.col(j)).norm() < kCoincident_m)
+        bad(source, "cables[" + std::to_string(i) + "]",
+            "duplicates cables[" + std::to_string(j) +
+                "]: the same frame_anchor_m and platform_anchor_m");
     }
     if ((b_.col(i) - a_.col(i)).norm() < kCoincident_m)
       bad(source, "cables[" + std::to_string(i) + "]",

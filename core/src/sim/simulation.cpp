@@ -58,7 +58,7 @@ SimResult simulate(const Scenario& sc) {
   const Trajectory& traj = *sc.trajectory;
   const int m = truth.num_cables();
   const double t_end = o.t_end_s >= 0.0 ? o.t_end_s : recommended_end_time_s(traj);
-  const double tmin_limit = sc.controller_robot->t_min_N();
+  const VecM& tmin_limit = sc.controller_robot->t_min_N();  // per cable
 
   // Step size: with sampled control an integer number of RK4 steps per sample period.
   double h = o.dt_s;
@@ -217,7 +217,10 @@ SimResult simulate(const Scenario& sc) {
     const double tmin_cmd = out.tensions_N.minCoeff();
     M.min_tension_N = std::min(M.min_tension_N, tmin_cmd);
     M.max_tension_N = std::max(M.max_tension_N, out.tensions_N.maxCoeff());
-    if (k < n_steps && tmin_cmd < tmin_limit - kTensionTolerance_N) M.time_below_min_s += h;
+    bool below = false;  // some cable below its own t_min
+    for (int i = 0; i < out.tensions_N.size(); ++i)
+      below |= out.tensions_N[i] < tmin_limit[i] - kTensionTolerance_N;
+    if (k < n_steps && below) M.time_below_min_s += h;
     if (k < n_steps && (out.flags & kTdInfeasible)) ++M.td_infeasible_steps;
     if (k % force_every == 0 || k == n_steps) {
       const double f_int = internal_force_N(truth, s.pose(), out, kin_true);

@@ -1,5 +1,5 @@
 // Dense dual active-set QP (Goldfarb and Idnani, Math. Programming 27, 1983) for
-//   min 1/2 |lambda|^2  s.t.  t_min <= base + N lambda <= t_max,   lambda in R^r, r = m - 6,
+//   min 1/2 |lambda|^2  s.t.  lo <= base + N lambda <= hi,   lambda in R^r, r = m - 6,
 // i.e. the tension distribution after the equality W t = F has been eliminated through the
 // null space (see tension_polygon.cpp for why the objective is |lambda|^2).
 //
@@ -75,19 +75,19 @@ bool solve_gram(const Constraints& c, const int* act, int q, const double* rhs, 
 
 }  // namespace
 
-QpOutcome nearest_active_set(const VecM& base, const MatMM& N, int r, double t_min, double t_max,
+QpOutcome nearest_active_set(const VecM& base, const MatMM& N, int r, const TensionBounds& bounds,
                              Vec6& lambda, int& iterations) {
   Constraints c;
   c.m = static_cast<int>(base.size());
   c.r = r;
   c.N = &N;
-  const double tol = 1e-11 * std::max({1.0, std::abs(t_min), std::abs(t_max)});
+  const double tol = bound_tolerance(bounds);
   double x[6] = {0, 0, 0, 0, 0, 0};
   lambda.setZero();
   iterations = 0;
   for (int i = 0; i < c.m; ++i) {
-    c.b[2 * i] = t_min - base[i];
-    c.b[2 * i + 1] = base[i] - t_max;
+    c.b[2 * i] = bounds.lo[i] - base[i];
+    c.b[2 * i + 1] = base[i] - bounds.hi[i];
     // A cable the null space cannot move: its bounds are a fixed verdict, not a constraint.
     c.skip[i] = N.row(i).head(r).squaredNorm() < 1e-24;
     if (c.skip[i] && (c.b[2 * i] > tol || c.b[2 * i + 1] > tol)) return QpOutcome::Infeasible;

@@ -10,17 +10,9 @@
 namespace cdpr {
 namespace {
 
-// Bounds are checked with a tolerance of kRelTol * max(1, |t_min|, |t_max|): well above the
-// rounding of t0 + N lambda (~1e-13 N for 500 N tensions), far below anything physical.
-constexpr double kRelTol = 1e-11;
-
-double bound_tol(double t_min, double t_max) {
-  return kRelTol * std::max({1.0, std::abs(t_min), std::abs(t_max)});
-}
-
-double max_violation(const VecM& t, double t_min, double t_max) {
+double max_violation(const VecM& t, const TensionBounds& b) {
   double v = 0.0;
-  for (int i = 0; i < t.size(); ++i) v = std::max({v, t_min - t[i], t[i] - t_max});
+  for (int i = 0; i < t.size(); ++i) v = std::max({v, b.lo[i] - t[i], t[i] - b.hi[i]});
   return v;
 }
 
@@ -36,10 +28,14 @@ bool inputs_finite(const Mat6M& W, const Vec6& F) {
 }
 
 // Common checks. Fills t with the fallback and returns false (with `res` set) on bad input.
-bool check_inputs(const Mat6M& W, double t_min, double t_max, VecM& t, TdResult& res) {
+bool check_inputs(const Mat6M& W, const TensionBounds& b, VecM& t, TdResult& res) {
   const int m = static_cast<int>(W.cols());
-  const bool bounds_ok = std::isfinite(t_min) && std::isfinite(t_max) && t_min <= t_max;
-  t.setConstant(m, std::isfinite(t_min) ? t_min : 0.0);
+  const bool bounds_ok = detail::bounds_valid(b, m);
+  // The fallback t = lo needs finite lower bounds of the right size; else zeros.
+  if (b.lo.size() == m && all_finite(b.lo))
+    t = b.lo;
+  else
+    t.setZero(m);
   if (!bounds_ok || m == 0) {
     res.status = TdStatus::InvalidInput;
     return false;
@@ -49,13 +45,13 @@ bool check_inputs(const Mat6M& W, double t_min, double t_max, VecM& t, TdResult&
 
 // t_i + (F - W t) spread by W^+: the closed form of Pott 2009 on the cables in `free_idx`, with
 // the others fixed at t[i]. Returns false if W restricted to the free cables is rank-deficient.
-bool closed_form_on(const Mat6M& W, const Vec6& F, double t_mid, const int* free_idx, int nfree,
-                    VecM& t) {
+bool closed_form_on(const Mat6M& W, const Vec6& F, const VecM& t_mid, const int* free_idx,
+                    int nfree, VecM& t) {
   Mat6M Wf(6, nfree);
   VecM tf(nfree);
   for (int k = 0; k < nfree; ++k) {
     Wf.col(k) = W.col(free_idx[k]);
-    t[free_idx[k]] = t_mid;
+    t[free_idx[k]] = t_mid[free_idx[k]];
   }
   const Vec6 rhs = F - W * t;  // t holds t_mid on the free cables, the fixed bounds elsewhere
   detail::WFactor f;
@@ -65,14 +61,14 @@ bool closed_form_on(const Mat6M& W, const Vec6& F, double t_mid, const int* free
   return true;
 }
 
-TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, double t_min, double t_max, double tol,
+TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, const TensionBounds& b, double tol,
                               VecM& t, int& iterations) {
   const int m = static_cast<int>(W.cols());
-  const double t_mid = 0.5 * (t_min + t_max);
+  const VecM t_mid = 0.5 * (b.lo + b.hi);
   int free_idx[kMaxCables];
   int nfree = m;
   for (int i = 0; i < m; ++i) free_idx[i] = i;
-  t.setConstant(m, t_mid);
+  t = t_mid;
   iterations = 0;
   while (true) {
     ++iterations;
@@ -82,7 +78,8 @@ TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, double t_min, doubl
     int worst = -1;
     double worst_v = tol;
     for (int k = 0; k < nfree; ++k) {
-      const double v = std::max(t_min - t[free_idx[k]], t[free_idx[k]] - t_max);
+      const int i = free_idx[k];
+      const double v = std::max(b.lo[i] - t[i], t[i] - b.hi[i]);
       if (v > worst_v) {
         worst_v = v;
         worst = k;
@@ -91,26 +88,23 @@ TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, double t_min, doubl
     if (worst < 0) return TdStatus::Feasible;
     if (nfree <= 6) return TdStatus::Infeasible;  // no redundancy left to shift tension with
     const int i = free_idx[worst];
-    t[i] = t[i] < t_min ? t_min : t_max;
+    t[i] = t[i] < b.lo[i] ? b.lo[i] : b.hi[i];
     for (int k = worst; k + 1 < nfree; ++k) free_idx[k] = free_idx[k + 1];
     --nfree;
   }
 }
 
-// Solves the null-space problem min |lambda| s.t. t_min <= base + N lambda <= t_max. On success
+// Solves the null-space problem min |lambda| s.t. lo <= base + N lambda <= hi. On success
 // `t` = base + N lambda. On failure `t` = the compromise (documented in the header).
-TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, double t_min, double t_max,
-                          const VecM& base, VecM& t, int& iterations, int* active) {
+TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, const TensionBounds& b,
+                          double tol_b, const VecM& base, VecM& t, int& iterations, int* active) {
   const int r = f.r;
   t = base;
   iterations = 0;
-  if (r == 0) {
-    return max_violation(base, t_min, t_max) <= bound_tol(t_min, t_max) ? TdStatus::Optimal
-                                                                        : TdStatus::Infeasible;
-  }
+  if (r == 0) return max_violation(base, b) <= tol_b ? TdStatus::Optimal : TdStatus::Infeasible;
   if (method == TdMethod::ExactPolygon && r == 2) {
     Eigen::Vector2d lam;
-    if (detail::nearest_in_polygon(base, f.N, t_min, t_max, lam, active)) {
+    if (detail::nearest_in_polygon(base, f.N, b, lam, active)) {
       t.noalias() += f.N.leftCols<2>() * lam;
       // Defensive check, O(m): a degenerate polygon must never yield out-of-bound tensions
       // reported as optimal; if it does, the active-set method below decides. The polygon treats
@@ -121,22 +115,21 @@ TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, double t_mi
       // |n_h| <= 1, and the projection p is orthogonal to the line). The check allows exactly
       // that on top of the feasibility tolerance (~5e-8 N at |lambda| = 50 N), so the fallback
       // runs only for a genuinely wrong vertex, not for the rule's own accepted error.
-      const double tol = bound_tol(t_min, t_max) + detail::kPolygonParallel * lam.norm();
-      if (max_violation(t, t_min, t_max) <= tol) return TdStatus::Optimal;
+      const double tol = tol_b + detail::kPolygonParallel * lam.norm();
+      if (max_violation(t, b) <= tol) return TdStatus::Optimal;
       t = base;
       if (active != nullptr) active[0] = active[1] = -1;
     } else {
       Vec6 l6;
-      detail::max_uniform_slack(base, f.N, r, t_min, t_max, l6);
+      detail::max_uniform_slack(base, f.N, r, b, l6);
       t.noalias() += f.N.leftCols<2>() * l6.head<2>();
       return TdStatus::Infeasible;
     }
   }
   Vec6 lam;
-  const detail::QpOutcome out =
-      detail::nearest_active_set(base, f.N, r, t_min, t_max, lam, iterations);
+  const detail::QpOutcome out = detail::nearest_active_set(base, f.N, r, b, lam, iterations);
   if (out == detail::QpOutcome::Infeasible && r <= 3)
-    detail::max_uniform_slack(base, f.N, r, t_min, t_max, lam);
+    detail::max_uniform_slack(base, f.N, r, b, lam);
   t.noalias() += f.N.leftCols(r) * lam.head(r);
   switch (out) {
     case detail::QpOutcome::Optimal:
@@ -148,9 +141,9 @@ TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, double t_mi
   }
 }
 
-void finish(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t, TdResult& res) {
+void finish(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdResult& res) {
   if (!all_finite(t)) {  // safety net: never hand NaN to a controller
-    t.setConstant(W.cols(), t_min);
+    t = b.lo;
     res.status = TdStatus::Degenerate;
   }
   // W t - F column by column in fixed-size 6-vectors (vectorised; Eigen's product with the
@@ -158,12 +151,28 @@ void finish(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t, 
   Vec6 r = -F;
   for (int i = 0; i < t.size(); ++i) r.noalias() += W.col(i) * t[i];
   res.residual_N = r.norm();
-  res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+  res.bound_violation_N = std::max(0.0, max_violation(t, b));
 }
 
 }  // namespace
 
 namespace detail {
+
+bool bounds_valid(const TensionBounds& b, int m) {
+  if (b.lo.size() != m || b.hi.size() != m) return false;
+  for (int i = 0; i < m; ++i)
+    if (!std::isfinite(b.lo[i]) || !std::isfinite(b.hi[i]) || !(b.lo[i] <= b.hi[i])) return false;
+  return true;
+}
+
+double bound_tolerance(const TensionBounds& b) {
+  // One tolerance for all cables, from the largest bound: equal to the former scalar
+  // 1e-11 max(1, |t_min|, |t_max|) when every cable has the same bounds.
+  double s = 1.0;
+  for (int i = 0; i < b.lo.size(); ++i) s = std::max({s, std::abs(b.lo[i]), std::abs(b.hi[i])});
+  return 1e-11 * s;
+}
+
 namespace {
 
 // Householder QR of A = W^T (m x 6). M > 0 fixes m at compile time so the loops unroll; M = 0
@@ -426,18 +435,18 @@ void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0) {
 
 namespace {
 
-TdResult distribute_impl(TdMethod method, const Mat6M& W, const Vec6& F, double t_min, double t_max,
+TdResult distribute_impl(TdMethod method, const Mat6M& W, const Vec6& F, const TensionBounds& b,
                          VecM& t, TdWorkspace* ws) {
   TdResult res;
   if (ws != nullptr) ws->valid = false;
-  if (!check_inputs(W, t_min, t_max, t, res)) return res;
+  if (!check_inputs(W, b, t, res)) return res;
   if (!inputs_finite(W, F)) {
     res.status = TdStatus::InvalidInput;
     return res;
   }
   if (method == TdMethod::Reference) {
-    res = detail::reference_solve(W, F, t_min, t_max, t);
-    finish(W, F, t_min, t_max, t, res);
+    res = detail::reference_solve(W, F, b, t);
+    finish(W, F, b, t, res);
     return res;
   }
   const bool need_null = method == TdMethod::ExactPolygon || method == TdMethod::ActiveSetQP;
@@ -449,52 +458,51 @@ TdResult distribute_impl(TdMethod method, const Mat6M& W, const Vec6& F, double 
                       : detail::factor_w(W, f, need_null, &F, need_null ? &t0 : nullptr);
   if (!ok) {
     res.status = TdStatus::Degenerate;
-    finish(W, F, t_min, t_max, t, res);
+    finish(W, F, b, t, res);
     return res;
   }
   if (need_null && ws != nullptr) {
     ws->W = W;
     ws->valid = true;
   }
-  const double tol = bound_tol(t_min, t_max);
+  const double tol = detail::bound_tolerance(b);
   switch (method) {
     case TdMethod::PseudoInverse:
       detail::min_norm_solution(f, F, t);
       // The unconstrained minimum-norm solution is the constrained optimum when it is feasible.
-      res.status = max_violation(t, t_min, t_max) <= tol ? TdStatus::Optimal : TdStatus::Infeasible;
+      res.status = max_violation(t, b) <= tol ? TdStatus::Optimal : TdStatus::Infeasible;
       res.iterations = 1;
       break;
     case TdMethod::ClosedForm: {
-      const double t_mid = 0.5 * (t_min + t_max);
+      const VecM t_mid = 0.5 * (b.lo + b.hi);
       VecM tp;
-      detail::min_norm_solution(f, F - W * VecM::Constant(f.m, t_mid), tp);
-      t = VecM::Constant(f.m, t_mid) + tp;
-      res.status =
-          max_violation(t, t_min, t_max) <= tol ? TdStatus::Feasible : TdStatus::Infeasible;
+      detail::min_norm_solution(f, F - W * t_mid, tp);
+      t = t_mid + tp;
+      res.status = max_violation(t, b) <= tol ? TdStatus::Feasible : TdStatus::Infeasible;
       res.iterations = 1;
       break;
     }
     case TdMethod::ImprovedClosedForm:
-      res.status = improved_closed_form(W, F, t_min, t_max, tol, t, res.iterations);
+      res.status = improved_closed_form(W, F, b, tol, t, res.iterations);
       break;
     default: {  // ExactPolygon, ActiveSetQP
       // t0 is orthogonal to null(W) and N orthonormal: |t0 + N lambda|^2 = |t0|^2 + |lambda|^2,
       // so the minimum-norm tensions are the feasible lambda nearest the origin.
-      res.status = solve_null_space(method, f, t_min, t_max, t0, t, res.iterations,
+      res.status = solve_null_space(method, f, b, tol, t0, t, res.iterations,
                                     ws != nullptr ? ws->active : nullptr);
       break;
     }
   }
-  finish(W, F, t_min, t_max, t, res);
+  finish(W, F, b, t, res);
   return res;
 }
 
-TdResult guard_impl(const Mat6M& W, double t_min, double t_max, VecM& t, TdWorkspace* ws) {
+TdResult guard_impl(const Mat6M& W, const TensionBounds& b, VecM& t, TdWorkspace* ws) {
   TdResult res;
   const int m = static_cast<int>(W.cols());
   const bool t_ok = t.size() == m && all_finite(t);
   const VecM t_in = t;
-  if (!check_inputs(W, t_min, t_max, t, res)) return res;
+  if (!check_inputs(W, b, t, res)) return res;
   if (!t_ok || !inputs_finite(W, Vec6::Zero())) {
     res.status = TdStatus::InvalidInput;
     return res;
@@ -507,7 +515,7 @@ TdResult guard_impl(const Mat6M& W, double t_min, double t_max, VecM& t, TdWorks
   if (!reuse && !(m == 8 ? detail::null_space_m8(W, f) : detail::factor_w(W, f, true))) {
     t = t_in;  // nothing can be shifted; leave the controller's tensions as they were
     res.status = TdStatus::Degenerate;
-    res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+    res.bound_violation_N = std::max(0.0, max_violation(t, b));
     return res;
   }
   // Same geometry as the exact method with the base point t_in instead of W^+ F: the shift
@@ -516,46 +524,46 @@ TdResult guard_impl(const Mat6M& W, double t_min, double t_max, VecM& t, TdWorks
     ws->W = W;
     ws->valid = true;
   }
-  res.status = solve_null_space(TdMethod::ExactPolygon, f, t_min, t_max, t_in, t, res.iterations,
-                                ws != nullptr ? ws->guard_active : nullptr);
+  res.status = solve_null_space(TdMethod::ExactPolygon, f, b, detail::bound_tolerance(b), t_in, t,
+                                res.iterations, ws != nullptr ? ws->guard_active : nullptr);
   if (!all_finite(t)) {
     t = t_in;
     res.status = TdStatus::Degenerate;
   }
   res.residual_N = (W * (t - t_in)).norm();
-  res.bound_violation_N = std::max(0.0, max_violation(t, t_min, t_max));
+  res.bound_violation_N = std::max(0.0, max_violation(t, b));
   return res;
 }
 
 }  // namespace
 
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
-                             double t_max, VecM& t) {
-  return distribute_impl(method, W, F, t_min, t_max, t, nullptr);
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F,
+                             const TensionBounds& bounds, VecM& t) {
+  return distribute_impl(method, W, F, bounds, t, nullptr);
 }
 
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
-                             double t_max, VecM& t, TdWorkspace& ws) {
-  return distribute_impl(method, W, F, t_min, t_max, t, &ws);
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F,
+                             const TensionBounds& bounds, VecM& t, TdWorkspace& ws) {
+  return distribute_impl(method, W, F, bounds, t, &ws);
 }
 
-TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t) {
-  return guard_impl(W, t_min, t_max, t, nullptr);
+TdResult guard_tensions(const Mat6M& W, const TensionBounds& bounds, VecM& t) {
+  return guard_impl(W, bounds, t, nullptr);
 }
 
-TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t, TdWorkspace& ws) {
-  return guard_impl(W, t_min, t_max, t, &ws);
+TdResult guard_tensions(const Mat6M& W, const TensionBounds& bounds, VecM& t, TdWorkspace& ws) {
+  return guard_impl(W, bounds, t, &ws);
 }
 
-double tension_slack(const Mat6M& W, const Vec6& F, double t_min, double t_max) {
+double tension_slack(const Mat6M& W, const Vec6& F, const TensionBounds& bounds) {
   constexpr double kNone = -std::numeric_limits<double>::infinity();
-  if (!std::isfinite(t_min) || !std::isfinite(t_max) || t_min > t_max || !inputs_finite(W, F))
+  if (!detail::bounds_valid(bounds, static_cast<int>(W.cols())) || !inputs_finite(W, F))
     return kNone;
   detail::WFactor f;
   VecM t0;
   if (!detail::factor_w(W, f, true, &F, &t0) || f.r > 4) return kNone;
   Vec6 lam;
-  return detail::max_uniform_slack(t0, f.N, f.r, t_min, t_max, lam);
+  return detail::max_uniform_slack(t0, f.N, f.r, bounds, lam);
 }
 
 const char* to_string(TdStatus status) {

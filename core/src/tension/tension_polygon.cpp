@@ -3,7 +3,7 @@
 // slack used when the polygon is empty and by the workspace analysis.
 //
 // Geometry. t = base + N lambda with N (m x 2) an orthonormal basis of null(W). Each cable gives
-// a strip t_min <= base_i + n_i . lambda <= t_max (n_i = row i of N), i.e. two half-planes; their
+// a strip lo_i <= base_i + n_i . lambda <= hi_i (n_i = row i of N), i.e. two half-planes; their
 // intersection is a convex polygon P in the lambda-plane. When base = W^+ F (orthogonal to
 // null(W)), |t|^2 = |base|^2 + |lambda|^2, so the optimum is the point of P nearest the origin;
 // for the tension guard base is the controller's t and |dt| = |lambda|: the same question.
@@ -24,28 +24,20 @@
 #include "cdpr/tension/tension_distribution.hpp"
 
 namespace cdpr::detail {
-namespace {
 
-// Shared with tension_distribution.cpp's bound check (same formula).
-double feas_tol(double t_min, double t_max) {
-  return 1e-11 * std::max({1.0, std::abs(t_min), std::abs(t_max)});
-}
-
-}  // namespace
-
-bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t_max,
+bool nearest_in_polygon(const VecM& base, const MatMM& N, const TensionBounds& bounds,
                         Eigen::Vector2d& lambda, int* active) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const int m = static_cast<int>(base.size());
-  const double tol = feas_tol(t_min, t_max);
+  const double tol = bound_tolerance(bounds);
   double nx[kMaxCables], ny[kMaxCables], nnr[kMaxCables], lo[kMaxCables], hi[kMaxCables];
   bool inside = true;
   for (int i = 0; i < m; ++i) {
     nx[i] = N(i, 0);
     ny[i] = N(i, 1);
     nnr[i] = nx[i] * nx[i] + ny[i] * ny[i];
-    lo[i] = t_min - base[i] - tol;  // tolerance folded in once
-    hi[i] = t_max - base[i] + tol;
+    lo[i] = bounds.lo[i] - base[i] - tol;  // tolerance folded in once
+    hi[i] = bounds.hi[i] - base[i] + tol;
     inside = inside && lo[i] <= 0.0 && hi[i] >= 0.0;
   }
   int hint[2] = {-1, -1};
@@ -90,7 +82,7 @@ bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t
       const double sg = hint[q] % 2 == 0 ? 1.0 : -1.0;
       ax[q] = sg * nx[i];
       ay[q] = sg * ny[i];
-      bb[q] = hint[q] % 2 == 0 ? t_min - base[i] : base[i] - t_max;  // a . lambda >= bb
+      bb[q] = hint[q] % 2 == 0 ? bounds.lo[i] - base[i] : base[i] - bounds.hi[i];  // a.lambda >= bb
     }
     const double det = ax[0] * ay[1] - ay[0] * ax[1];
     const double n0 = ax[0] * ax[0] + ay[0] * ay[0], n1 = ax[1] * ax[1] + ay[1] * ay[1];
@@ -218,12 +210,12 @@ bool solve_small(double (&a)[7][8], int n, double (&x)[7]) {
 }  // namespace
 
 // max_{lambda, sigma} sigma  s.t.  sigma <= c_k + d_k . lambda for the 2m slack functions
-// (c = base_i - t_min, d = n_i; c = t_max - base_i, d = -n_i). sigma is bounded (the two slacks
-// of a cable sum to t_max - t_min) and the feasible set holds no line (N has full column rank),
+// (c = base_i - lo_i, d = n_i; c = hi_i - base_i, d = -n_i). sigma is bounded (the two slacks
+// of a cable sum to hi_i - lo_i) and the feasible set holds no line (N has full column rank),
 // so the optimum is a vertex: r + 1 independent constraints tight. Every (r+1)-subset is tried
 // and each candidate scored by its true min slack, so the best score is the exact optimum.
 // Cost C(2m, r+1) small solves: 560 for m = 8.
-double max_uniform_slack(const VecM& base, const MatMM& N, int r, double t_min, double t_max,
+double max_uniform_slack(const VecM& base, const MatMM& N, int r, const TensionBounds& bounds,
                          Vec6& lambda) {
   const int m = static_cast<int>(base.size());
   const int K = 2 * m, n = r + 1;
@@ -235,7 +227,7 @@ double max_uniform_slack(const VecM& base, const MatMM& N, int r, double t_min, 
     for (int i = 0; i < m; ++i) {
       double ti = base[i];
       for (int j = 0; j < r; ++j) ti += N(i, j) * lam[j];
-      s = std::min({s, ti - t_min, t_max - ti});
+      s = std::min({s, ti - bounds.lo[i], bounds.hi[i] - ti});
     }
     return s;
   };
@@ -249,7 +241,7 @@ double max_uniform_slack(const VecM& base, const MatMM& N, int r, double t_min, 
       // d . lambda - sigma = -c
       for (int j = 0; j < r; ++j) a[row][j] = sign * N(i, j);
       a[row][r] = -1.0;
-      a[row][n] = k % 2 == 0 ? t_min - base[i] : base[i] - t_max;
+      a[row][n] = k % 2 == 0 ? bounds.lo[i] - base[i] : base[i] - bounds.hi[i];
     }
     if (solve_small(a, n, x)) {
       const double s = slack_at(x);

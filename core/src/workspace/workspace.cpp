@@ -54,10 +54,11 @@ WrenchSet gravity_wrench_set(const RobotModel& robot, const Mat3& R_world_platfo
 bool wrench_closure(const Mat6M& W) {
   // A strictly positive null vector can be scaled into (0, 1]: closure <=> W t = 0 has a
   // solution with all t_i >= s > 0 in [0, 1], i.e. a positive slack for F = 0 and bounds [0, 1].
-  return tension_slack(W, Vec6::Zero(), 0.0, 1.0) > 1e-12;
+  return tension_slack(W, Vec6::Zero(),
+                       TensionBounds::uniform(static_cast<int>(W.cols()), 0.0, 1.0)) > 1e-12;
 }
 
-double wrench_set_margin(const Mat6M& W, const WrenchSet& set, double t_min, double t_max) {
+double wrench_set_margin(const Mat6M& W, const WrenchSet& set, const TensionBounds& bounds) {
   detail::WFactor f;
   VecM t0;
   if (!detail::factor_w(W, f, true, &set.nominal, &t0) || f.r < 1 || f.r > 4) return kNoMargin;
@@ -69,7 +70,7 @@ double wrench_set_margin(const Mat6M& W, const WrenchSet& set, double t_min, dou
     for (int k = 0; k < 6; ++k) d[k] = ((v >> k) & 1) ? set.half_range[k] : -set.half_range[k];
     detail::min_norm_solution(f, d, td);  // W^+ is linear: W^+ (F + d) = t0 + W^+ d
     base = t0 + td;
-    margin = std::min(margin, detail::max_uniform_slack(base, f.N, f.r, t_min, t_max, lam));
+    margin = std::min(margin, detail::max_uniform_slack(base, f.N, f.r, bounds, lam));
   }
   return margin;
 }
@@ -87,7 +88,7 @@ PoseCapability evaluate_pose(const RobotModel& robot, const Pose& pose,
   }
   c.wrench_closure = wrench_closure(W);
   const WrenchSet set = gravity_wrench_set(robot, pose.R_world_platform, disturbance_half_range);
-  c.margin_N = wrench_set_margin(W, set, robot.t_min_N(), robot.t_max_N());
+  c.margin_N = wrench_set_margin(W, set, robot.tension_bounds());
   c.feasible = c.margin_N >= 0.0;
   return c;
 }

@@ -303,7 +303,7 @@ struct IdentificationLog {
   bool applied_tensions = false;  ///< the ta<i>_N columns were used
   /// Dynamic samples dropped (or, with exclude_slack_saturated false, kept though they would be):
   int excluded_slack = 0;      ///< clipped or slack in the window
-  int excluded_saturated = 0;  ///< a tension above t_max_N
+  int excluded_saturated = 0;  ///< a tension above its cable's t_max_N (if given)
 };
 
 /// Reads a log CSV (format at the top of this file). num_cables fixes the t_i_N / L_i_m
@@ -312,8 +312,7 @@ struct IdentificationLog {
 /// ConfigError naming the file, the row and column and what was expected.
 IdentificationLog read_identification_log(const std::string& path, int num_cables,
                                           bool need_dynamics, bool need_kinematics,
-                                          int half_window = 2,
-                                          double t_max_N = std::numeric_limits<double>::infinity(),
+                                          int half_window = 2, const VecM* t_max_N = nullptr,
                                           bool exclude_slack_saturated = true);
 
 /// JSON of a result: {"kind", "success", "failure_reason", "solver_log", "estimates": {name:

@@ -5,6 +5,8 @@
 // file is read by cdpr/io/robot_json.hpp.
 #pragma once
 
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +14,14 @@
 #include "cdpr/model/types.hpp"
 
 namespace cdpr {
+
+/// Per-cable overrides of the robot-wide defaults of RobotParams; an empty field takes the
+/// default (docs/ROBOTS.md).
+struct CableLimits {
+  std::optional<double> t_min_N, t_max_N;            ///< tension bounds
+  std::optional<double> length_min_m, length_max_m;  ///< cable length range (winch, drum)
+  std::optional<double> diameter_m;
+};
 
 /// Plain parameters of a robot. Edit a copy and build a new RobotModel from it to perturb a
 /// model (the controller's model and the plant's "true" model are separate instances).
@@ -23,11 +33,18 @@ struct RobotParams {
   Mat3 inertia_kg_m2 = 0.033 * Mat3::Identity();  ///< about the centre of mass, in frame B
   Vec3 com_platform_m = Vec3::Zero();             ///< centre of mass in B (G is the origin)
   double cable_density_kg_per_m = 0.007;
-  double t_min_N = 10.0;
-  double t_max_N = 500.0;
+  double t_min_N = 10.0;      ///< default lower tension bound of every cable
+  double t_max_N = 500.0;     ///< default upper tension bound
+  double length_min_m = 0.0;  ///< default length range
+  double length_max_m = std::numeric_limits<double>::infinity();  ///< (infinity: no limit)
+  /// Default cable diameter. No source gives it for the paper's robot; 2 mm is a placeholder
+  /// of the right order for its 0.007 kg/m cable (docs/ROBOTS.md).
+  double cable_diameter_m = 0.002;
   Vec3 gravity_m_s2 = Vec3(0.0, 0.0, -kGravity_m_s2);
-  std::vector<Vec3> frame_anchors_m;     ///< a_i in A
-  std::vector<Vec3> platform_anchors_m;  ///< b_i in B
+  std::vector<Vec3> frame_anchors_m;      ///< a_i in A
+  std::vector<Vec3> platform_anchors_m;   ///< b_i in B
+  std::vector<CableLimits> cable_limits;  ///< empty (all defaults) or one entry per cable
+  std::string source;                     ///< free text: where the numbers come from
 };
 
 class RobotModel {
@@ -45,8 +62,13 @@ class RobotModel {
   const Mat3& inertia_kg_m2() const { return params_.inertia_kg_m2; }
   const Vec3& com_platform_m() const { return params_.com_platform_m; }
   double cable_density_kg_per_m() const { return params_.cable_density_kg_per_m; }
-  double t_min_N() const { return params_.t_min_N; }
-  double t_max_N() const { return params_.t_max_N; }
+  /// Per-cable limits (m entries each): the cable's own value, else the robot-wide default.
+  const TensionBounds& tension_bounds() const { return bounds_; }
+  const VecM& t_min_N() const { return bounds_.lo; }
+  const VecM& t_max_N() const { return bounds_.hi; }
+  const VecM& length_min_m() const { return len_min_; }
+  const VecM& length_max_m() const { return len_max_; }
+  const VecM& cable_diameter_m() const { return diameter_; }
   const Vec3& gravity_m_s2() const { return params_.gravity_m_s2; }
 
   /// Gravity-holding wrench G = -[m g; c x m g] (so that M xddot + H + G = W t + w_d).
@@ -58,6 +80,8 @@ class RobotModel {
   RobotParams params_;
   int m_ = 0;
   Mat3M a_, b_;
+  TensionBounds bounds_;
+  VecM len_min_, len_max_, diameter_;
 };
 
 /// The robot of docs/MODEL.md §Default robot built in code (the same numbers as

@@ -30,6 +30,22 @@ using Mat6M = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, kMaxC
 using MatMM =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxCables, kMaxCables>;
 
+/// Per-cable tension bounds (N): lo[i] <= t_i <= hi[i], one entry per cable. Fixed capacity
+/// (never on the heap), so a controller passes its robot's bounds into the tension distribution
+/// inside the control step.
+struct TensionBounds {
+  VecM lo, hi;
+  TensionBounds() = default;
+  TensionBounds(const VecM& lo_N, const VecM& hi_N) : lo(lo_N), hi(hi_N) {}
+  /// The same bounds [lo_N, hi_N] on each of m cables.
+  static TensionBounds uniform(int m, double lo_N, double hi_N) {
+    return TensionBounds(VecM::Constant(m, lo_N), VecM::Constant(m, hi_N));
+  }
+  int size() const { return static_cast<int>(lo.size()); }
+  /// The bounds narrowed by s on both sides: [lo + s, hi - s] (s < 0 widens them).
+  TensionBounds shrunk(double s) const { return TensionBounds(lo.array() + s, hi.array() - s); }
+};
+
 /// Platform pose: position of G in the world frame A and rotation ^A R_B.
 struct Pose {
   Vec3 p_world = Vec3::Zero();

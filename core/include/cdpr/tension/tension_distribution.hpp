@@ -1,9 +1,11 @@
 // Redundancy resolution (paper III-B, docs/MODEL.md §Tension distribution): the cable tensions t
-// (m) within [t_min, t_max] whose wrench W t equals a requested wrench F, minimising |t|_2.
+// (m) within per-cable bounds [lo_i, hi_i] (a TensionBounds, cdpr/model/types.hpp) whose wrench
+// W t equals a requested wrench F, minimising |t|_2.
 //
 // Every method except Reference is allocation-free (fixed-capacity Eigen types, no std::vector)
 // and never throws, so the controllers may call it inside the control loop. Bad input (rank-
-// deficient W, NaN/inf, t_min > t_max) is a status with defined tensions, never NaN.
+// deficient W, NaN/inf, lo_i > hi_i, bounds not of size m) is a status with defined tensions, never
+// NaN.
 #pragma once
 
 #include <string>
@@ -15,7 +17,7 @@ namespace cdpr {
 
 enum class TdMethod {
   PseudoInverse,       ///< t = W^+ F (paper eq. 15); may violate the bounds (then Infeasible)
-  ClosedForm,          ///< Pott 2009: t = t_m + W^+ (F - W t_m), t_m = (t_min + t_max) / 2
+  ClosedForm,          ///< Pott 2009: t = t_m + W^+ (F - W t_m), t_m = (lo + hi) / 2 per cable
   ImprovedClosedForm,  ///< Pott 2013: fix the worst violated cable at its bound, recompute
   ExactPolygon,        ///< exact min |t|_2 on the 2-D null-space polygon (m = 8); else ActiveSetQP
   ActiveSetQP,         ///< Goldfarb-Idnani dual active set in the null space, any m >= 7
@@ -26,8 +28,8 @@ enum class TdStatus {
   Optimal,       ///< W t = F, bounds hold, |t|_2 minimal
   Feasible,      ///< W t = F, bounds hold, not necessarily minimal (closed-form methods)
   Infeasible,    ///< no t in the bounds gives W t = F; t is the method's best compromise
-  Degenerate,    ///< rank(W) < 6 or m < 6: t = t_min
-  InvalidInput,  ///< non-finite W, F or t, t_min > t_max, or m > kMaxCables: t = t_min (or 0)
+  Degenerate,    ///< rank(W) < 6 or m < 6: t = lo
+  InvalidInput,  ///< non-finite W, F, t or bounds, lo_i > hi_i, bounds not of size m: t = lo or 0
   NotConverged,  ///< iteration cap hit (should not happen); t = the last iterate, bounds clipped
 };
 
@@ -35,7 +37,7 @@ struct TdResult {
   TdStatus status = TdStatus::InvalidInput;
   double residual_N = 0.0;         ///< |W t - F|_2 of the returned t
   int iterations = 0;              ///< method-specific (active-set changes, Ceres iterations...)
-  double bound_violation_N = 0.0;  ///< max_i of (t_min - t_i, t_i - t_max, 0) of the returned t
+  double bound_violation_N = 0.0;  ///< max_i of (lo_i - t_i, t_i - hi_i, 0) of the returned t
 };
 
 /// True for Optimal and Feasible: the returned t satisfies W t = F within the bounds.
@@ -46,29 +48,29 @@ inline bool td_success(TdStatus s) { return s == TdStatus::Optimal || s == TdSta
 /// as little as possible (ExactPolygon: minimum max-violation; ActiveSetQP: its last dual
 /// iterate, see tension_active_set.cpp); the closed forms return their unclipped t; Reference
 /// returns tensions within the bounds with W t != F (residual_N says how far).
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
-                             double t_max, VecM& t);
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F,
+                             const TensionBounds& bounds, VecM& t);
 
 /// Tension guard: replace t by t + dt with W dt = 0 and |dt|_2 minimal such that
-/// t_min <= t + dt <= t_max (m = 8: exact polygon; other m: active set). Infeasible: t + dt is
+/// lo <= t + dt <= hi (m = 8: exact polygon; other m: active set). Infeasible: t + dt is
 /// the null-space shift of minimum max-violation (m <= 9) and bound_violation_N says by how much.
 /// residual_N is |W dt|, the change of the wrench (rounding only).
-TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t);
+TdResult guard_tensions(const Mat6M& W, const TensionBounds& bounds, VecM& t);
 
-/// Largest s such that W t = F has a solution with t_min + s <= t <= t_max - s (N); negative:
+/// Largest s such that W t = F has a solution with lo + s <= t <= hi - s (N); negative:
 /// the least possible max bound violation. The "minimum slack" margin of the workspace analysis.
 /// Exact (vertex enumeration in the (m-5)-D space of (null-space coordinates, s)); m <= 10.
 /// Returns -infinity for degenerate or invalid input. Allocation-free.
-double tension_slack(const Mat6M& W, const Vec6& F, double t_min, double t_max);
+double tension_slack(const Mat6M& W, const Vec6& F, const TensionBounds& bounds);
 
 const char* to_string(TdStatus status);
 
 /// One tension-distribution method as the controllers call it: W (6 x m), F, bounds, t (m).
-using TdSolveFn = TdResult (*)(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t);
+using TdSolveFn = TdResult (*)(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t);
 struct TdWorkspace;  // below
 /// The same with the caller's TdWorkspace (same answers up to rounding, see TdWorkspace).
-using TdSolveWsFn = TdResult (*)(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t,
-                                 TdWorkspace& ws);
+using TdSolveWsFn = TdResult (*)(const Mat6M& W, const Vec6& F, const TensionBounds& bounds,
+                                 VecM& t, TdWorkspace& ws);
 
 /// Tension-method registry entry. The built-ins (core/src/tension/methods/, one file each) wrap
 /// distribute_tensions(TdMethod, ...); a new method is a new file with its own solve function.
@@ -114,25 +116,31 @@ void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0);
 /// Sine of the angle below which nearest_in_polygon treats two strips as parallel.
 inline constexpr double kPolygonParallel = 1e-9;
 
-/// Point of {lambda : t_min <= base + N lambda <= t_max} nearest the origin, for r = 2 (exact,
+/// Point of {lambda : lo <= base + N lambda <= hi} nearest the origin, for r = 2 (exact,
 /// no iteration). Returns false if the polygon is empty (lambda untouched). `active` (optional,
 /// 2 entries): on entry the active constraints of a previous call as a warm start (-1: none;
-/// constraint 2 i: t_i >= t_min, 2 i + 1: t_i <= t_max), on return those of this answer
+/// constraint 2 i: t_i >= lo_i, 2 i + 1: t_i <= hi_i), on return those of this answer
 /// (-1 where the optimum has fewer). The warm start is used only if it passes the optimality
 /// test, so the answer is the same with or without it, up to rounding.
-bool nearest_in_polygon(const VecM& base, const MatMM& N, double t_min, double t_max,
+bool nearest_in_polygon(const VecM& base, const MatMM& N, const TensionBounds& bounds,
                         Eigen::Vector2d& lambda, int* active = nullptr);
 /// The same for any r in [1, 6] by the Goldfarb-Idnani dual active-set method. On failure
 /// (infeasible or iteration cap) lambda is the last iterate. `iterations` counts steps.
 enum class QpOutcome { Optimal, Infeasible, IterationLimit };
-QpOutcome nearest_active_set(const VecM& base, const MatMM& N, int r, double t_min, double t_max,
+QpOutcome nearest_active_set(const VecM& base, const MatMM& N, int r, const TensionBounds& bounds,
                              Vec6& lambda, int& iterations);
-/// max over lambda of min_i min(base_i + N_i lambda - t_min, t_max - base_i - N_i lambda), exact
+/// max over lambda of min_i min(base_i + N_i lambda - lo_i, hi_i - base_i - N_i lambda), exact
 /// for r in [1, 4] (enumerates the vertices of the (r+1)-D LP); lambda = the maximiser.
-double max_uniform_slack(const VecM& base, const MatMM& N, int r, double t_min, double t_max,
+double max_uniform_slack(const VecM& base, const MatMM& N, int r, const TensionBounds& bounds,
                          Vec6& lambda);
 
-TdResult reference_solve(const Mat6M& W, const Vec6& F, double t_min, double t_max, VecM& t);
+TdResult reference_solve(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t);
+
+/// True if `bounds` has m entries, all finite, with lo_i <= hi_i (the methods' input check).
+bool bounds_valid(const TensionBounds& bounds, int m);
+/// Feasibility tolerance of the bound checks: 1e-11 max(1, max_i |lo_i|, max_i |hi_i|) (N), well
+/// above the rounding of t0 + N lambda, far below anything physical.
+double bound_tolerance(const TensionBounds& bounds);
 
 }  // namespace detail
 
@@ -155,8 +163,8 @@ struct TdWorkspace {
 };
 
 /// distribute_tensions and guard_tensions with a workspace (see TdWorkspace).
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F, double t_min,
-                             double t_max, VecM& t, TdWorkspace& ws);
-TdResult guard_tensions(const Mat6M& W, double t_min, double t_max, VecM& t, TdWorkspace& ws);
+TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F,
+                             const TensionBounds& bounds, VecM& t, TdWorkspace& ws);
+TdResult guard_tensions(const Mat6M& W, const TensionBounds& bounds, VecM& t, TdWorkspace& ws);
 
 }  // namespace cdpr

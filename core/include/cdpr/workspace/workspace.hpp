@@ -2,8 +2,8 @@
 // (fixed orientation) and orientations (fixed position), and seeded random feasible poses.
 //
 // Wrench-feasible pose: every wrench of the set {nominal + d : |d_k| <= half_range_k} can be
-// produced with tensions in [t_min, t_max]. The tensions that produce a wrench form a convex
-// set and the box is the convex hull of its 2^6 = 64 vertices, so checking the vertices
+// produced with each tension in its cable's [t_min, t_max]. The tensions that produce a wrench form
+// a convex set and the box is the convex hull of its 2^6 = 64 vertices, so checking the vertices
 // suffices. The margin is the minimum slack (see tension_slack): the largest s such that every
 // wrench of the set is produced within [t_min + s, t_max - s] (N); feasible <=> margin >= 0.
 // The slack is concave in the wrench, so its minimum over the box is at a vertex too.
@@ -40,7 +40,7 @@ struct PoseCapability {
 /// Wrench closure of a 6 x m structure matrix (m = 7..10).
 bool wrench_closure(const Mat6M& W);
 /// Minimum slack over the 64 vertices of the wrench set (N); -inf when rank-deficient.
-double wrench_set_margin(const Mat6M& W, const WrenchSet& set, double t_min, double t_max);
+double wrench_set_margin(const Mat6M& W, const WrenchSet& set, const TensionBounds& bounds);
 
 /// Evaluates one pose with the wrench set gravity + disturbance box (uses kd as scratch).
 PoseCapability evaluate_pose(const RobotModel& robot, const Pose& pose,

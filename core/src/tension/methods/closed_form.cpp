@@ -7,9 +7,9 @@ CDPR_REGISTER_BUILTIN(cdpr::TensionMethodRegistry, registry) {
   e.description = "Pott 2009 closed form about the mid tension (t_min + t_max) / 2";
   e.rank = 2;
   e.realtime = true;
-  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, double t_min, double t_max,
+  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, const cdpr::TensionBounds& b,
                cdpr::VecM& t) {
-    return cdpr::distribute_tensions(cdpr::TdMethod::ClosedForm, W, F, t_min, t_max, t);
+    return cdpr::distribute_tensions(cdpr::TdMethod::ClosedForm, W, F, b, t);
   };
   registry.add(e);
 }

@@ -7,13 +7,13 @@ CDPR_REGISTER_BUILTIN(cdpr::TensionMethodRegistry, registry) {
   e.description = "exact min |t|_2 on the 2-D null-space polygon (m = 8; else active set)";
   e.rank = 4;
   e.realtime = true;
-  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, double t_min, double t_max,
+  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, const cdpr::TensionBounds& b,
                cdpr::VecM& t) {
-    return cdpr::distribute_tensions(cdpr::TdMethod::ExactPolygon, W, F, t_min, t_max, t);
+    return cdpr::distribute_tensions(cdpr::TdMethod::ExactPolygon, W, F, b, t);
   };
-  e.solve_ws = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, double t_min, double t_max,
+  e.solve_ws = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, const cdpr::TensionBounds& b,
                   cdpr::VecM& t, cdpr::TdWorkspace& ws) {
-    return cdpr::distribute_tensions(cdpr::TdMethod::ExactPolygon, W, F, t_min, t_max, t, ws);
+    return cdpr::distribute_tensions(cdpr::TdMethod::ExactPolygon, W, F, b, t, ws);
   };
   registry.add(e);
 }

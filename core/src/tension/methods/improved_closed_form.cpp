@@ -8,9 +8,9 @@ CDPR_REGISTER_BUILTIN(cdpr::TensionMethodRegistry, registry) {
   e.description = "Pott 2013 improved closed form: fix the worst violated cable, recompute";
   e.rank = 3;
   e.realtime = true;
-  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, double t_min, double t_max,
+  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, const cdpr::TensionBounds& b,
                cdpr::VecM& t) {
-    return cdpr::distribute_tensions(cdpr::TdMethod::ImprovedClosedForm, W, F, t_min, t_max, t);
+    return cdpr::distribute_tensions(cdpr::TdMethod::ImprovedClosedForm, W, F, b, t);
   };
   registry.add(e);
 }

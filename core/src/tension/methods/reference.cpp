@@ -7,9 +7,9 @@ CDPR_REGISTER_BUILTIN(cdpr::TensionMethodRegistry, registry) {
   e.description = "Ceres bounded least squares (allocates): the independent check";
   e.rank = 6;
   e.realtime = false;
-  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, double t_min, double t_max,
+  e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, const cdpr::TensionBounds& b,
                cdpr::VecM& t) {
-    return cdpr::distribute_tensions(cdpr::TdMethod::Reference, W, F, t_min, t_max, t);
+    return cdpr::distribute_tensions(cdpr::TdMethod::Reference, W, F, b, t);
   };
   registry.add(e);
 }

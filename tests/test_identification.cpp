@@ -420,8 +420,7 @@ TEST(IdentificationLog, DifferentiatedLogRecoversTruth) {
   write_dyn_log(samples, path);
   // The synthetic tensions are W^+ F's, negative ones included (no plant applies those): keep
   // every sample here (the slack rule is tested in test_identification_honest.cpp).
-  const IdentificationLog log = read_identification_log(
-      path, 8, true, false, 2, std::numeric_limits<double>::infinity(), false);
+  const IdentificationLog log = read_identification_log(path, 8, true, false, 2, nullptr, false);
   ASSERT_EQ(log.dynamics.size(), samples.size() - 4);
   // The local quadratic fit differentiates to O(h^2): close to the analytic values.
   EXPECT_LT((log.dynamics[500].accel - samples[502].accel).norm(), 1e-3);

@@ -153,7 +153,7 @@ TEST(HonestIdentification, SlackLogRecoversDynamicsTo1Percent) {
   const SlackLog& l = slack_log();
   const RobotModel nominal(default_robot_params());
   const IdentificationLog log =
-      read_identification_log(l.path, 8, true, false, 2, nominal.t_max_N());
+      read_identification_log(l.path, 8, true, false, 2, &nominal.t_max_N());
   EXPECT_TRUE(log.applied_tensions);
   EXPECT_GT(log.excluded_slack, 10);
   DynIdOptions o;
@@ -188,7 +188,7 @@ TEST(HonestIdentification, CommandsOnlyLogExcludesSlackByTheCommandSign) {
   // Keeping the slack samples fits commands that never acted: with a stated tension sigma
   // (0.1 N) the residuals are far above it and the fit is refused.
   const IdentificationLog all =
-      read_identification_log(cmd_only, 8, true, false, 2, nominal.t_max_N(), false);
+      read_identification_log(cmd_only, 8, true, false, 2, &nominal.t_max_N(), false);
   EXPECT_EQ(all.dynamics.size(),
             log.dynamics.size() + static_cast<std::size_t>(log.excluded_slack));
   o.tension_sigma_N = 0.1;
@@ -236,7 +236,7 @@ TEST(HonestIdentification, HeldPoseIsAFailedFitAndTheCliExitsNonZero) {
   for (auto& s : samples) {
     inverse_kinematics(truth, s.pose, kin);
     guard_tensions(-kin.J.transpose(), truth.tension_bounds(), s.tensions_N);
-    ASSERT_GE(s.tensions_N.minCoeff(), truth.t_min_N() - 1e-6);
+    ASSERT_GE((s.tensions_N - truth.t_min_N()).minCoeff(), -1e-6);
   }
   DynIdOptions o;
   o.cables = cables;

@@ -89,8 +89,8 @@ TEST(Registries, EveryControllerSatisfiesTheWrenchAtTheReference) {
       ASSERT_TRUE(td_success(out.td.status)) << name << ": " << to_string(out.td.status);
       const Mat6M W = structure_matrix(kd);
       EXPECT_LT((W * out.tensions_N - out.wrench_request).norm(), 1e-8) << name;
-      EXPECT_GE(out.tensions_N.minCoeff(), robot.t_min_N() - 1e-8) << name;
-      EXPECT_LE(out.tensions_N.maxCoeff(), robot.t_max_N() + 1e-8) << name;
+      EXPECT_GE((out.tensions_N - robot.t_min_N()).minCoeff(), -1e-8) << name;
+      EXPECT_LE((out.tensions_N - robot.t_max_N()).maxCoeff(), 1e-8) << name;
     }
   }
 }
@@ -107,7 +107,7 @@ TEST(Registries, EveryTensionMethodSolvesAFeasibleCase) {
   // span R^6) no y makes every w_i . y positive, so W^+ F always has a negative tension. For it
   // the test checks what it promises instead: W t = F, t orthogonal to null(W), Infeasible.
   const RobotModel robot(default_robot_params());
-  const double tmin = robot.t_min_N(), tmax = robot.t_max_N();
+  const double tmin = robot.params().t_min_N, tmax = robot.params().t_max_N;  // on every cable
   const int m = robot.num_cables();
   const VecM tm = VecM::Constant(m, 0.5 * (tmin + tmax));
   KinematicsData kd(robot);

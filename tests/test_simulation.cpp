@@ -266,8 +266,8 @@ TEST(Controller, TensionGuardRestoresTMinWithoutChangingTheWrench) {
   const Measurement y = exact_measurement(robot, actual);
   const VecM t0 = c0.compute(y, ref).tensions_N;
   const ControlOutput& out = c1.compute(y, ref);
-  ASSERT_LT(t0.minCoeff(), robot.t_min_N());  // the unguarded command does go below t_min
-  EXPECT_GE(out.tensions_N.minCoeff(), robot.t_min_N() - 1e-6);
+  ASSERT_LT((t0 - robot.t_min_N()).minCoeff(), 0.0);  // the unguarded command goes below t_min
+  EXPECT_GE((out.tensions_N - robot.t_min_N()).minCoeff(), -1e-6);
   EXPECT_EQ(out.flags & kBelowMin, 0u);
   KinematicsData kin(robot);
   inverse_kinematics(robot, actual, kin);

@@ -185,7 +185,9 @@ int ident_log(const std::uint8_t* data, std::size_t size) {
   // As `cdpr identify` reads it for a dynamic fit (8 cables, tension limit 500 N) and for a
   // calibration.
   // (Every sample may be excluded as slack or saturated; the fit, not the reader, refuses that.)
-  expect_clean("ident_log", [&] { (void)read_identification_log(path, 8, true, false, 2, 500.0); });
+  const VecM t_max = VecM::Constant(8, 500.0);
+  expect_clean("ident_log",
+               [&] { (void)read_identification_log(path, 8, true, false, 2, &t_max); });
   expect_clean("ident_log", [&] { (void)read_identification_log(path, 8, false, true, 1); });
   return 0;
 }

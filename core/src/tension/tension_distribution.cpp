@@ -32,7 +32,7 @@ bool check_inputs(const Mat6M& W, const TensionBounds& b, VecM& t, TdResult& res
   const int m = static_cast<int>(W.cols());
   const bool bounds_ok = detail::bounds_valid(b, m);
   // The fallback t = lo needs finite lower bounds of the right size; else zeros.
-  if (b.lo.size() == m && all_finite(b.lo))
+  if (bounds_ok || (b.lo.size() == m && all_finite(b.lo)))
     t = b.lo;
   else
     t.setZero(m);
@@ -159,18 +159,16 @@ void finish(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdRe
 namespace detail {
 
 bool bounds_valid(const TensionBounds& b, int m) {
-  if (b.lo.size() != m || b.hi.size() != m) return false;
-  for (int i = 0; i < m; ++i)
-    if (!std::isfinite(b.lo[i]) || !std::isfinite(b.hi[i]) || !(b.lo[i] <= b.hi[i])) return false;
-  return true;
+  // Whole-vector (vectorised) tests; lo <= hi is false for NaN.
+  return b.lo.size() == m && b.hi.size() == m && b.lo.allFinite() && b.hi.allFinite() &&
+         (b.lo.array() <= b.hi.array()).all();
 }
 
 double bound_tolerance(const TensionBounds& b) {
-  // One tolerance for all cables, from the largest bound: equal to the former scalar
-  // 1e-11 max(1, |t_min|, |t_max|) when every cable has the same bounds.
-  double s = 1.0;
-  for (int i = 0; i < b.lo.size(); ++i) s = std::max({s, std::abs(b.lo[i]), std::abs(b.hi[i])});
-  return 1e-11 * s;
+  // One tolerance for all cables, from the largest bound: for equal bounds on every cable it is
+  // the scalar 1e-11 max(1, |t_min|, |t_max|) of a single pair.
+  if (b.lo.size() == 0 || b.hi.size() == 0) return 1e-11;
+  return 1e-11 * std::max({1.0, b.lo.cwiseAbs().maxCoeff(), b.hi.cwiseAbs().maxCoeff()});
 }
 
 namespace {

@@ -28,9 +28,19 @@ bool inputs_finite(const Mat6M& W, const Vec6& F) {
 }
 
 // Common checks. Fills t with the fallback and returns false (with `res` set) on bad input.
-bool check_inputs(const Mat6M& W, const TensionBounds& b, VecM& t, TdResult& res) {
+// Also gives tol = detail::bound_tolerance(b), from the same pass over the bounds.
+bool check_inputs(const Mat6M& W, const TensionBounds& b, VecM& t, TdResult& res, double& tol) {
   const int m = static_cast<int>(W.cols());
-  const bool bounds_ok = detail::bounds_valid(b, m);
+  bool bounds_ok = b.lo.size() == m && b.hi.size() == m;
+  double scale = 1.0;
+  if (bounds_ok) {
+    for (int i = 0; i < m; ++i) {  // branch-free: every cable is read anyway
+      const double lo = b.lo[i], hi = b.hi[i];
+      bounds_ok &= std::isfinite(lo) & std::isfinite(hi) & (lo <= hi);
+      scale = std::max(scale, std::max(std::abs(lo), std::abs(hi)));
+    }
+  }
+  tol = 1e-11 * scale;
   // The fallback t = lo needs finite lower bounds of the right size; else zeros.
   if (bounds_ok || (b.lo.size() == m && all_finite(b.lo)))
     t = b.lo;
@@ -104,7 +114,7 @@ TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, const Tensi
   if (r == 0) return max_violation(base, b) <= tol_b ? TdStatus::Optimal : TdStatus::Infeasible;
   if (method == TdMethod::ExactPolygon && r == 2) {
     Eigen::Vector2d lam;
-    if (detail::nearest_in_polygon(base, f.N, b, lam, active)) {
+    if (detail::nearest_in_polygon(base, f.N, b, tol_b, lam, active)) {
       t.noalias() += f.N.leftCols<2>() * lam;
       // Defensive check, O(m): a degenerate polygon must never yield out-of-bound tensions
       // reported as optimal; if it does, the active-set method below decides. The polygon treats
@@ -437,7 +447,8 @@ TdResult distribute_impl(TdMethod method, const Mat6M& W, const Vec6& F, const T
                          VecM& t, TdWorkspace* ws) {
   TdResult res;
   if (ws != nullptr) ws->valid = false;
-  if (!check_inputs(W, b, t, res)) return res;
+  double tol = 0.0;
+  if (!check_inputs(W, b, t, res, tol)) return res;
   if (!inputs_finite(W, F)) {
     res.status = TdStatus::InvalidInput;
     return res;
@@ -463,7 +474,6 @@ TdResult distribute_impl(TdMethod method, const Mat6M& W, const Vec6& F, const T
     ws->W = W;
     ws->valid = true;
   }
-  const double tol = detail::bound_tolerance(b);
   switch (method) {
     case TdMethod::PseudoInverse:
       detail::min_norm_solution(f, F, t);
@@ -500,7 +510,8 @@ TdResult guard_impl(const Mat6M& W, const TensionBounds& b, VecM& t, TdWorkspace
   const int m = static_cast<int>(W.cols());
   const bool t_ok = t.size() == m && all_finite(t);
   const VecM t_in = t;
-  if (!check_inputs(W, b, t, res)) return res;
+  double tol = 0.0;
+  if (!check_inputs(W, b, t, res, tol)) return res;
   if (!t_ok || !inputs_finite(W, Vec6::Zero())) {
     res.status = TdStatus::InvalidInput;
     return res;
@@ -522,8 +533,8 @@ TdResult guard_impl(const Mat6M& W, const TensionBounds& b, VecM& t, TdWorkspace
     ws->W = W;
     ws->valid = true;
   }
-  res.status = solve_null_space(TdMethod::ExactPolygon, f, b, detail::bound_tolerance(b), t_in, t,
-                                res.iterations, ws != nullptr ? ws->guard_active : nullptr);
+  res.status = solve_null_space(TdMethod::ExactPolygon, f, b, tol, t_in, t, res.iterations,
+                                ws != nullptr ? ws->guard_active : nullptr);
   if (!all_finite(t)) {
     t = t_in;
     res.status = TdStatus::Degenerate;

@@ -27,26 +27,21 @@ namespace cdpr::detail {
 
 bool nearest_in_polygon(const VecM& base, const MatMM& N, const TensionBounds& bounds,
                         Eigen::Vector2d& lambda, int* active) {
+  return nearest_in_polygon(base, N, bounds, bound_tolerance(bounds), lambda, active);
+}
+
+bool nearest_in_polygon(const VecM& base, const MatMM& N, const TensionBounds& bounds, double tol,
+                        Eigen::Vector2d& lambda, int* active) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const int m = static_cast<int>(base.size());
   double nx[kMaxCables], ny[kMaxCables], nnr[kMaxCables], lo[kMaxCables], hi[kMaxCables];
-  // Two passes: the distances to the bounds and the tolerance's scale (the largest bound), then
-  // the tolerance folded into them once.
-  double scale = 1.0;
+  bool inside = true;
   for (int i = 0; i < m; ++i) {
     nx[i] = N(i, 0);
     ny[i] = N(i, 1);
     nnr[i] = nx[i] * nx[i] + ny[i] * ny[i];
-    const double bl = bounds.lo[i], bh = bounds.hi[i];
-    scale = std::max(scale, std::max(std::abs(bl), std::abs(bh)));
-    lo[i] = bl - base[i];
-    hi[i] = bh - base[i];
-  }
-  const double tol = 1e-11 * scale;  // = bound_tolerance(bounds)
-  bool inside = true;
-  for (int i = 0; i < m; ++i) {
-    lo[i] -= tol;
-    hi[i] += tol;
+    lo[i] = bounds.lo[i] - base[i] - tol;  // tolerance folded in once
+    hi[i] = bounds.hi[i] - base[i] + tol;
     inside = inside && lo[i] <= 0.0 && hi[i] >= 0.0;
   }
   int hint[2] = {-1, -1};

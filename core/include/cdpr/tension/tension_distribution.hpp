@@ -124,6 +124,10 @@ inline constexpr double kPolygonParallel = 1e-9;
 /// test, so the answer is the same with or without it, up to rounding.
 bool nearest_in_polygon(const VecM& base, const MatMM& N, const TensionBounds& bounds,
                         Eigen::Vector2d& lambda, int* active = nullptr);
+/// The same with the caller's tol = bound_tolerance(bounds), so the distribution, which has it
+/// from its input check, does not compute it again.
+bool nearest_in_polygon(const VecM& base, const MatMM& N, const TensionBounds& bounds, double tol,
+                        Eigen::Vector2d& lambda, int* active);
 /// The same for any r in [1, 6] by the Goldfarb-Idnani dual active-set method. On failure
 /// (infeasible or iteration cap) lambda is the last iterate. `iterations` counts steps.
 enum class QpOutcome { Optimal, Infeasible, IterationLimit };

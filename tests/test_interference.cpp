@@ -140,6 +140,25 @@ TEST(Interference, DefaultRobotAtHomeIsClear) {
   EXPECT_EQ(thick.cables, 0xFFu);
 }
 
+// Without a radius the check takes each cable's own, half its diameter in the robot. Cable 0
+// has three neighbours at 0.2 m (above); with the others at the default 2 mm diameter, cable 0
+// of radius 0.199 m + 2 nm touches all three, and of radius 0.199 m - 2 nm none.
+TEST(Interference, PerCableDiametersFromTheRobot) {
+  for (const double eps : {2e-9, -2e-9}) {
+    RobotParams p = default_robot_params();
+    p.cable_limits.assign(p.frame_anchors_m.size(), CableLimits{});
+    p.cable_limits[0].diameter_m = 2.0 * (0.2 - 0.5 * p.cable_diameter_m + eps);
+    const RobotModel robot(p);
+    KinematicsData kd(robot);
+    inverse_kinematics(robot, Pose{}, kd);
+    const InterferenceOptions o = default_interference_options(robot);
+    EXPECT_DOUBLE_EQ(o.cable_radius_m[1], 0.5 * p.cable_diameter_m);
+    const InterferenceResult r = check_interference(robot, Pose{}, kd, o);
+    EXPECT_EQ(r.cable_cable, eps > 0 ? 3 : 0) << eps;
+    EXPECT_EQ(r.cables, eps > 0 ? 0x17u : 0u) << eps;
+  }
+}
+
 // Swapping the frame anchors of cables 0 and 1 (mirror images in x = 0) makes them cross at
 // s = t = 1/11: (-0.1 + 1.1 s) = (0.1 - 1.1 s).
 TEST(Interference, CrossedCablesTouch) {

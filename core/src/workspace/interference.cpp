@@ -110,7 +110,11 @@ bool segment_crosses_box(const Vec3& p0, const Vec3& p1, const Vec3& centre, con
 
 InterferenceOptions default_interference_options(const RobotModel& robot, double cable_radius_m) {
   InterferenceOptions o;
-  o.cable_radius_m.setConstant(robot.num_cables(), cable_radius_m);
+  // No radius given: each cable's own, half the robot file's (per-cable or default) diameter.
+  if (cable_radius_m > 0.0)
+    o.cable_radius_m.setConstant(robot.num_cables(), cable_radius_m);
+  else
+    o.cable_radius_m = 0.5 * robot.cable_diameter_m();
   o.box_centre_m.setZero();
   o.box_half_m.setConstant(robot.params().platform_half_size_m);
   const Mat3M& a = robot.frame_anchors();

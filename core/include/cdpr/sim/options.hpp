@@ -48,11 +48,12 @@ struct SimOptions {
   /// then maps the linear verdict beside the simulated class.
   bool linear_analysis = false;
   /// Check the true pose for cable-cable and cable-platform interference at every step
-  /// (cdpr/workspace/interference.hpp, every cable of radius interference_cable_radius_m, the
-  /// platform the cube of half size platform_half_size_m) into SimResult::interference. Off by
-  /// default: it costs an inverse kinematics and a check per step.
+  /// (cdpr/workspace/interference.hpp, every cable of radius interference_cable_radius_m, or of
+  /// half its own diameter in the robot file when that is 0, the platform the cube of half size
+  /// platform_half_size_m) into SimResult::interference. Off by default: it costs an inverse
+  /// kinematics and a check per step.
   bool check_interference = false;
-  double interference_cable_radius_m = 1e-3;
+  double interference_cable_radius_m = 0.0;
 
   bool validate(std::string* why) const;
 };

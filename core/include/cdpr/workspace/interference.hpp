@@ -38,14 +38,15 @@ struct InterferenceOptions {
   std::array<std::uint16_t, kMaxCables> shared_anchor{};
 };
 
-/// Options for `robot`: every cable of radius `cable_radius_m`, and the platform the cube of
-/// half size platform_half_size_m about G.
+/// Options for `robot`: every cable of radius `cable_radius_m` (<= 0: each cable's own, half
+/// its diameter in the robot file), and the platform the cube of half size platform_half_size_m
+/// about G.
 InterferenceOptions default_interference_options(const RobotModel& robot,
-                                                 double cable_radius_m = 1e-3);
+                                                 double cable_radius_m = 0.0);
 /// The same with the platform box the bounding box of the platform anchors in B (for robots
 /// whose anchors lie inside the nominal cube).
 InterferenceOptions anchor_box_interference_options(const RobotModel& robot,
-                                                    double cable_radius_m = 1e-3);
+                                                    double cable_radius_m = 0.0);
 
 struct InterferenceResult {
   int cable_cable = 0;     ///< pairs closer than the sum of their radii

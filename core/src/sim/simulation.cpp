@@ -16,6 +16,7 @@
 #include "cdpr/model/errors.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/stability.hpp"
+#include "cdpr/workspace/interference.hpp"
 #include "measure.hpp"
 
 namespace cdpr {
@@ -58,7 +59,7 @@ SimResult simulate(const Scenario& sc) {
   const Trajectory& traj = *sc.trajectory;
   const int m = truth.num_cables();
   const double t_end = o.t_end_s >= 0.0 ? o.t_end_s : recommended_end_time_s(traj);
-  const double tmin_limit = sc.controller_robot->t_min_N();
+  const VecM& tmin_limit = sc.controller_robot->t_min_N();  // per cable
 
   // Step size: with sampled control an integer number of RK4 steps per sample period.
   double h = o.dt_s;
@@ -117,6 +118,9 @@ SimResult simulate(const Scenario& sc) {
   DynamicsData dyn(truth);
   KinematicsData kin_meas(truth);
   KinematicsData kin_true(truth);  // the internal-force metric's
+  KinematicsData kin_interference(truth);
+  const InterferenceOptions interference_options =
+      default_interference_options(truth, o.interference_cable_radius_m);
   Measurement y;
   y.L.setZero(m);
   y.Ldot.setZero(m);
@@ -200,6 +204,18 @@ SimResult simulate(const Scenario& sc) {
 
   auto record = [&](long k, double t, const StateVec& xs, const ControlOutput& out) {
     const PlantState s = unpack(xs);
+    if (o.check_interference) {
+      SimResult::Interference& I = r.interference;
+      inverse_kinematics(truth, s.pose(), kin_interference);
+      const InterferenceResult ir =
+          check_interference(truth, s.pose(), kin_interference, interference_options);
+      ++I.checked;
+      I.samples += ir.any();
+      I.cable_cable_samples += ir.cable_cable > 0;
+      I.cable_platform_samples += ir.cable_platform > 0;
+      if (!(I.min_cable_distance_m <= ir.min_distance_m))  // NaN at the start
+        I.min_cable_distance_m = ir.min_distance_m;
+    }
     const Reference& ref_k = reference_at(t);
     const Vec6 e = pose_error(ref_k.pose, s.pose());
     // Trapezoid weights for the RMS integral over [0, t_end].
@@ -217,7 +233,10 @@ SimResult simulate(const Scenario& sc) {
     const double tmin_cmd = out.tensions_N.minCoeff();
     M.min_tension_N = std::min(M.min_tension_N, tmin_cmd);
     M.max_tension_N = std::max(M.max_tension_N, out.tensions_N.maxCoeff());
-    if (k < n_steps && tmin_cmd < tmin_limit - kTensionTolerance_N) M.time_below_min_s += h;
+    bool below = false;  // some cable below its own t_min
+    for (int i = 0; i < out.tensions_N.size(); ++i)
+      below |= out.tensions_N[i] < tmin_limit[i] - kTensionTolerance_N;
+    if (k < n_steps && below) M.time_below_min_s += h;
     if (k < n_steps && (out.flags & kTdInfeasible)) ++M.td_infeasible_steps;
     if (k % force_every == 0 || k == n_steps) {
       const double f_int = internal_force_N(truth, s.pose(), out, kin_true);

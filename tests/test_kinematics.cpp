@@ -42,19 +42,8 @@ TEST(Kinematics, JacobianMatchesCentralFiniteDifferences) {
     const Pose x = test::random_pose(rng);
     inverse_kinematics(robot, x, kd);
     for (int k = 0; k < 6; ++k) {
-      // Perturb along twist direction k: translation in the world, or a world-frame rotation
-      // R -> exp(h e_k) R, which is what the angular part of xdot means.
-      Pose xp = x, xm = x;
-      if (k < 3) {
-        xp.p_world[k] += h;
-        xm.p_world[k] -= h;
-      } else {
-        const Vec3 dphi = h * Vec3::Unit(k - 3);
-        xp.R_world_platform = exp_so3(dphi) * x.R_world_platform;
-        xm.R_world_platform = exp_so3(-dphi) * x.R_world_platform;
-      }
-      inverse_kinematics(robot, xp, kp);
-      inverse_kinematics(robot, xm, km);
+      inverse_kinematics(robot, test::twist_step(x, k, h), kp);
+      inverse_kinematics(robot, test::twist_step(x, k, -h), km);
       const VecM fd = (kp.L - km.L) / (2.0 * h);
       const VecM an = kd.J.col(k);
       const double rel = (fd - an).norm() / std::max(an.norm(), 1e-3);

@@ -186,17 +186,8 @@ TEST(Pulley, JacobianMatchesCentralFiniteDifferences) {
       const Pose x = test::random_pose(rng);
       inverse_kinematics(robot, x, kd);
       for (int k = 0; k < 6; ++k) {
-        Pose xp = x, xm = x;
-        if (k < 3) {
-          xp.p_world[k] += h;
-          xm.p_world[k] -= h;
-        } else {
-          const Vec3 dphi = h * Vec3::Unit(k - 3);
-          xp.R_world_platform = exp_so3(dphi) * x.R_world_platform;
-          xm.R_world_platform = exp_so3(-dphi) * x.R_world_platform;
-        }
-        inverse_kinematics(robot, xp, kp);
-        inverse_kinematics(robot, xm, km);
+        inverse_kinematics(robot, test::twist_step(x, k, h), kp);
+        inverse_kinematics(robot, test::twist_step(x, k, -h), km);
         const VecM fd = (kp.L - km.L) / (2.0 * h);
         for (int i = 0; i < robot.num_cables(); ++i) {
           // The length has a cone point where B crosses the swivel axis; stay clear of it.

@@ -20,6 +20,18 @@ inline Pose random_pose(std::mt19937_64& rng, double max_angle_rad = 0.3) {
   return x;
 }
 
+/// x moved by h along twist direction k (0..5): a world translation for k < 3, else the
+/// world-frame rotation R -> exp(h e_{k-3}) R, which is what the angular part of xdot means.
+/// The central-difference checks of the Jacobians step with it.
+inline Pose twist_step(const Pose& x, int k, double h) {
+  Pose y = x;
+  if (k < 3)
+    y.p_world[k] += h;
+  else
+    y.R_world_platform = exp_so3(h * Vec3::Unit(k - 3)) * x.R_world_platform;
+  return y;
+}
+
 /// The same bounds [lo, hi] on each of W's cables.
 inline TensionBounds bounds(const Mat6M& W, double lo, double hi) {
   return TensionBounds::uniform(static_cast<int>(W.cols()), lo, hi);

@@ -86,10 +86,20 @@ int run_robot(const RobotArgs& a) {
   const bool feasible = td_success(r.status);
   std::printf("  home pose under gravity: %s (exact distribution: %s",
               feasible ? "feasible" : "INFEASIBLE", to_string(r.status));
-  if (feasible)
+  if (feasible) {
+    // Feasible: every tension is within the distribution's tolerance of its bounds. One that is
+    // on its bound to that tolerance prints as the bound
+    // (IPAnema 1's lowest is 0 N, computed as -1.4e-14 N).
+    const double tol = detail::bound_tolerance(tb);
+    for (int i = 0; i < t.size(); ++i)
+      if (std::abs(t[i] - tb.lo[i]) <= tol)
+        t[i] = tb.lo[i];
+      else if (std::abs(t[i] - tb.hi[i]) <= tol)
+        t[i] = tb.hi[i];
     std::printf(", tensions %.4g to %.4g N)\n", t.minCoeff(), t.maxCoeff());
-  else
+  } else {
     std::printf(", bound violation %.4g N)\n", r.bound_violation_N);
+  }
   const double slack = tension_slack(W, G, tb);
   if (std::isfinite(slack))
     std::printf("  tension slack at home: %.4g N (%s)\n", slack,

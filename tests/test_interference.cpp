@@ -7,6 +7,7 @@
 #include <random>
 
 #include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/model/so3.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
 #include "cdpr/workspace/interference.hpp"
@@ -199,6 +200,126 @@ TEST(Interference, CableThroughThePlatform) {
   const InterferenceOptions ab = anchor_box_interference_options(robot);
   EXPECT_NEAR((ab.box_half_m - Vec3::Constant(0.1)).norm(), 0.0, 1e-16);
   EXPECT_EQ(check_interference(robot, x, kd, ab).cable_platform, 1);
+}
+
+// The hull of the default robot's anchors (the cube's corners) is the cube: 6 planes at 0.1 m,
+// and on random poses and anchor layouts the same verdicts as the box.
+TEST(Interference, HullOfCubeCornersIsTheCube) {
+  const RobotModel robot(default_robot_params());
+  const InterferenceOptions h = hull_interference_options(robot);
+  ASSERT_EQ(h.num_planes, 6);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_NEAR(h.plane_offset_m[static_cast<std::size_t>(k)], 0.1, 1e-15);
+    EXPECT_NEAR(h.plane_normal[static_cast<std::size_t>(k)].cwiseAbs().maxCoeff(), 1.0, 1e-15);
+  }
+  const InterferenceOptions box = default_interference_options(robot);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int crossings = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    RobotParams p = default_robot_params();
+    for (Vec3& a : p.frame_anchors_m) a = Vec3(1.0 * u(rng), 2.0 * u(rng), 0.5 * u(rng));
+    const RobotModel r(p);
+    Pose x;
+    x.p_world = Vec3(0.1 * u(rng), 0.1 * u(rng), 0.05 * u(rng));
+    x.R_world_platform = exp_so3(Vec3(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng)));
+    KinematicsData kd(r);
+    inverse_kinematics(r, x, kd);
+    const InterferenceResult a = check_interference(r, x, kd, box);
+    const InterferenceResult b = check_interference(r, x, kd, hull_interference_options(r));
+    EXPECT_EQ(a.cable_platform, b.cable_platform) << "trial " << trial;
+    EXPECT_EQ(a.cables, b.cables) << "trial " << trial;
+    crossings += b.cable_platform;
+  }
+  EXPECT_GT(crossings, 50);  // the comparison saw crossings, not only clear poses
+}
+
+TEST(SegmentPolytope, ThroughClearAndTouching) {
+  // The unit cube as a polytope, and a tetrahedron x, y, z > 0, x + y + z < 1.
+  RobotParams p = default_robot_params();
+  InterferenceOptions cube = hull_interference_options(RobotModel(p));
+  const double s = 0.0;
+  EXPECT_TRUE(segment_crosses_polytope(Vec3(-1, 0, 0), Vec3(1, 0, 0), cube, s));
+  EXPECT_TRUE(segment_crosses_polytope(Vec3(0, 0, 0), Vec3(0.01, 0, 0), cube, s));  // inside
+  EXPECT_FALSE(segment_crosses_polytope(Vec3(-1, 0.2, 0), Vec3(1, 0.2, 0), cube, s));
+  EXPECT_FALSE(segment_crosses_polytope(Vec3(-1, 0.1, 0), Vec3(1, 0.1, 0), cube, s));  // a face
+  EXPECT_FALSE(segment_crosses_polytope(Vec3(1, 2, 0.5), Vec3(0.1, 0.1, 0.1), cube, s));
+  InterferenceOptions tet;
+  tet.num_planes = 4;
+  tet.plane_normal = {Vec3(-1, 0, 0), Vec3(0, -1, 0), Vec3(0, 0, -1),
+                      Vec3(1, 1, 1) / std::sqrt(3.0)};
+  tet.plane_offset_m = {0.0, 0.0, 0.0, 1.0 / std::sqrt(3.0)};
+  EXPECT_TRUE(segment_crosses_polytope(Vec3(0.2, 0.2, -1), Vec3(0.2, 0.2, 1), tet, s));
+  EXPECT_TRUE(segment_crosses_polytope(Vec3(0.4, 0.4, -1), Vec3(0.4, 0.4, 1.4), tet, s));
+  // Ending on the slanted face at (0.4, 0.4, 0.2) from outside (x + y + z > 1 before): clear.
+  EXPECT_FALSE(segment_crosses_polytope(Vec3(1, 1, 1), Vec3(0.4, 0.4, 0.2), tet, 1e-12));
+  EXPECT_FALSE(segment_crosses_polytope(Vec3(0.5, 0.5, -1), Vec3(0.5, 0.5, 1), tet, s));
+}
+
+// Anchors that are not a box's corners (IPAnema 3's, studies/robots/ipanema3.json: two
+// quadrilaterals of different size 2 mm out of level) lie inside their bounding box, so every cable
+// "crosses" the box at home; they are all on the surface of their hull, so at home, with the cables
+// running outward, none crosses the hull. A cable led back across the platform still does.
+TEST(Interference, HullOfAnchorsThatAreNotBoxCorners) {
+  RobotParams p = default_robot_params();
+  p.platform_anchors_m = {Vec3(-0.07, 0.648, -0.26),  Vec3(0.06, 0.648, -0.262),
+                          Vec3(0.06, -0.651, -0.262), Vec3(-0.07, -0.651, -0.26),
+                          Vec3(-0.085, 0.748, 0.261), Vec3(0.095, 0.749, 0.26),
+                          Vec3(0.095, -0.745, 0.26),  Vec3(-0.085, -0.746, 0.261)};
+  p.platform_half_size_m = 0.8;
+  p.frame_half_extent_m = Vec3(8, 8, 4);
+  p.frame_anchors_m.clear();
+  for (const Vec3& b : p.platform_anchors_m)  // each frame anchor straight out from its anchor
+    p.frame_anchors_m.push_back(Vec3(b.x() * 60.0, b.y() * 8.0, b.z() * 12.0));
+  const RobotModel robot(p);
+  KinematicsData kd(robot);
+  inverse_kinematics(robot, Pose{}, kd);
+  EXPECT_GT(
+      check_interference(robot, Pose{}, kd, anchor_box_interference_options(robot)).cable_platform,
+      0);
+  const InterferenceOptions h = hull_interference_options(robot);
+  EXPECT_GE(h.num_planes, 6);
+  EXPECT_EQ(check_interference(robot, Pose{}, kd, h).cable_platform, 0);
+  // Cable 0's frame anchor moved to the far side: its cable runs through the platform.
+  p.frame_anchors_m[0] = Vec3(6.0, -6.0, 3.0);
+  const RobotModel crossed(p);
+  KinematicsData kc(crossed);  // its own: without pulleys kd.exit is set from the frame anchors
+  inverse_kinematics(crossed, Pose{}, kc);
+  const InterferenceResult r =
+      check_interference(crossed, Pose{}, kc, hull_interference_options(crossed));
+  EXPECT_EQ(r.cable_platform, 1);
+  EXPECT_TRUE(r.cables & 1u);
+}
+
+// Coplanar anchors (IPAnema 1's square plate of 0.12 m, paired cables): a plate 5 % of its
+// diagonal thick, so 6 planes, the two faces at +-0.025 * 0.12 sqrt 2. A cable that runs across
+// the plate in its plane crosses it; the cables going outward do not.
+TEST(Interference, FlatPlatformIsAThinPlate) {
+  RobotParams p = default_robot_params();
+  const double c = 0.06;
+  p.platform_anchors_m = {Vec3(-c, c, 0), Vec3(c, c, 0), Vec3(c, -c, 0), Vec3(-c, -c, 0),
+                          Vec3(-c, c, 0), Vec3(c, c, 0), Vec3(c, -c, 0), Vec3(-c, -c, 0)};
+  // IPAnema 1's frame (studies/robots/ipanema1.json), whose pairing makes W full rank.
+  p.frame_anchors_m = {Vec3(-2, 1.5, 1),  Vec3(2, 1.5, 1),  Vec3(2, -1.5, 1),  Vec3(-2, -1.5, 1),
+                       Vec3(-2, 1.5, -1), Vec3(2, 1.5, -1), Vec3(2, -1.5, -1), Vec3(-2, -1.5, -1)};
+  p.frame_half_extent_m = Vec3(2, 1.5, 1);
+  const RobotModel robot(p);
+  const InterferenceOptions h = hull_interference_options(robot);
+  ASSERT_EQ(h.num_planes, 6);
+  double top = 0.0;
+  for (int k = 0; k < 6; ++k)
+    if (std::abs(h.plane_normal[static_cast<std::size_t>(k)].z()) > 0.5)
+      top = std::max(top, h.plane_offset_m[static_cast<std::size_t>(k)]);
+  EXPECT_NEAR(top, 0.025 * 2.0 * c * std::sqrt(2.0), 1e-15);
+  KinematicsData kd(robot);
+  inverse_kinematics(robot, Pose{}, kd);
+  EXPECT_EQ(check_interference(robot, Pose{}, kd, h).cable_platform, 0);
+  p.frame_anchors_m[0] = Vec3(2, -2, 0);  // from (-c, c, 0) across the plate's diagonal
+  const RobotModel across(p);
+  KinematicsData ka(across);
+  inverse_kinematics(across, Pose{}, ka);
+  EXPECT_EQ(
+      check_interference(across, Pose{}, ka, hull_interference_options(across)).cable_platform, 1);
 }
 
 // With pulleys the cable starts at the exit point: a check on kd.exit, not on a_i.

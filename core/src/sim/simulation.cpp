@@ -120,7 +120,7 @@ SimResult simulate(const Scenario& sc) {
   KinematicsData kin_true(truth);  // the internal-force metric's
   KinematicsData kin_interference(truth);
   const InterferenceOptions interference_options =
-      default_interference_options(truth, o.interference_cable_radius_m);
+      hull_interference_options(truth, o.interference_cable_radius_m);
   Measurement y;
   y.L.setZero(m);
   y.Ldot.setZero(m);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace cdpr {
 namespace {
@@ -138,6 +139,106 @@ InterferenceOptions anchor_box_interference_options(const RobotModel& robot,
   return o;
 }
 
+namespace {
+
+// Supporting planes of the convex hull of pts (brute force over the triples, n <= 2 kMaxCables:
+// at most 2024 triples, once per robot): the plane of a non-degenerate triple is a facet plane
+// if every point is on one side of it within tol. Equal planes (coplanar triples) are kept once.
+// Returns false if the points are coplanar (no triple has points off its plane).
+bool hull_planes(const std::vector<Vec3>& pts, double tol, InterferenceOptions& o) {
+  const int n = static_cast<int>(pts.size());
+  bool solid = false;
+  o.num_planes = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      for (int k = j + 1; k < n; ++k) {
+        Vec3 nrm = (pts[j] - pts[i]).cross(pts[k] - pts[i]);
+        const double len = nrm.norm();
+        if (!(len > tol * tol)) continue;  // (nearly) collinear
+        nrm /= len;
+        double d = nrm.dot(pts[i]);
+        double above = 0.0, below = 0.0;
+        for (const Vec3& q : pts) {
+          above = std::max(above, nrm.dot(q) - d);
+          below = std::max(below, d - nrm.dot(q));
+        }
+        if (above > tol && below > tol) continue;    // points on both sides: not a facet
+        if (above <= tol && below <= tol) continue;  // every point on this plane
+        solid = true;
+        if (above > tol) {  // make the normal point away from the points
+          nrm = -nrm;
+          d = -d;
+        }
+        bool seen = false;
+        for (int q = 0; q < o.num_planes && !seen; ++q)
+          seen = (o.plane_normal[static_cast<std::size_t>(q)] - nrm).norm() < 1e-9 &&
+                 std::abs(o.plane_offset_m[static_cast<std::size_t>(q)] - d) < tol;
+        if (!seen && o.num_planes < kMaxHullPlanes) {
+          o.plane_normal[static_cast<std::size_t>(o.num_planes)] = nrm;
+          o.plane_offset_m[static_cast<std::size_t>(o.num_planes)] = d;
+          ++o.num_planes;
+        }
+      }
+  return solid;
+}
+
+}  // namespace
+
+InterferenceOptions hull_interference_options(const RobotModel& robot, double cable_radius_m) {
+  InterferenceOptions o = default_interference_options(robot, cable_radius_m);
+  const Mat3M& b = robot.platform_anchors();
+  std::vector<Vec3> pts;
+  double spread = 0.0;
+  for (int i = 0; i < robot.num_cables(); ++i) {
+    bool dup = false;
+    for (const Vec3& q : pts) dup = dup || (q - b.col(i)).squaredNorm() < 1e-18;
+    if (!dup) pts.emplace_back(b.col(i));
+    for (const Vec3& q : pts) spread = std::max(spread, (q - b.col(i)).norm());
+  }
+  const double tol = 1e-9 * std::max(1.0, spread);
+  if (!hull_planes(pts, tol, o)) {
+    // A flat plate: the anchors' polygon moved both ways along its normal.
+    Vec3 nrm = Vec3::Zero();
+    for (std::size_t i = 0; i < pts.size() && nrm.isZero(); ++i)
+      for (std::size_t j = i + 1; j < pts.size() && nrm.isZero(); ++j)
+        for (std::size_t k = j + 1; k < pts.size() && nrm.isZero(); ++k) {
+          const Vec3 c = (pts[j] - pts[i]).cross(pts[k] - pts[i]);
+          if (c.norm() > tol * tol) nrm = c.normalized();
+        }
+    if (nrm.isZero()) {  // collinear or one anchor: no solid to cross, keep the default box
+      o.num_planes = 0;
+      return o;
+    }
+    const std::size_t n = pts.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      pts.push_back(pts[i] - 0.025 * spread * nrm);
+      pts[i] += 0.025 * spread * nrm;
+    }
+    hull_planes(pts, tol, o);
+  }
+  return o;
+}
+
+bool segment_crosses_polytope(const Vec3& p0, const Vec3& p1, const InterferenceOptions& options,
+                              double shrink) {
+  // Cyrus-Beck: the part of p0 + t (p1 - p0), t in [0, 1], strictly inside every half-space.
+  const Vec3 w = p1 - p0;
+  double t_lo = 0.0, t_hi = 1.0;
+  for (int k = 0; k < options.num_planes; ++k) {
+    const Vec3& nk = options.plane_normal[static_cast<std::size_t>(k)];
+    const double num = options.plane_offset_m[static_cast<std::size_t>(k)] - shrink - nk.dot(p0);
+    const double den = nk.dot(w);  // den t < num
+    if (den > 0.0)
+      t_hi = std::min(t_hi, num / den);
+    else if (den < 0.0)
+      t_lo = std::max(t_lo, num / den);
+    else if (!(num > 0.0))
+      return false;
+    if (!(t_lo < t_hi)) return false;
+  }
+  return true;
+}
+
 InterferenceResult check_interference(const RobotModel& robot, const Pose& pose,
                                       const KinematicsData& kd,
                                       const InterferenceOptions& options) {
@@ -182,7 +283,9 @@ InterferenceResult check_interference(const RobotModel& robot, const Pose& pose,
   for (int i = 0; i < m; ++i) {
     const Vec3 c = R.transpose() * (kd.exit.col(i) - pose.p_world);
     const Vec3 w = 0.5 * (b.col(i) - c);
-    if (segment_in_open_box(c + w - options.box_centre_m, w, half)) {
+    if (options.num_planes > 0
+            ? segment_crosses_polytope(c, b.col(i), options, options.end_tolerance_m)
+            : segment_in_open_box(c + w - options.box_centre_m, w, half)) {
       ++res.cable_platform;
       res.cables |= 1u << i;
     }

@@ -24,6 +24,10 @@ double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Ve
 bool segment_crosses_box(const Vec3& p0, const Vec3& p1, const Vec3& centre, const Vec3& half,
                          double t_end = 1.0);
 
+/// Facets of a convex hull of at most kMaxCables points (2 n - 4 triangles for n points, fewer
+/// planes once coplanar triangles merge), with room for the thickened flat plate.
+inline constexpr int kMaxHullPlanes = 4 * kMaxCables;
+
 struct InterferenceOptions {
   /// Per-cable radius (m), m entries; pairs closer than r_i + r_j interfere.
   VecM cable_radius_m;
@@ -33,6 +37,12 @@ struct InterferenceOptions {
   /// A shell this thick inside the box's faces does not count: a cable's own platform anchor,
   /// on the box's surface, is not a crossing (m).
   double end_tolerance_m = 1e-6;
+  /// The platform as a convex polytope instead of the box, when num_planes > 0: the points x of
+  /// frame B with plane_normal[k] . x < plane_offset_m[k] for every k (unit outward normals).
+  /// Filled by hull_interference_options.
+  int num_planes = 0;
+  std::array<Vec3, kMaxHullPlanes> plane_normal{};
+  std::array<double, kMaxHullPlanes> plane_offset_m{};
   /// Bit j of shared_anchor[i] set: cables i and j share a frame or a platform anchor (within
   /// 1 nm) and touch by construction, so the pair is not checked. Filled by the functions below.
   std::array<std::uint16_t, kMaxCables> shared_anchor{};
@@ -47,6 +57,16 @@ InterferenceOptions default_interference_options(const RobotModel& robot,
 /// whose anchors lie inside the nominal cube).
 InterferenceOptions anchor_box_interference_options(const RobotModel& robot,
                                                     double cable_radius_m = 0.0);
+
+/// The same with the platform the convex hull of its anchors in B, the tightest solid every
+/// anchor is on the surface of (any box around anchors that are not all box corners has some
+/// inside it, and then their cables cross it from the start). Coplanar anchors (a flat plate)
+/// give a plate 5 % of its largest anchor spread thick. Coincident anchors count once.
+InterferenceOptions hull_interference_options(const RobotModel& robot, double cable_radius_m = 0.0);
+
+/// True if the segment [p0, p1] enters the open polytope {x : n_k . x < d_k - shrink}.
+bool segment_crosses_polytope(const Vec3& p0, const Vec3& p1, const InterferenceOptions& options,
+                              double shrink);
 
 struct InterferenceResult {
   int cable_cable = 0;     ///< pairs closer than the sum of their radii

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <ostream>
 #include <random>
@@ -11,6 +12,8 @@
 
 #include "cdpr/model/so3.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
+#include "cdpr/workspace/workspace_metrics.hpp"
+#include "cdpr/workspace/workspace_volume.hpp"
 
 namespace cdpr {
 namespace {
@@ -28,17 +31,44 @@ void summarise(ScanResult& s) {
       s.rows.empty() ? 0.0 : static_cast<double>(feasible) / static_cast<double>(s.rows.size());
 }
 
-void evaluate_rows(const RobotModel& robot, const Vec6& half_range, std::vector<ScanRow>& rows) {
+void evaluate_rows(const RobotModel& robot, const Vec6& half_range, const ScanOptions& options,
+                   std::vector<ScanRow>& rows) {
   const long n = static_cast<long>(rows.size());
+  const InterferenceOptions io = workspace_interference_options(robot);
 #pragma omp parallel
   {
     KinematicsData kd(robot);  // per-thread scratch
 #pragma omp for schedule(dynamic, 16)
     for (long k = 0; k < n; ++k) {
       ScanRow& r = rows[static_cast<std::size_t>(k)];
-      r.capability = evaluate_pose(robot, r.pose, half_range, kd);
+      if (options.metrics)
+        r.metrics =
+            evaluate_pose_metrics(robot, r.pose, half_range, io, options.metric, kd, r.capability);
+      else
+        r.capability = evaluate_pose(robot, r.pose, half_range, kd);
     }
   }
+}
+
+std::vector<ScanRow> position_rows(const Vec3& lo_m, const Vec3& hi_m,
+                                   const std::array<int, 3>& counts, const Mat3& R) {
+  for (int k = 0; k < 3; ++k)
+    if (counts[static_cast<std::size_t>(k)] < 1)
+      throw std::invalid_argument("scan_positions: counts must be >= 1");
+  std::vector<ScanRow> rows;
+  const Vec3 rv = log_so3(R);
+  for (int iz = 0; iz < counts[2]; ++iz)
+    for (int iy = 0; iy < counts[1]; ++iy)
+      for (int ix = 0; ix < counts[0]; ++ix) {
+        ScanRow r;
+        r.pose.p_world = Vec3(axis_value(lo_m.x(), hi_m.x(), counts[0], ix),
+                              axis_value(lo_m.y(), hi_m.y(), counts[1], iy),
+                              axis_value(lo_m.z(), hi_m.z(), counts[2], iz));
+        r.pose.R_world_platform = R;
+        r.rotation_vector_rad = rv;
+        rows.push_back(r);
+      }
+  return rows;
 }
 
 }  // namespace
@@ -86,39 +116,84 @@ PoseCapability evaluate_pose(const RobotModel& robot, const Pose& pose,
     c.margin_N = kNoMargin;
     return c;
   }
+  c.cables_outside_length = cables_outside_length_limits(robot, kd.L);
   c.wrench_closure = wrench_closure(W);
   const WrenchSet set = gravity_wrench_set(robot, pose.R_world_platform, disturbance_half_range);
   c.margin_N = wrench_set_margin(W, set, robot.tension_bounds());
-  c.feasible = c.margin_N >= 0.0;
+  c.feasible = c.margin_N >= 0.0 && c.cables_outside_length == 0;
   return c;
+}
+
+int cables_outside_length_limits(const RobotModel& robot, const VecM& L) {
+  int n = 0;
+  for (int i = 0; i < robot.num_cables(); ++i)
+    n += (L[i] < robot.length_min_m()[i] || L[i] > robot.length_max_m()[i]) ? 1 : 0;
+  return n;
+}
+
+std::vector<Mat3> cone_rotations(const Mat3& R0, const ConeSampling& cone) {
+  if (!(cone.half_angle_rad >= 0.0) || cone.angle_steps < 1)
+    throw std::invalid_argument("cone_rotations: half angle must be >= 0 and steps >= 1");
+  std::vector<Mat3> out{R0};
+  if (cone.half_angle_rad == 0.0) return out;
+  const Icosphere s = icosphere(cone.axis_level);
+  for (const Vec3& u : s.vertices)
+    for (int k = 1; k <= cone.angle_steps; ++k)
+      out.push_back(R0 * exp_so3(u * (cone.half_angle_rad * k / cone.angle_steps)));
+  return out;
 }
 
 ScanResult scan_positions(const RobotModel& robot, const Vec3& lo_m, const Vec3& hi_m,
                           const std::array<int, 3>& counts, const Mat3& R_world_platform,
-                          const Vec6& disturbance_half_range) {
-  for (int k = 0; k < 3; ++k)
-    if (counts[k] < 1) throw std::invalid_argument("scan_positions: counts must be >= 1");
+                          const Vec6& disturbance_half_range, const ScanOptions& options) {
   ScanResult s;
-  const Vec3 rv = log_so3(R_world_platform);
-  for (int iz = 0; iz < counts[2]; ++iz)
-    for (int iy = 0; iy < counts[1]; ++iy)
-      for (int ix = 0; ix < counts[0]; ++ix) {
-        ScanRow r;
-        r.pose.p_world = Vec3(axis_value(lo_m.x(), hi_m.x(), counts[0], ix),
-                              axis_value(lo_m.y(), hi_m.y(), counts[1], iy),
-                              axis_value(lo_m.z(), hi_m.z(), counts[2], iz));
-        r.pose.R_world_platform = R_world_platform;
-        r.rotation_vector_rad = rv;
-        s.rows.push_back(r);
+  s.rows = position_rows(lo_m, hi_m, counts, R_world_platform);
+  evaluate_rows(robot, disturbance_half_range, options, s.rows);
+  summarise(s);
+  s.feasible_volume_m3 = s.feasible_fraction * (hi_m - lo_m).cwiseAbs().prod();
+  return s;
+}
+
+ScanResult scan_total_orientation(const RobotModel& robot, const Vec3& lo_m, const Vec3& hi_m,
+                                  const std::array<int, 3>& counts, const Mat3& R_world_platform,
+                                  const ConeSampling& cone, const Vec6& disturbance_half_range) {
+  ScanResult s;
+  s.rows = position_rows(lo_m, hi_m, counts, R_world_platform);
+  const std::vector<Mat3> rotations = cone_rotations(R_world_platform, cone);
+  const double L = characteristic_length(robot, MetricOptions{});
+  const long n = static_cast<long>(s.rows.size());
+#pragma omp parallel
+  {
+    KinematicsData kd(robot);
+#pragma omp for schedule(dynamic, 4)
+    for (long k = 0; k < n; ++k) {
+      ScanRow& r = s.rows[static_cast<std::size_t>(k)];
+      // Feasibility by the capacity margin (the tension LP of evaluate_pose at every rotation of
+      // the cone would cost 500 times more); rank and closure at the cone's centre.
+      PoseCapability all = evaluate_pose(robot, r.pose, disturbance_half_range, kd);
+      all.feasible = true;
+      all.margin_N = std::numeric_limits<double>::infinity();
+      for (const Mat3& R : rotations) {
+        Pose x = r.pose;
+        x.R_world_platform = R;
+        double s_cap = 0.0;
+        all.feasible =
+            feasible_by_capacity(robot, x, disturbance_half_range, L, kd, &s_cap) && all.feasible;
+        all.margin_N = std::min(all.margin_N, s_cap);
+        all.cables_outside_length =
+            std::max(all.cables_outside_length, cables_outside_length_limits(robot, kd.L));
       }
-  evaluate_rows(robot, disturbance_half_range, s.rows);
+      r.capability = all;
+    }
+  }
   summarise(s);
   s.feasible_volume_m3 = s.feasible_fraction * (hi_m - lo_m).cwiseAbs().prod();
   return s;
 }
 
 ScanResult scan_orientations(const RobotModel& robot, const Vec3& p_world_m, double max_angle_rad,
-                             int n_per_axis, const Vec6& disturbance_half_range) {
+                             int n_per_axis, const Vec6& disturbance_half_range,
+                             const ScanOptions& options) {
   if (n_per_axis < 1) throw std::invalid_argument("scan_orientations: n_per_axis must be >= 1");
   ScanResult s;
   const double a = std::abs(max_angle_rad);
@@ -133,13 +208,16 @@ ScanResult scan_orientations(const RobotModel& robot, const Vec3& p_world_m, dou
         r.pose.R_world_platform = exp_so3(r.rotation_vector_rad);
         s.rows.push_back(r);
       }
-  evaluate_rows(robot, disturbance_half_range, s.rows);
+  evaluate_rows(robot, disturbance_half_range, options, s.rows);
   summarise(s);
   return s;
 }
 
-void write_scan_csv(std::ostream& os, const ScanResult& scan) {
-  os << "x_m,y_m,z_m,rx_rad,ry_rad,rz_rad,full_rank,wrench_closure,feasible,margin_N\n";
+void write_scan_csv(std::ostream& os, const ScanResult& scan, bool metrics) {
+  os << "x_m,y_m,z_m,rx_rad,ry_rad,rz_rad,full_rank,wrench_closure,feasible,margin_N";
+  os << (metrics ? ",lengths_ok,interference,cable_cable,cable_platform,capacity_margin_N,"
+                   "tension_factor,cond_W\n"
+                 : "\n");
   char buf[256];
   for (const auto& r : scan.rows) {
     const Vec3& p = r.pose.p_world;
@@ -148,6 +226,15 @@ void write_scan_csv(std::ostream& os, const ScanResult& scan) {
     std::snprintf(buf, sizeof buf, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%d,%d,%.6g\n", p.x(), p.y(),
                   p.z(), q.x(), q.y(), q.z(), c.full_rank ? 1 : 0, c.wrench_closure ? 1 : 0,
                   c.feasible ? 1 : 0, c.margin_N);
+    if (metrics) {
+      const PoseMetrics& pm = r.metrics;
+      buf[std::strlen(buf) - 1] = '\0';  // drop the newline
+      os << buf;
+      std::snprintf(buf, sizeof buf, ",%d,%d,%d,%d,%.6g,%.6g,%.6g\n",
+                    c.cables_outside_length == 0 ? 1 : 0, pm.interference.any() ? 1 : 0,
+                    pm.interference.cable_cable, pm.interference.cable_platform,
+                    pm.capacity_margin_N, pm.tension_factor, pm.cond_W);
+    }
     os << buf;
   }
 }

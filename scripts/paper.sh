@@ -27,6 +27,11 @@ if ((PAPER_ONLY == 0)); then
     --out results/workspace/orientation_scan.csv
   "$PY" plots/study_plots.py results/workspace --workspace results/workspace/position_scan.csv \
     --workspace results/workspace/orientation_scan.csv
+  # Workspace maps and volumes of every shipped robot (results/robots/<name>/workspace/):
+  # resolution (grid cell and ray step) about 1/80 of the frame's length.
+  for rr in kntu_cdrpm:0.05 ipanema1:0.05 acrobot:0.02 ipanema3:0.1 cogiro:0.1; do
+    scripts/robot_workspace.sh "${rr%%:*}" "${rr##*:}"
+  done
   for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
            sensitivity_disturbance sensitivity_rate sensitivity_poses \
            realistic_rates realistic_rates_poses sensitivity_anchor_error; do

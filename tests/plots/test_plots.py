@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Tests of plots/paper_figures.py, plots/study_plots.py and plots/stability_plots.py (run by
+"""Tests of plots/paper_figures.py, plots/study_plots.py, plots/stability_plots.py and
+plots/workspace_maps.py (run by
 CTest as test "plots").
 
     /usr/bin/python3 tests/plots/test_plots.py [-v]
@@ -668,6 +669,65 @@ class RealisticTest(PlotTestBase):
         self.assertEqual(images(helix), [])
         for f in ("ranking.csv", "ranking.md", "FIGURES.md"):
             self.assertFalse(os.path.exists(os.path.join(helix, f)), f)
+
+
+def write_workspace_slice(path, z_varies=False):
+    """An x-y slice (z too if z_varies) of `cdpr workspace --metrics`: the capacity margin
+    falls linearly from 100 N at the centre to 0 at |x| = 0.8, interference where y > 1.1."""
+    header = ["x_m", "y_m", "z_m", "rx_rad", "ry_rad", "rz_rad", "full_rank", "wrench_closure",
+              "feasible", "margin_N", "lengths_ok", "interference", "cable_cable",
+              "cable_platform", "capacity_margin_N", "tension_factor", "cond_W"]
+    rows = []
+    for z in ((-0.1, 0.1) if z_varies else (0.0,)):
+        for j in range(21):
+            for i in range(11):
+                x, y = -1.0 + 0.2 * i, -2.0 + 0.2 * j
+                cm = 100.0 * (1.0 - abs(x) / 0.8)
+                inter = 1 if y > 1.1 else 0
+                rows.append([f"{x:.6f}", f"{y:.6f}", f"{z:.6f}", "0", "0", "0", 1, 1,
+                             1 if cm >= 0 else 0, f"{cm:.6g}", 1, inter, 0, inter,
+                             f"{cm:.6g}", "0.5", "7"])
+    write_csv(path, header, rows)
+
+
+class WorkspaceMapsTest(PlotTestBase):
+    def test_maps_rerun_and_bad_input(self):
+        csv_path = os.path.join(self.tmp, "slice.csv")
+        write_workspace_slice(csv_path)
+        r = run_script("workspace_maps.py", csv_path, "--title", "test")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.check_images(self.tmp, ["map_slice"])
+        with open(os.path.join(self.tmp, "FIGURES.md"), encoding="utf-8") as f:
+            text = f.read()
+        # 11 x 21 poses; feasible where |x| <= 0.8 (9 columns); interference at y >= 1.2 (5 rows).
+        self.assertIn("(189 of 231)", text)
+        self.assertIn("(55 poses)", text)
+        before = {f: read_bytes(os.path.join(self.tmp, f)) for f in images(self.tmp)}
+        r = run_script("workspace_maps.py", csv_path, "--title", "test")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for f, data in before.items():
+            self.assertEqual(read_bytes(os.path.join(self.tmp, f)), data, f"{f} differs")
+        # A missing column, and a scan that is not a slice: exit 2, one line, no image.
+        for name, z_varies, drop, needle in (
+                ("nocol.csv", False, "capacity_margin_N", "missing column 'capacity_margin_N'"),
+                ("cube.csv", True, None, "expected a slice with two varying coordinates")):
+            out = os.path.join(self.tmp, name[:-4])
+            os.makedirs(out)
+            path = os.path.join(out, name)
+            write_workspace_slice(path, z_varies)
+            if drop:
+                with open(path, newline="") as f:
+                    rows = list(csv.reader(f))
+                k = rows[0].index(drop)
+                with open(path, "w", newline="") as f:
+                    csv.writer(f).writerows([row[:k] + row[k + 1:] for row in rows])
+            r = run_script("workspace_maps.py", path)
+            self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+            lines = r.stderr.strip().splitlines()
+            self.assertEqual(len(lines), 1, r.stderr)
+            self.assertIn(name, lines[0])
+            self.assertIn(needle, lines[0])
+            self.assertEqual(images(out), [])
 
 
 if __name__ == "__main__":

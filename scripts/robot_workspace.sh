@@ -74,5 +74,22 @@ V2="$("${VOLI[@]}" 2>&1)" || true  # e.g. interference at the start
   echo
   echo "Capacity margin (N) of the feasible positions, moments counted at the platform's half"
   echo "size; grey: infeasible; dotted: interference (FIGURES.md has the captions)."
+  echo
+  echo "| slice | poses | feasible | with interference | cable-cable | cable-platform |"
+  echo "| --- | --- | --- | --- | --- | --- |"
+  for s in slice_xy_z0 slice_xz_y0; do
+    # Columns: 9 feasible, 12 interference, 13 cable_cable, 14 cable_platform.
+    awk -F, -v s="$s" 'NR > 1 { n++; f += $9; i += $12; c += ($13 > 0); p += ($14 > 0) }
+      END { printf "| %s | %d | %d | %d | %d | %d |\n", s, n, f, i, c, p }' "$OUT/$s.csv"
+  done
+  # A platform anchor strictly inside the platform box starts its cable inside it, a crossing at
+  # every pose (docs/MODEL.md §Interference): say so where the counts show it.
+  if awk -F, 'NR > 1 && $14 == 0 { found = 1 } END { exit found }' "$OUT/slice_xy_z0.csv" \
+     "$OUT/slice_xz_y0.csv"; then
+    echo
+    echo "Every pose has cable-platform interference: some platform anchor lies strictly inside"
+    echo "the platform box the check uses (docs/MODEL.md §Interference), so its own cable starts"
+    echo "inside it. For this robot the cable-platform count says nothing; cable-cable does."
+  fi
 } >"$OUT/SUMMARY.md"
 echo "$OUT/SUMMARY.md"

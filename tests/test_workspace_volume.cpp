@@ -137,7 +137,7 @@ TEST(WorkspaceVolume, GridAndRayAgreeOnTheDefaultRobot) {
   EXPECT_GT(g.volume_m3, 0.1 * hi.prod() * 8.0);
   EXPECT_NEAR(g.volume_m3, r4.volume_m3, grid_err + ray_err)
       << "grid " << g.volume_m3 << " ray " << r4.volume_m3 << " surface " << r4.surface_m2;
-  // And the plain node-grid scan of today (the tension LP at each node, 500 times dearer) gives
+  // And the plain node-grid scan of today (the tension LP at each node, 700 times dearer) gives
   // the same volume to its own, coarser, resolution of 0.2 m.
   const ScanResult s = scan_positions(robot, lo, hi, {11, 21, 6}, Mat3::Identity(), half);
   EXPECT_NEAR(s.feasible_volume_m3, g.volume_m3, r4.surface_m2 * 0.5 * std::sqrt(3.0) * 0.2);

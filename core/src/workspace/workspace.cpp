@@ -169,7 +169,7 @@ ScanResult scan_total_orientation(const RobotModel& robot, const Vec3& lo_m, con
     for (long k = 0; k < n; ++k) {
       ScanRow& r = s.rows[static_cast<std::size_t>(k)];
       // Feasibility by the capacity margin (the tension LP of evaluate_pose at every rotation of
-      // the cone would cost 500 times more); rank and closure at the cone's centre.
+      // the cone would cost 700 times more); rank and closure at the cone's centre.
       PoseCapability all = evaluate_pose(robot, r.pose, disturbance_half_range, kd);
       all.feasible = true;
       all.margin_N = std::numeric_limits<double>::infinity();

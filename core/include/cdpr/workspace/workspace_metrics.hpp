@@ -44,7 +44,7 @@ double condition_number(const Mat6M& W, double characteristic_length_m);
 InterferenceOptions workspace_interference_options(const RobotModel& robot);
 
 /// Feasibility by the capacity margin's sign: the required set within the available one (the
-/// verdict of evaluate_pose, up to rounding at the boundary, at about 1/500 of its cost: no
+/// verdict of evaluate_pose, up to rounding at the boundary, at about 1/700 of its cost: no
 /// tension LP) and every cable length within its limits. `margin` (optional) gets the capacity
 /// margin (N). Runs the inverse kinematics into kd.
 bool feasible_by_capacity(const RobotModel& robot, const Pose& pose,

@@ -26,6 +26,9 @@ XY=("$CDPR" workspace "$ROBOT" --force "$F" --moment "$M" --metrics --lo "-$HX,-
     --out "$OUT/slice_xy_z0.csv")
 XZ=("$CDPR" workspace "$ROBOT" --force "$F" --moment "$M" --metrics --lo "-$HX,0,-$HZ" --hi "$HX,0,$HZ" --n 41,1,41
     --out "$OUT/slice_xz_y0.csv")
+CONE=("$CDPR" workspace "$ROBOT" --force "$F" --moment "$M" --mode total-orientation
+      --cone-angle 0.1 --lo "-$HX,-$HY,0" --hi "$HX,$HY,0" --n 41,41,1
+      --out "$OUT/slice_xy_z0_cone_0.1rad.csv")
 VOL=("$CDPR" workspace "$ROBOT" --force "$F" --moment "$M" --mode volume --resolution "$RES" --ray-level 5 --out "$TMP/rays.csv")
 VOLI=("$CDPR" workspace "$ROBOT" --force "$F" --moment "$M" --mode volume --resolution "$RES" --ray-level 5 --interference-free
       --out "$TMP/rays_interference_free.csv")
@@ -33,6 +36,7 @@ VOLI=("$CDPR" workspace "$ROBOT" --force "$F" --moment "$M" --mode volume --reso
 "${XZ[@]}" >/dev/null
 "$PY" plots/workspace_maps.py "$OUT/slice_xy_z0.csv" "$OUT/slice_xz_y0.csv" --title "$NAME" \
   >/dev/null
+C1="$("${CONE[@]}")"
 V1="$("${VOL[@]}")"
 V2="$("${VOLI[@]}" 2>&1)" || true  # e.g. interference at the start
 # The timings vary from run to run; the volumes do not.
@@ -60,6 +64,16 @@ V2="$("${VOLI[@]}" 2>&1)" || true  # e.g. interference at the start
   echo '```'
   echo "${VOLI[*]//$TMP\//}"
   echo "${V2//$TMP\//}"
+  echo '```'
+  echo
+  echo "## Total orientation"
+  echo
+  echo "The x-y slice again, a position feasible only if every rotation up to 0.1 rad (5.7 deg)"
+  echo "about any axis is (85 rotations; \`margin_N\` is then the smallest capacity margin):"
+  echo
+  echo '```'
+  echo "${CONE[*]}"
+  echo "$C1"
   echo '```'
   echo
   echo "## Maps"

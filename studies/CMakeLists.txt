@@ -2,7 +2,8 @@
 add_library(
   cdpr_studies STATIC
   src/study_spec.cpp src/study_journal.cpp src/study_runner.cpp src/study_mpi.cpp src/study_shards.cpp
-  src/study_provenance.cpp src/study_interrupt.cpp src/study_folder.cpp src/progress.cpp src/study_tables.cpp)
+  src/study_provenance.cpp src/study_interrupt.cpp src/study_folder.cpp src/progress.cpp src/study_tables.cpp
+  src/study_feasibility.cpp)
 # Installed as cdpr::studies with its public header at include/cdpr/studies/study.hpp
 # (cmake/install.cmake); the other headers of src/ are internal.
 target_include_directories(cdpr_studies PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>

@@ -15,6 +15,7 @@
 #include "cdpr/tension/tension_distribution.hpp"
 #include "cdpr/workspace/workspace.hpp"
 #include "cli.hpp"
+#include "study_feasibility.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -79,11 +80,13 @@ int run_robot(const RobotArgs& a) {
   std::printf("  condition number of W at home: %.4g (singular values %.4g to %.4g)\n",
               sv[0] / sv[5], sv[5], sv[0]);
 
-  // Holding the platform still at home: W t = G, t within each cable's bounds.
+  // Holding the platform still at home: W t = G, t within each cable's bounds (the same check
+  // refuses a study that starts at an infeasible home).
   const Vec6 G = robot.gravity_wrench(Mat3::Identity());
-  VecM t;
-  const TdResult r = distribute_tensions(TdMethod::ExactPolygon, W, G, tb, t);
-  const bool feasible = td_success(r.status);
+  const study::HomeHold hold = study::hold_at_home(robot);
+  const TdResult& r = hold.td;
+  const VecM& t = hold.tensions_N;
+  const bool feasible = hold.feasible;
   std::printf("  home pose under gravity: %s (exact distribution: %s",
               feasible ? "feasible" : "INFEASIBLE", to_string(r.status));
   if (feasible)

@@ -11,6 +11,7 @@
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "study.hpp"
+#include "study_feasibility.hpp"
 #include "study_internal.hpp"
 #include "study_tables.hpp"
 
@@ -217,7 +218,10 @@ Spec load_spec(const std::string& path, bool validate, std::size_t max_runs) {
     for (long r = 0; r < n; ++r) {
       const Run& run = spec.runs[static_cast<std::size_t>(r)];
       try {
-        (void)scenario_from_json(run.scenario, path + " (base + axes)", spec.base_dir);
+        const Scenario sc =
+            scenario_from_json(run.scenario, path + " (base + axes)", spec.base_dir);
+        // A run that starts at rest at home needs a robot that can hold the platform there.
+        require_feasible_home(sc, run.scenario, spec.base_dir, path);
       } catch (const ConfigError& e) {
         std::string ps;
         for (const auto& [k, v] : run.params) ps += (ps.empty() ? "" : ", ") + k + " = " + v.dump();

@@ -1,0 +1,31 @@
+// Whether a robot holds its platform still at the home pose (p = 0, R = I) under gravity: the
+// exact tension distribution of the gravity wrench within every cable's own bounds. `cdpr robot`
+// prints it; a study whose runs start at home refuses a robot that cannot (docs/ROBOTS.md).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cdpr/model/robot_model.hpp"
+#include "cdpr/sim/scenario.hpp"
+#include "cdpr/tension/tension_distribution.hpp"
+
+namespace cdpr::study {
+
+struct HomeHold {
+  bool feasible = false;
+  TdResult td;
+  VecM tensions_N;  ///< the distribution's tensions (meaningful when feasible)
+};
+
+/// Exact (polygon) distribution of G(I) with W at the home pose.
+HomeHold hold_at_home(const RobotModel& robot);
+
+/// Throws ConfigError when the run `sc` starts at the home pose (its reference at t = 0 is
+/// p = 0, R = I, to 1e-12) and its plant robot cannot hold the platform there. The message
+/// names the robot file (the scenario's "robot" field, relative paths under `base_dir` as the
+/// loader reads them), the home pose and `where` (the spec and run).
+void require_feasible_home(const Scenario& sc, const nlohmann::json& scenario,
+                           const std::string& base_dir, const std::string& where);
+
+}  // namespace cdpr::study

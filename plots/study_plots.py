@@ -27,6 +27,10 @@ RESULTS_DIR/FIGURES.md:
                                 the caption names per controller the lowest rate from which on
                                 every run is stable (the class decides, not a divergence bound)
                                 and the lowest rate from which on rho < 1
+    poses_<axis>                for a study without numeric axes and an axis of 10 or more
+                                other values (trajectory.p0_m from workspace_samples): max
+                                position and rotation error of each controller's stable runs,
+                                sorted, log scale; the legend counts the runs not stable
     workspace_<csv stem>        for every --workspace CSV and every RESULTS_DIR/workspace*.csv:
                                 the wrench-feasible region and its margin as a map (2 varying
                                 coordinates: one map; 3: slices along the last one)
@@ -147,6 +151,41 @@ class Runs:
 
     def not_stable(self, i):
         return self.cls[i] in ("limit_cycle", "diverged")
+
+
+# ---------------------------------------------------------------------------------------------
+# Pose sweeps: an axis of many non-numeric values (e.g. trajectory.p0_m from workspace_samples).
+POSE_METRICS = [("max_position_m", "max position error (µm)", 1e6),
+                ("max_rotation_deg", "max rotation error (deg)", 1.0)]
+
+
+def pose_axes(runs):
+    """Non-numeric axes (not controller.type) with 10 or more values, in a study without a
+    numeric axis: each value is one case, so the figure ranks the cases per controller."""
+    if runs.numeric_axes:
+        return []
+    return [a for a in runs.axes
+            if a != "controller.type" and len(set(runs.tab[a])) >= 10]
+
+
+def poses_figure(runs, axis):
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, (m, label, scale) in zip(axs, POSE_METRICS):
+        for c in runs.controllers:
+            idx = [i for i in range(runs.n) if runs.controller[i] == c and runs.stable(i)]
+            v = np.sort(runs.metric[m][idx] * scale)
+            v = v[np.isfinite(v)]
+            n_bad = sum(1 for i in range(runs.n) if runs.controller[i] == c and runs.not_stable(i))
+            st = C.controller_style(c)
+            ax.plot(np.arange(1, len(v) + 1), v, color=st["color"], linestyle=st["linestyle"],
+                    marker=st["marker"], markersize=3,
+                    label=C.controller_name(c) + (f" ({n_bad} not stable)" if n_bad else ""))
+        ax.set_yscale("log")
+        ax.set_xlabel(f"{axis} values, sorted per controller (stable runs)")
+        ax.set_ylabel(label)
+    axs[0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
 
 
 def _agg(values):
@@ -732,7 +771,12 @@ def main(argv):
             if a.endswith("rate_hz"):
                 fig, info = stability_figure(runs, a)
                 outs.add(fig, f"stability_{slug(a)}", stability_caption(runs, a, info))
-        if not runs.numeric_axes:
+        for a in pose_axes(runs):
+            outs.add(poses_figure(runs, a), f"poses_{slug(a)}",
+                     f"Errors over the {len(set(runs.tab[a]))} values of {a}: max position and "
+                     "rotation error of every stable run per controller, each controller's runs "
+                     "sorted (log scale; the legend counts the runs that are not stable).")
+        if not runs.numeric_axes and not pose_axes(runs):
             notes.append(f"{C.display_path(runs_path)}: no numeric sweep axis, no sweep plots")
     for f, ws in workspaces:
         stem = os.path.splitext(os.path.basename(f))[0]

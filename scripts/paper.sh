@@ -39,6 +39,20 @@ if ((PAPER_ONLY == 0)); then
     --map-scales 0.01 0.02 0.05 0.1 0.2 0.5 1 2
   "$PY" plots/stability_plots.py results/stability
   "$PY" plots/stability_plots.py --realistic results/realistic_rates results/realistic_rates_poses
+  # Every shipped robot (docs/ROBOTS.md §Studies on every robot): its 3-D view at home, the
+  # four controllers on a helix scaled to it (with the paper's claims) and the 50-pose sweep,
+  # in results/robots/<name>/. The KNTU robot's studies are results/paper and
+  # results/sensitivity_poses.
+  "$PY" plots/robot_view.py studies/robots/kntu_cdrpm.json --out results/robots/kntu_cdrpm
+  for r in ipanema3 cogiro acrobot ipanema1; do
+    "$PY" plots/robot_view.py "studies/robots/$r.json" --out "results/robots/$r"
+    build/studies/cdpr study "studies/robot_${r}_helix.json" --fresh --threads "$THREADS" \
+      --out "results/robots/$r/helix"
+    "$PY" plots/paper_figures.py "results/robots/$r/helix"
+    build/studies/cdpr study "studies/robot_${r}_poses.json" --fresh --threads "$THREADS" \
+      --out "results/robots/$r/poses"
+    "$PY" plots/study_plots.py "results/robots/$r/poses"
+  done
   # Anchor errors (issue 18): calibrated anchors against 3 mm, then the thresholds, which
   # results/sensitivity_anchor_error/REPORT.md and README.md quote.
   scripts/anchor_calibration.sh "$THREADS"

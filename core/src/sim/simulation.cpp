@@ -276,7 +276,9 @@ SimResult simulate(const Scenario& sc) {
     if (t < V.tail_start_s - 1e-12) return;
     const double tmin = out.tensions_N.minCoeff();
     V.tail_min_tension_N = std::min(V.tail_min_tension_N, tmin);
-    if (tmin < 0.0) ++V.tail_negative_samples;
+    // Below the controllers' 1 uN tolerance: a distribution at a lower bound of 0 (CASPR's
+    // robots) rounds to -1e-14 N, which is no slack cable.
+    if (tmin < -kTensionTolerance_N) ++V.tail_negative_samples;
     tail_e_p += e.head<3>().squaredNorm();
     tail_e_r += e.tail<3>().squaredNorm();
     ++tail_n;

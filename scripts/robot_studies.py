@@ -9,8 +9,8 @@ studies/robot_<name>_poses.json from the robot files, by the rules of docs/ROBOT
   controllers act), K_pj, K_vj by m / 5 kg;
 - helix: r = h = 0.4 x the smallest frame half size (KNTU: 0.2 m), from the home pose, with
   T = 4 s x sqrt(r / 0.2 m) so that the peak acceleration is the paper helix's;
-- 50-pose sweep: the helix at half that size (r = h = 0.2 x the smallest half size, T = 2 s x
-  sqrt(r / 0.1 m)) from 50 seeded feasible poses in 0.7 x the frame box; the disturbance box of
+- 50-pose sweep: the helix of studies/sensitivity_poses.json (r = h = 0.1 m, T = 2 s, the
+  helix study's peak acceleration) from 50 seeded feasible poses in 0.7 x the frame box; the disturbance box of
   the feasibility test is KNTU's (20 N, 2 N m) scaled by the weight (and the moment by the
   platform half size / 0.1 m).
 
@@ -106,8 +106,10 @@ def specs(name):
     h = step(robot, kntu)
     r_h = r3(0.4 * a_min)
     T_h = r3(4.0 * math.sqrt(r_h / 0.2))
-    r_p = r3(0.2 * a_min)
-    T_p = r3(2.0 * math.sqrt(r_p / 0.1))
+    # The sweep's helix is studies/sensitivity_poses.json's on every robot: scaled like the
+    # helix (r = 0.2 x the smallest half size, T = 2 s x sqrt(r / 0.1 m)) its runs would be up to
+    # 2.6 times longer (IPAnema 3: 5.1 s at a 2e-5 s step), too long for the main job.
+    r_p, T_p = 0.1, 2.0
     bf = BOX_FACTOR.get(name, 1.0)
     f_box = r3(bf * 20.0 * m / M0)
     m_box = r3(bf * 2.0 * (m / M0) * robot["platform"]["half_size_m"] / 0.1)
@@ -137,9 +139,10 @@ def specs(name):
                  "controller": dict(controller, type="integrated"),
                  "trajectory": {"type": "helix", "p0_m": [0, 0, 0], "radius_m": r_h,
                                 "height_m": r_h, "duration_s": T_h},
-                 "plant": plant, "simulator": {"dt_s": h, "log_rate_hz": 1000}},
+                 "plant": plant, "simulator": {"dt_s": h, "log_rate_hz": 100}},
         "axes": [ctl_axis],
-        "logs": {"controllers": ["all"], "max_runs": 4},
+        # The integrated run's time series for Figs. 4-6 only, at 100 Hz (about 1 MB).
+        "logs": {"controllers": ["integrated"], "max_runs": 1},
         "claims": "paper",
         "report_notes": [
             "Helix r = h = 0.4 x the smallest frame half size (the paper helix's 0.2 m on the "
@@ -162,9 +165,9 @@ def specs(name):
                                         "wrench_box": [f_box] * 3 + [m_box] * 3}},
                  ctl_axis],
         "report_notes": [
-            "The sweep of studies/sensitivity_poses.json scaled to the robot: helix r = h = 0.2 x "
-            "the smallest frame half size, T = 2 s x sqrt(r / 0.1 m); poses sampled in 0.7 x the "
-            "frame box, feasible for gravity plus a disturbance box of (20 N, 2 N m) x m / 5 kg "
+            "The sweep of studies/sensitivity_poses.json on this robot: its helix (r = h = 0.1 m, "
+            "T = 2 s, the same peak acceleration as the scaled helix study, not scaled in size "
+            "to keep the main job short); poses sampled in 0.7 x the frame box, feasible for gravity plus a disturbance box of (20 N, 2 N m) x m / 5 kg "
             "(the moment also x the platform half size / 0.1 m)" + (
                 ", here x %g: the full box leaves too few feasible poses for the sampler" % bf
                 if bf != 1.0 else "") + ".", rule, steptext]}

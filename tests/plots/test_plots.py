@@ -670,6 +670,40 @@ class RealisticTest(PlotTestBase):
             self.assertFalse(os.path.exists(os.path.join(helix, f)), f)
 
 
+class RobotViewTest(PlotTestBase):
+    """plots/robot_view.py on a shipped robot with pulleys and one without, and the pulley
+    geometry of plots/robot_geometry.py against a case solved by hand."""
+
+    def test_views(self):
+        for name in ("ipanema3", "ipanema1"):
+            out = os.path.join(self.tmp, name)
+            r = run_script("robot_view.py", os.path.join(REPO, "studies", "robots", name + ".json"),
+                           "--out", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.check_images(out, ["robot_view"])
+            with open(os.path.join(out, "FIGURES.md"), encoding="utf-8") as f:
+                md = f.read()
+            self.assertIn("8 pulleys" if name == "ipanema3" else "no pulleys", md)
+
+    def test_pulley_by_hand(self):
+        sys.path.insert(0, PLOTS)
+        from robot_geometry import cable_geometry
+        # Anchor at 0, swivel axis z, radius 1, B = (1, 0, -2) straight below the centre (1, 0, 0):
+        # free length sqrt(2^2 - 1), the radius to the exit point at beta_3 = atan2(sqrt 3, 1) =
+        # pi / 3 from the downward direction, so the wrap is 3 pi / 2 - pi / 3 = 7 pi / 6.
+        robot = {"cables": [{"frame_anchor_m": [0, 0, 0], "platform_anchor_m": [1, 0, -2],
+                             "pulley": {"radius_m": 1.0, "axis": [0, 0, 1]}},
+                            {"frame_anchor_m": [0, 0, 0], "platform_anchor_m": [1, 0, -2]}]}
+        g = cable_geometry(robot)
+        self.assertAlmostEqual(g[0]["wrap"], 7 * math.pi / 6, places=12)
+        self.assertAlmostEqual(g[0]["L"], 7 * math.pi / 6 + math.sqrt(3), places=12)
+        c = g[0]["C"]
+        self.assertAlmostEqual(c[0], 1 + math.sin(math.pi / 3), places=12)
+        self.assertAlmostEqual(c[2], -math.cos(math.pi / 3), places=12)
+        # Without a pulley: the straight length.
+        self.assertAlmostEqual(g[1]["L"], math.sqrt(5), places=12)
+
+
 if __name__ == "__main__":
     prog = unittest.main(exit=False, verbosity=2 if "-v" in sys.argv else 1)
     sys.exit(0 if prog.result.wasSuccessful() else 1)

@@ -9,7 +9,7 @@ on every robot) and writes results/robots/VERDICTS.md and verdicts.json: per rob
 the integrated controller's ∞-norm errors against the bounds 4 µm and 4e-5 deg and its reduction
 against IDC (100 (1 - integrated / IDC), 2-norm = RMS and ∞-norm = max of the Euclidean position
 and rotation errors, as results/paper/claims.md), and over the 50 poses the count of poses where
-each verdict holds, among those where both the integrated controller and IDC are stable.
+each verdict holds, among those where neither the integrated controller nor IDC diverged.
 """
 
 import csv
@@ -34,8 +34,14 @@ def read_runs(folder):
         return list(csv.DictReader(f))
 
 
-def stable(row):
-    return row.get("stability", "stable") == "stable" and row["status"] == "ok"
+def finished(row):
+    """Not diverged: stable, or a limit cycle (commanded tensions below 0, or an oscillation)
+    whose errors are still measured."""
+    return row["status"] == "ok" and row.get("stability", "stable") != "diverged"
+
+
+def slack(row):
+    return row.get("stability", "") == "limit_cycle"
 
 
 def reduction(ours, idc):
@@ -60,14 +66,16 @@ def pose_verdicts(rows):
     poses = {}
     for r in rows:
         poses.setdefault(r["trajectory.p0_m"], {})[r["controller"]] = r
-    both = [p for p in poses.values() if stable(p["integrated"]) and stable(p["idc"])]
+    both = [p for p in poses.values() if finished(p["integrated"]) and finished(p["idc"])]
     f = lambda p, c, m: float(p[c][m])
     red = lambda p, m: reduction(f(p, "integrated", m), f(p, "idc", m))
     return {
         "poses": len(poses),
-        "not_stable_integrated": sum(1 for p in poses.values() if not stable(p["integrated"])),
-        "not_stable_idc": sum(1 for p in poses.values() if not stable(p["idc"])),
-        "both_stable": len(both),
+        "diverged_integrated": sum(1 for p in poses.values() if not finished(p["integrated"])),
+        "diverged_idc": sum(1 for p in poses.values() if not finished(p["idc"])),
+        "limit_cycle_integrated": sum(1 for p in poses.values() if slack(p["integrated"])),
+        "limit_cycle_idc": sum(1 for p in poses.values() if slack(p["idc"])),
+        "both_finished": len(both),
         "bounds_hold": sum(1 for p in both if f(p, "integrated", "max_position_m") < 4e-6
                            and f(p, "integrated", "max_rotation_deg") < 4e-5),
         "position_80": sum(1 for p in both if red(p, "max_position_m") >= 80),
@@ -105,16 +113,21 @@ def main():
             f"| {pct(h['reduction_rms_position_m'])} / {pct(h['reduction_max_position_m'])} "
             f"| {pct(h['reduction_rms_rotation_deg'])} / {pct(h['reduction_max_rotation_deg'])} "
             f"| {h['integrated_stability']} |")
-    lines += ["", "## 50 poses (helix at half size from each)", "",
-              "Counts among the poses where both the integrated controller and IDC are stable.", "",
-              "| robot | both stable | bounds hold | 80 % lower in position (∞) | 80 % lower in "
-              "rotation (∞) | integrated below IDC in rotation (∞) | not stable: integrated, IDC |",
-              "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    lines += ["", "## 50 poses (the helix r = h = 0.1 m, T = 2 s from each)", "",
+              "Counts among the poses where neither the integrated controller nor IDC diverged "
+              "(limit cycles included: their errors are measured; a limit cycle here is mostly a "
+              "commanded tension below 0).", "",
+              "| robot | neither diverged | bounds hold | 80 % lower in position (∞) | 80 % lower "
+              "in rotation (∞) | integrated below IDC in rotation (∞) | diverged: integrated, "
+              "IDC | limit cycles: integrated, IDC |",
+              "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for name, _, _ in ROBOTS:
         p = out[name]["poses"]
-        lines.append(f"| {NAMES[name]} | {p['both_stable']} of {p['poses']} | {p['bounds_hold']} "
-                     f"| {p['position_80']} | {p['rotation_80']} | {p['rotation_below_idc']} "
-                     f"| {p['not_stable_integrated']}, {p['not_stable_idc']} |")
+        lines.append(f"| {NAMES[name]} | {p['both_finished']} of {p['poses']} "
+                     f"| {p['bounds_hold']} | {p['position_80']} | {p['rotation_80']} "
+                     f"| {p['rotation_below_idc']} | {p['diverged_integrated']}, "
+                     f"{p['diverged_idc']} | {p['limit_cycle_integrated']}, "
+                     f"{p['limit_cycle_idc']} |")
     os.makedirs(os.path.join(RES, "robots"), exist_ok=True)
     with open(os.path.join(RES, "robots", "VERDICTS.md"), "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n")

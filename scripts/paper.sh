@@ -42,7 +42,8 @@ if ((PAPER_ONLY == 0)); then
   # Every shipped robot (docs/ROBOTS.md §Studies on every robot): its 3-D view at home, the
   # four controllers on a helix scaled to it (with the paper's claims) and the 50-pose sweep,
   # in results/robots/<name>/. The KNTU robot's studies are results/paper and
-  # results/sensitivity_poses.
+  # results/sensitivity_poses. About 18 min for the four on 2 cores shared with builds
+  # (IPAnema 3 8 min: its 2e-5 s step; the others 2.5 to 4 min).
   "$PY" plots/robot_view.py studies/robots/kntu_cdrpm.json --out results/robots/kntu_cdrpm
   for r in ipanema3 cogiro acrobot ipanema1; do
     "$PY" plots/robot_view.py "studies/robots/$r.json" --out "results/robots/$r"
@@ -53,6 +54,7 @@ if ((PAPER_ONLY == 0)); then
       --out "results/robots/$r/poses"
     "$PY" plots/study_plots.py "results/robots/$r/poses"
   done
+  "$PY" scripts/robot_verdicts.py  # results/robots/VERDICTS.md, which README.md quotes
   # Anchor errors (issue 18): calibrated anchors against 3 mm, then the thresholds, which
   # results/sensitivity_anchor_error/REPORT.md and README.md quote.
   scripts/anchor_calibration.sh "$THREADS"

@@ -128,6 +128,20 @@ def main():
                      f"| {p['rotation_below_idc']} | {p['diverged_integrated']}, "
                      f"{p['diverged_idc']} | {p['limit_cycle_integrated']}, "
                      f"{p['limit_cycle_idc']} |")
+    lines += ["", "## Commands", "",
+              "Each folder's REPORT.md names its spec; scripts/paper.sh runs, from the "
+              "repository's top:", "", "```"]
+    lines.append("/usr/bin/python3 plots/robot_view.py studies/robots/kntu_cdrpm.json "
+                 "--out results/robots/kntu_cdrpm")
+    for name, helix, poses in ROBOTS[1:]:
+        lines.append(f"/usr/bin/python3 plots/robot_view.py studies/robots/{name}.json "
+                     f"--out results/robots/{name}")
+        for kind, folder, plot in (("helix", helix, "paper_figures.py"),
+                                   ("poses", poses, "study_plots.py")):
+            lines.append(f"build/studies/cdpr study studies/robot_{name}_{kind}.json --fresh "
+                         f"--out results/{folder}")
+            lines.append(f"/usr/bin/python3 plots/{plot} results/{folder}")
+    lines += ["/usr/bin/python3 scripts/robot_verdicts.py", "```"]
     os.makedirs(os.path.join(RES, "robots"), exist_ok=True)
     with open(os.path.join(RES, "robots", "VERDICTS.md"), "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n")

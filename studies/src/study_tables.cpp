@@ -344,10 +344,8 @@ void write_report(const Spec& spec, std::size_t runs_finished, const std::vector
   std::ostringstream rep;
   rep << "# Study `" << spec.name << "`\n\n";
   if (spec.raw.contains("description")) rep << spec.raw["description"].get<std::string>() << "\n\n";
-  // The command that made it: --out only where it is not the default results/<name>.
-  const std::string out_opt = out == "results/" + spec.name ? "" : " --out " + out;
-  rep << "Made by `build/studies/cdpr study " << spec.file << out_opt << "`. Spec hash `"
-      << spec.hash << "`; " << runs_finished << " of " << spec.runs.size()
+  rep << "Made by `build/studies/cdpr study " << spec.file << "`. Spec hash `" << spec.hash << "`; "
+      << runs_finished << " of " << spec.runs.size()
       << " runs finished. Tables: `runs.csv`, `norms.*`"
       << (ratios.rows.empty() ? "" : ", `ratio_integrated_to_idc.*`")
       << (claims.empty() ? "" : ", `claims.*`") << "; provenance in `manifest.json`.\n\n";

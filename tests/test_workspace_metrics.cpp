@@ -226,15 +226,16 @@ TEST(WorkspaceMetrics, CableLengthLimitsMakeAPoseInfeasible) {
   EXPECT_GT(std::stod(cols[9]), 0.0);
 }
 
-TEST(WorkspaceMetrics, InterferenceBoxFollowsTheAnchors) {
+TEST(WorkspaceMetrics, InterferenceSolidIsTheAnchorHull) {
   const RobotModel kntu(default_robot_params());
   const InterferenceOptions a = workspace_interference_options(kntu);
-  EXPECT_EQ(a.box_half_m, Vec3::Constant(0.1));  // anchors on the cube's corners
+  ASSERT_EQ(a.num_planes, 6);  // anchors on the cube's corners: the cube
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(a.plane_offset_m[static_cast<std::size_t>(k)], 0.1, 1e-15);
   const RobotModel ipa3 =
       load_robot(std::string(CDPR_SOURCE_DIR) + "/studies/robots/ipanema3.json");
   const InterferenceOptions b = workspace_interference_options(ipa3);
-  const Mat3M& pb = ipa3.platform_anchors();
-  EXPECT_EQ(b.box_half_m, 0.5 * (pb.rowwise().maxCoeff() - pb.rowwise().minCoeff()));
+  EXPECT_GE(b.num_planes, 6);
   // The metrics report the same interference as the check itself.
   KinematicsData kd(ipa3);
   PoseCapability c;
@@ -242,6 +243,7 @@ TEST(WorkspaceMetrics, InterferenceBoxFollowsTheAnchors) {
   const InterferenceResult direct = check_interference(ipa3, Pose{}, kd, b);
   EXPECT_EQ(pm.interference.cable_cable, direct.cable_cable);
   EXPECT_EQ(pm.interference.cable_platform, direct.cable_platform);
+  EXPECT_EQ(direct.cable_platform, 0);  // at home every cable leaves the hull outward
 }
 
 TEST(WorkspaceMetrics, SymmetricCentreMetrics) {

@@ -129,12 +129,7 @@ double condition_number(const Mat6M& W, double characteristic_length_m) {
 }
 
 InterferenceOptions workspace_interference_options(const RobotModel& robot) {
-  const double h = robot.params().platform_half_size_m;
-  const Mat3M& b = robot.platform_anchors();
-  for (int i = 0; i < robot.num_cables(); ++i)
-    if (b.col(i).cwiseAbs().maxCoeff() < h * (1.0 - 1e-9))
-      return anchor_box_interference_options(robot);
-  return default_interference_options(robot);
+  return hull_interference_options(robot);
 }
 
 double characteristic_length(const RobotModel& robot, const MetricOptions& options) {

@@ -38,9 +38,8 @@ double tension_factor(const Mat6M& W);
 /// sigma_max / sigma_min of S W (infinity if rank-deficient).
 double condition_number(const Mat6M& W, double characteristic_length_m);
 
-/// Interference options for the workspace tools: the platform cube of the robot file if every
-/// platform anchor lies on or outside it, else the anchors' bounding box (an anchor inside the
-/// cube would make its own cable cross it).
+/// Interference options for the workspace tools: the platform as the convex hull of its anchors
+/// (hull_interference_options, docs/MODEL.md §Interference), as in the simulator.
 InterferenceOptions workspace_interference_options(const RobotModel& robot);
 
 /// Feasibility by the capacity margin's sign: the required set within the available one (the

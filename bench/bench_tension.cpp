@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <random>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -162,6 +163,36 @@ void BM_Guard(benchmark::State& state) {
   state.counters["found"] = static_cast<double>(found) / static_cast<double>(cs.size());
 }
 
+// A registered method by name (the distributions beyond minimum 2-norm), through its workspace
+// entry as a controller calls it. For rate_limited the cases are unrelated poses, so the limit
+// (50 N) is often dropped: counter `limited` = fraction of calls that kept it (status Optimal).
+void BM_Method(benchmark::State& state, const char* name) {
+  const auto& cs = cases();
+  const TensionMethodEntry& e = tension_method_registry().at(name);
+  VecM t;
+  int found = 0, optimal = 0;
+  {
+    TdWorkspace ws;
+    for (const Case& c : cs) {
+      const TdStatus s = e.solve_ws(c.W, c.F, kBounds, t, ws).status;
+      found += td_success(s) ? 1 : 0;
+      optimal += s == TdStatus::Optimal ? 1 : 0;
+    }
+  }
+  TdWorkspace ws;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Case& c = cs[k];
+    TdResult r = e.solve_ws(c.W, c.F, kBounds, t, ws);
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(t.data());
+    k = k + 1 == cs.size() ? 0 : k + 1;
+  }
+  state.counters["found"] = static_cast<double>(found) / static_cast<double>(cs.size());
+  if (std::string(name) == "rate_limited")
+    state.counters["limited"] = static_cast<double>(optimal) / static_cast<double>(cs.size());
+}
+
 BENCHMARK_CAPTURE(BM_Distribute, pseudo_inverse, TdMethod::PseudoInverse);
 BENCHMARK_CAPTURE(BM_Distribute, closed_form, TdMethod::ClosedForm);
 BENCHMARK_CAPTURE(BM_Distribute, improved_closed_form, TdMethod::ImprovedClosedForm);
@@ -173,6 +204,10 @@ BENCHMARK_CAPTURE(BM_NullSpace, householder_qr, false);
 BENCHMARK_CAPTURE(BM_NullSpace, gauss_jordan, true);
 BENCHMARK(BM_Polygon);
 BENCHMARK(BM_Guard);
+BENCHMARK_CAPTURE(BM_Method, max_margin, "max_margin");
+BENCHMARK_CAPTURE(BM_Method, min_inf_norm, "min_inf_norm");
+BENCHMARK_CAPTURE(BM_Method, mid_range, "mid_range");
+BENCHMARK_CAPTURE(BM_Method, rate_limited, "rate_limited");
 
 }  // namespace
 }  // namespace cdpr

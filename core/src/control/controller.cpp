@@ -27,6 +27,8 @@ ControllerRegistry& controller_registry() {
        {"Kvj", OptionValue::of_number(2e4), "joint damping K_vj, N s/m, every cable"},
        {"tension_distribution", OptionValue::of_text("exact"),
         "tension-distribution method (cdpr list tension_methods)"},
+       {"tension_rate_limit_N", OptionValue::of_number(50.0),
+        "\"rate_limited\" distribution: largest change of a cable's tension per call, N (> 0)"},
        {"tension_guard", OptionValue::of_text("none"),
         "\"none\" (as in the paper) or \"null_space_shift\": restore t >= t_min after t_j"},
        {"coriolis_feedforward", OptionValue::of_boolean(false),
@@ -60,6 +62,8 @@ bool ControllerConfig::validate(std::string* why) const {
   if (!td)
     return fail("tension_distribution: expected one of " + tension_method_registry().choices() +
                 ", got \"" + tension_distribution + "\"");
+  if (!(tension_rate_limit_N > 0.0) || !std::isfinite(tension_rate_limit_N))
+    return fail("tension_rate_limit_N: expected a positive number of N");
   if (!td->realtime)
     return fail("tension_distribution: \"" + tension_distribution +
                 "\" allocates and is for checks only");
@@ -104,6 +108,7 @@ Controller::Controller(const RobotModel& model, const ControllerConfig& config)
   const TensionMethodEntry& td = tension_method_registry().at(config_.tension_distribution);
   td_ = td.solve;
   td_ws_fn_ = td.solve_ws;
+  td_ws_.rate_limit_N = config_.tension_rate_limit_N;
   W_.setZero(6, model.num_cables());
   out_.tensions_N.setZero(model.num_cables());
   out_.td_tensions_N.setZero(model.num_cables());

@@ -45,6 +45,10 @@ ControllerConfig controller_config_from_json(const JsonView& v,
       v.fail_field("tension_distribution",
                    "expected one of " + td.choices() + ", got \"" + c.tension_distribution + "\"");
   }
+  c.tension_rate_limit_N = v.number_or("tension_rate_limit_N", c.tension_rate_limit_N);
+  if (!(c.tension_rate_limit_N > 0.0))
+    v.fail_field("tension_rate_limit_N",
+                 "expected a positive number of N, got " + format_shortest(c.tension_rate_limit_N));
   c.guard = v.choice_or("tension_guard", {"none", "null_space_shift"}, "none") == "none"
                 ? TensionGuard::None
                 : TensionGuard::NullSpaceShift;

@@ -106,8 +106,10 @@ TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, const TensionBounds
 
 // Solves the null-space problem min |lambda| s.t. lo <= base + N lambda <= hi. On success
 // `t` = base + N lambda. On failure `t` = the compromise (documented in the header).
+// compromise = false: an empty polygon returns Infeasible with t = base (no compromise search).
 TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, const TensionBounds& b,
-                          double tol_b, const VecM& base, VecM& t, int& iterations, int* active) {
+                          double tol_b, const VecM& base, VecM& t, int& iterations, int* active,
+                          bool compromise = true) {
   const int r = f.r;
   t = base;
   iterations = 0;
@@ -130,6 +132,7 @@ TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, const Tensi
       t = base;
       if (active != nullptr) active[0] = active[1] = -1;
     } else {
+      if (!compromise) return TdStatus::Infeasible;
       Vec6 l6;
       detail::max_uniform_slack(base, f.N, r, b, l6);
       t.noalias() += f.N.leftCols<2>() * l6.head<2>();
@@ -138,6 +141,10 @@ TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, const Tensi
   }
   Vec6 lam;
   const detail::QpOutcome out = detail::nearest_active_set(base, f.N, r, b, lam, iterations);
+  if (out == detail::QpOutcome::Infeasible && !compromise) {
+    t = base;
+    return TdStatus::Infeasible;
+  }
   if (out == detail::QpOutcome::Infeasible && r <= 3)
     detail::max_uniform_slack(base, f.N, r, b, lam);
   t.noalias() += f.N.leftCols(r) * lam.head(r);
@@ -437,6 +444,38 @@ void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0) {
     default:
       return min_norm_impl<0>(f, F, t0);
   }
+}
+
+bool td_prepare(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdResult& res,
+                double& tol, WFactor& f, VecM& t0, TdWorkspace* ws) {
+  res = TdResult{};
+  if (ws != nullptr) ws->valid = false;
+  if (!check_inputs(W, b, t, res, tol)) return false;
+  if (!inputs_finite(W, F)) {
+    res.status = TdStatus::InvalidInput;
+    return false;
+  }
+  const bool ok = W.cols() == 8 ? null_space_m8(W, f, &F, &t0) : factor_w(W, f, true, &F, &t0);
+  if (!ok) {
+    res.status = TdStatus::Degenerate;
+    finish(W, F, b, t, res);
+    return false;
+  }
+  if (ws != nullptr) {
+    ws->W = W;
+    ws->valid = true;
+  }
+  return true;
+}
+
+void td_finish(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdResult& res) {
+  finish(W, F, b, t, res);
+}
+
+TdStatus nearest_feasible(const WFactor& f, const TensionBounds& b, double tol, const VecM& base,
+                          VecM& t, int& iterations, int* active, bool compromise) {
+  return solve_null_space(TdMethod::ExactPolygon, f, b, tol, base, t, iterations, active,
+                          compromise);
 }
 
 }  // namespace detail

@@ -36,6 +36,8 @@ struct ControllerConfig {
   double Kpj = 2e5;                            ///< joint stiffness, N/m, the same for every cable
   double Kvj = 2e4;                            ///< joint damping, N s/m
   std::string tension_distribution = "exact";  ///< a tension-method registry name
+  /// "rate_limited" distribution: the largest change of a cable's tension per call, N (> 0).
+  double tension_rate_limit_N = 50.0;
   TensionGuard guard = TensionGuard::None;
   /// Adds H^(x_d, xdot_d) = w_d x I^ w_d to F_IDC. Off in the paper; it matters only for an
   /// anisotropic inertia or an offset centre of mass.

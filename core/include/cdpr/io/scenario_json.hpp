@@ -5,6 +5,7 @@
 //   "robot": "kntu_cdrpm.json" | {robot object},          // path relative to the file
 //   "controller": {"type": "integrated", "Kpw": 1e4, "Kvw": 1e3, "Kpj": 2e5, "Kvj": 2e4,
 //                  "tension_distribution": "exact", "tension_guard": "none",
+//                  "tension_rate_limit_N": 50,  // "rate_limited" only, > 0
 //                  "coriolis_feedforward": false,
 //                  "gain_scale": 1 | "auto", "gain_margin": 2,   // docs/MODEL.md §Stability
 //                  "model": {"robot": path | object (default: the plant's robot),

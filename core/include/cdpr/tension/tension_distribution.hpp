@@ -140,6 +140,45 @@ double max_uniform_slack(const VecM& base, const MatMM& N, int r, const TensionB
 
 TdResult reference_solve(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t);
 
+/// Small dense linear program: maximise c . x subject to A x <= b, x in R^n (n <= kLpMaxVars,
+/// K <= kLpMaxRows rows), by the primal active-set (simplex) method with Bland's rule, from a
+/// feasible x (tension_lp.cpp). Exact: the answer is a vertex (or, for a tied optimum, a point
+/// of the optimal face) computed by finitely many pivots, not an approximation.
+inline constexpr int kLpMaxVars = kMaxCables - 5;  ///< r + 1
+inline constexpr int kLpMaxRows = 3 * kMaxCables;
+struct SmallLp {
+  int n = 0, K = 0;
+  double A[kLpMaxRows][kLpMaxVars];
+  double b[kLpMaxRows];
+  double c[kLpMaxVars];
+};
+enum class LpOutcome { Optimal, Unbounded, IterationLimit };
+/// `x` (n entries): on entry a feasible point, on return the optimum. `unique`: the optimum is a
+/// vertex with n tight rows and all multipliers > 0, so no other point attains it.
+LpOutcome small_lp_max(const SmallLp& lp, double* x, bool& unique, int& iterations);
+
+/// max over lambda (r entries) of the smallest slack min_i min(t_i - lo_i, hi_i - t_i),
+/// t = base + N lambda, by small_lp_max (any r in [1, kMaxCables - 6]; the same value as
+/// max_uniform_slack). Returns the slack (negative: the least possible max violation);
+/// `unique` as for small_lp_max.
+double max_margin_lp(const VecM& base, const MatMM& N, int r, const TensionBounds& bounds,
+                     Vec6& lambda, bool& unique, int& iterations);
+
+/// Input checks and factorisation shared by the methods in core/src/tension/methods/ that are
+/// not in the dispatcher: false (with res and t final) for invalid or degenerate input, else
+/// t0 = W^+ F, f.N the orthonormal null-space basis and tol = bound_tolerance(bounds).
+/// With `ws`, f must be ws->f: ws->W and ws->valid then record the factor for the guard.
+bool td_prepare(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t, TdResult& res,
+                double& tol, WFactor& f, VecM& t0, TdWorkspace* ws = nullptr);
+/// Fills residual_N and bound_violation_N of the returned t (t = lo if it is not finite).
+void td_finish(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t, TdResult& res);
+/// The point t = base + N lambda within the bounds with |lambda| minimal, as the exact method
+/// solves it (polygon for r = 2, active set otherwise). Optimal, Infeasible (t = the compromise
+/// of least max violation; without `compromise`, t = base) or NotConverged.
+TdStatus nearest_feasible(const WFactor& f, const TensionBounds& bounds, double tol,
+                          const VecM& base, VecM& t, int& iterations, int* active,
+                          bool compromise = true);
+
 /// True if `bounds` has m entries, all finite, with lo_i <= hi_i (the methods' input check).
 bool bounds_valid(const TensionBounds& bounds, int m);
 /// Feasibility tolerance of the bound checks: 1e-11 max(1, max_i |lo_i|, max_i |hi_i|) (N), well
@@ -160,8 +199,14 @@ struct TdWorkspace {
   bool valid = false;              ///< f holds the null space of W
   int active[2] = {-1, -1};        ///< the distribution's last active constraints
   int guard_active[2] = {-1, -1};  ///< the guard's
+  /// "rate_limited" only: the largest change of a cable's tension from one call to the next
+  /// (N, > 0; a configuration, not cleared), and the tensions the last call returned.
+  double rate_limit_N = 50.0;
+  VecM t_prev;
+  bool has_prev = false;  ///< t_prev holds a successful previous answer
   void clear() {
     valid = false;
+    has_prev = false;
     active[0] = active[1] = guard_active[0] = guard_active[1] = -1;
   }
 };

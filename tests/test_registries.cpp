@@ -140,11 +140,15 @@ TEST(Registries, EveryTensionMethodSolvesAFeasibleCase) {
       EXPECT_GE(t.minCoeff(), tmin - 1e-8) << e->name;
       EXPECT_LE(t.maxCoeff(), tmax + 1e-8) << e->name;
       EXPECT_LT(r.bound_violation_N, 1e-8) << e->name;
-      if (e->name == "closed_form" || e->name == "improved_closed_form") {
+      if (e->name == "closed_form" || e->name == "improved_closed_form" ||
+          e->name == "mid_range") {  // mid_range: t_m is its (unconstrained) optimum
         EXPECT_LT((t - tm).cwiseAbs().maxCoeff(), 1e-9) << e->name;
       }
       norms.push_back(t.norm());
-      if (r.status == TdStatus::Optimal) {
+      // Optimal for another objective than |t|_2 (docs/MODEL.md §Tension distribution).
+      const bool other_objective =
+          e->name == "max_margin" || e->name == "min_inf_norm" || e->name == "mid_range";
+      if (r.status == TdStatus::Optimal && !other_objective) {
         optimal.emplace_back(e->name, t);
         best = std::min(best, t.norm());
       }

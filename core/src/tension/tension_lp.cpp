@@ -169,7 +169,8 @@ double max_margin_lp(const VecM& base, const MatMM& N, int r, const TensionBound
                      Vec6& lambda, bool& unique, int& iterations) {
   // Variables (lambda, s): max s s.t. s - n_i . lambda <= base_i - lo_i and
   // s + n_i . lambda <= hi_i - base_i. s is bounded above (the two rows of a cable sum to
-  // 2 s <= hi_i - lo_i), and lambda = 0 with s = the smallest slack at base is feasible.
+  // 2 s <= hi_i - lo_i), and any lambda with s = its smallest slack is feasible. The start is
+  // the projection of the mid-range (lo + hi) / 2, usually a few pivots from the optimum.
   const int m = static_cast<int>(base.size());
   lambda.setZero();
   unique = false;
@@ -178,8 +179,15 @@ double max_margin_lp(const VecM& base, const MatMM& N, int r, const TensionBound
   SmallLp lp;
   lp.n = r + 1;
   lp.K = 2 * m;
+  double x[kLpMaxVars] = {};
+  for (int i = 0; i < m; ++i) {
+    const double d = 0.5 * (bounds.lo[i] + bounds.hi[i]) - base[i];
+    for (int j = 0; j < r; ++j) x[j] += N(i, j) * d;
+  }
   double s0 = std::numeric_limits<double>::infinity();
   for (int i = 0; i < m; ++i) {
+    double ti = base[i];
+    for (int j = 0; j < r; ++j) ti += N(i, j) * x[j];
     double* lo_row = lp.A[2 * i];
     double* hi_row = lp.A[2 * i + 1];
     for (int j = 0; j < r; ++j) {
@@ -189,11 +197,10 @@ double max_margin_lp(const VecM& base, const MatMM& N, int r, const TensionBound
     lo_row[r] = hi_row[r] = 1.0;
     lp.b[2 * i] = base[i] - bounds.lo[i];
     lp.b[2 * i + 1] = bounds.hi[i] - base[i];
-    s0 = std::min({s0, lp.b[2 * i], lp.b[2 * i + 1]});
+    s0 = std::min({s0, ti - bounds.lo[i], bounds.hi[i] - ti});
   }
   for (int j = 0; j < r; ++j) lp.c[j] = 0.0;
   lp.c[r] = 1.0;
-  double x[kLpMaxVars] = {};
   x[r] = s0;
   small_lp_max(lp, x, unique, iterations);  // s is bounded, so never Unbounded
   for (int j = 0; j < r; ++j) lambda[j] = x[j];

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "cdpr/control/controller.hpp"
+#include "cdpr/io/controller_json.hpp"
+#include "cdpr/io/json_view.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 #include "test_util.hpp"
@@ -466,6 +468,18 @@ TEST(TensionMethods, RateLimitOfZeroOrLessIsAConfigurationError) {
     EXPECT_FALSE(cfg.validate(&why));
     EXPECT_NE(why.find("tension_rate_limit_N"), std::string::npos) << why;
   }
+  // From a scenario's controller object: the error names the field and the value.
+  const nlohmann::json j = {{"tension_distribution", "rate_limited"}, {"tension_rate_limit_N", 0}};
+  try {
+    controller_config_from_json(JsonView(j, "s.json", "controller"));
+    ADD_FAILURE() << "accepted a rate limit of 0";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tension_rate_limit_N"), std::string::npos) << e.what();
+  }
+  const nlohmann::json ok = {{"tension_distribution", "rate_limited"},
+                             {"tension_rate_limit_N", 7.5}};
+  EXPECT_EQ(controller_config_from_json(JsonView(ok, "s.json", "controller")).tension_rate_limit_N,
+            7.5);
 }
 
 }  // namespace

@@ -54,11 +54,11 @@ LpOutcome small_lp_impl(const SmallLp& lp, double* x, bool& unique, int& iterati
   double cn2 = 0.0;
   for (int j = 0; j < n; ++j) cn2 += lp.c[j] * lp.c[j];
   constexpr double kEps = 1e-12;
-  double rnorm[kLpMaxRows];  // row norms, for the scale-free blocking test
+  double rnorm2[kLpMaxRows];  // squared row norms, for the scale-free blocking test
   for (int r = 0; r < K; ++r) {
     double a2 = 0.0;
     for (int j = 0; j < n; ++j) a2 += lp.A[r][j] * lp.A[r][j];
-    rnorm[r] = std::sqrt(a2);
+    rnorm2[r] = a2;
   }
   while (iterations < kLpMaxIterations) {
     ++iterations;
@@ -95,7 +95,7 @@ LpOutcome small_lp_impl(const SmallLp& lp, double* x, bool& unique, int& iterati
       // Ratio test: the first row the step x + alpha d reaches (lowest index among ties).
       double best = std::numeric_limits<double>::infinity();
       int enter = -1;
-      const double dn = std::sqrt(dn2);
+      const double eps2_dn2 = kEps * kEps * dn2;
       for (int r = 0; r < K; ++r) {
         if (in_ws[r]) continue;
         const double* a = lp.A[r];
@@ -104,7 +104,8 @@ LpOutcome small_lp_impl(const SmallLp& lp, double* x, bool& unique, int& iterati
           ad += a[j] * d[j];
           ax += a[j] * x[j];
         }
-        if (!(ad > kEps * dn * rnorm[r])) continue;
+        // ad > kEps |d| |a_r|, squared (no square root in the loop).
+        if (!(ad > 0.0) || !(ad * ad > eps2_dn2 * rnorm2[r])) continue;
         const double alpha = std::max(0.0, lp.b[r] - ax) / ad;
         if (alpha < best) {
           best = alpha;

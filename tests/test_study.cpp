@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_util.hpp"
 
@@ -149,6 +150,48 @@ TEST_F(StudyTest, ADivergedRunIsARowAndTheStudyGoesOn) {
   const std::string runs = read(dir_ / "o" / "runs.csv");
   EXPECT_NE(runs.find(",integrated,ok,"), std::string::npos) << runs;
   EXPECT_NE(runs.find(",integrated,diverged,"), std::string::npos) << runs;
+}
+
+// Interference along the path (simulator.check_interference) gets its own runs.csv columns, and
+// only then. At and near home the default robot's closest cables are neighbouring corners 0.2 m
+// apart: 1 mm cables never touch, cables of radius 0.15 m touch at every checked step.
+TEST_F(StudyTest, RunsCountInterferenceWhenTheyCheckIt) {
+  ASSERT_EQ(
+      cdpr("study " + write_spec(kAxes).string() + " --quiet --out " + (dir_ / "a").string(), dir_)
+          .code,
+      0);
+  EXPECT_EQ(read(dir_ / "a" / "runs.csv").find("interference"), std::string::npos);
+  const fs::path spec = write_spec(R"([
+    {"path": "simulator.check_interference", "values": [true]},
+    {"path": "simulator.interference_cable_radius_m", "values": [0.001, 0.15]}])",
+                                   "interference");
+  ASSERT_EQ(cdpr("study " + spec.string() + " --quiet --out " + (dir_ / "b").string(), dir_).code,
+            0);
+  std::istringstream runs(read(dir_ / "b" / "runs.csv"));
+  std::string header, line;
+  std::getline(runs, header);
+  const std::string cols =
+      ",interference_checked_steps,interference_steps,interference_cable_cable_steps,"
+      "interference_cable_platform_steps,interference_min_cable_distance_m";
+  ASSERT_GE(header.size(), cols.size());
+  EXPECT_EQ(header.substr(header.size() - cols.size()), cols);
+  std::vector<std::vector<std::string>> tails;  // the last 5 fields of each row (numbers)
+  while (std::getline(runs, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_GE(f.size(), 5u);
+    tails.emplace_back(f.end() - 5, f.end());
+  }
+  ASSERT_EQ(tails.size(), 2u);
+  for (const auto& t : tails) {
+    EXPECT_GT(std::stod(t[0]), 0.0);                  // steps checked
+    EXPECT_EQ(std::stod(t[3]), 0.0);                  // no cable crosses the platform
+    EXPECT_NEAR(std::stod(t[4]), 0.2, 0.01) << t[4];  // closest pair
+  }
+  EXPECT_EQ(std::stod(tails[0][1]), 0.0);                     // 1 mm: clear
+  EXPECT_EQ(std::stod(tails[1][1]), std::stod(tails[1][0]));  // 0.15 m: every step
+  EXPECT_EQ(std::stod(tails[1][2]), std::stod(tails[1][0]));
 }
 
 }  // namespace

@@ -159,7 +159,18 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
   csv << ",rms_position_m,max_position_m,rms_rotation_deg,max_rotation_deg,min_tension_N,"
          "max_tension_N,time_below_min_s,td_infeasible_steps,simulated_s,gain_scale,plant_step_s,"
          "spectral_radius,tail_min_tension_N,oscillation_position,oscillation_rotation,"
-         "max_internal_force_N,rms_internal_force_N,stability_reason,error\n";
+         "max_internal_force_N,rms_internal_force_N,stability_reason,error";
+  // Interference along the path (docs/MODEL.md §Interference), only for studies whose runs
+  // check it (simulator.check_interference), so that the other tables keep their columns.
+  bool interference = false;
+  for (const auto& kv : records)
+    interference = interference ||
+                   (kv.second.contains("metrics") && kv.second["metrics"].contains("interference"));
+  constexpr const char* kInterference[] = {"checked_steps", "steps", "cable_cable_steps",
+                                           "cable_platform_steps", "min_cable_distance_m"};
+  if (interference)
+    for (const char* k : kInterference) csv << ",interference_" << k;
+  csv << "\n";
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);
     if (it == records.end()) continue;  // not run yet (interrupted)
@@ -187,7 +198,10 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
         << csv_field(rec.contains("metrics") && rec["metrics"].contains("stability")
                          ? rec["metrics"]["stability"].value("reason", std::string())
                          : std::string())
-        << "," << csv_field(rec.value("error", std::string())) << "\n";
+        << "," << csv_field(rec.value("error", std::string()));
+    if (interference)
+      for (const char* k : kInterference) csv << "," << fmt(metric(rec, "interference", k));
+    csv << "\n";
   }
   write_file_atomic(out + "/runs.csv", csv.str());
 }

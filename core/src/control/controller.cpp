@@ -29,6 +29,9 @@ ControllerRegistry& controller_registry() {
         "tension-distribution method (cdpr list tension_methods)"},
        {"tension_rate_limit_N", OptionValue::of_number(50.0),
         "\"rate_limited\" distribution: largest change of a cable's tension per call, N (> 0)"},
+       {"stretch_compensation_EA_N", OptionValue::of_number(0.0),
+        "0: none; > 0: the joint loop reads an encoder length l as l (1 + t/EA), t the "
+        "distributed tension and EA this value (elastic cables)"},
        {"tension_guard", OptionValue::of_text("none"),
         "\"none\" (as in the paper) or \"null_space_shift\": restore t >= t_min after t_j"},
        {"coriolis_feedforward", OptionValue::of_boolean(false),
@@ -64,6 +67,8 @@ bool ControllerConfig::validate(std::string* why) const {
                 ", got \"" + tension_distribution + "\"");
   if (!(tension_rate_limit_N > 0.0) || !std::isfinite(tension_rate_limit_N))
     return fail("tension_rate_limit_N: expected a positive number of N");
+  if (!(stretch_compensation_EA_N >= 0.0) || !std::isfinite(stretch_compensation_EA_N))
+    return fail("stretch_compensation_EA_N: expected 0 (none) or an axial stiffness > 0 N");
   if (!td->realtime)
     return fail("tension_distribution: \"" + tension_distribution +
                 "\" allocates and is for checks only");
@@ -179,7 +184,18 @@ void Controller::add_joint_pd(const Measurement& y, const Reference& ref) {
   // t_j = K_pj (L - L_d) + K_vj (Ldot - Ldot_d), L_d and Ldot_d = J(x_d) xdot_d from the
   // controller's model at the reference.
   Ldot_d_.noalias() = kin_d_.J * ref.twist;  // all cables at once, not row by strided row
-  out_.tensions_N += config_.Kpj * (y.L - kin_d_.L) + config_.Kvj * (y.Ldot - Ldot_d_);
+  if (config_.stretch_compensation_EA_N > 0.0) {
+    // Encoders count the unstretched length l; the cable is l (1 + t/EA) long under tension t,
+    // estimated by the distributed tension (docs/MODEL.md §Elastic cables and winches).
+    const double inv_EA = 1.0 / config_.stretch_compensation_EA_N;
+    for (int i = 0; i < out_.tensions_N.size(); ++i) {
+      const double L = y.L[i] * (1.0 + std::max(out_.tensions_N[i], 0.0) * inv_EA);
+      out_.tensions_N[i] +=
+          config_.Kpj * (L - kin_d_.L[i]) + config_.Kvj * (y.Ldot[i] - Ldot_d_[i]);
+    }
+  } else {
+    out_.tensions_N += config_.Kpj * (y.L - kin_d_.L) + config_.Kvj * (y.Ldot - Ldot_d_);
+  }
   if (config_.guard == TensionGuard::NullSpaceShift) {
     // Reuses the null space of W_ if distribute() left it in td_ws_ (exact, active_set).
     const TdResult g = guard_tensions(W_, model_->tension_bounds(), out_.tensions_N, td_ws_);

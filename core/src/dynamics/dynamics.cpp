@@ -23,7 +23,9 @@ bool parse_cable_model(const std::string& name, CableOptions& out) {
 
 std::string to_string(const CableOptions& c) {
   for (const CableModelEntry* e : cable_model_registry().entries())
-    if (e->physics.inertia == c.inertia && e->physics.weight == c.weight) return e->name;
+    if (e->physics.inertia == c.inertia && e->physics.weight == c.weight &&
+        e->physics.elastic == c.elastic)
+      return e->name;
   return "custom";
 }
 

@@ -53,4 +53,17 @@ void Plant::derivative(const StateVec& x, const Pose& pose, const Vec6& xdot,
   dx.segment<3>(10) = xddot.tail<3>();
 }
 
+void Plant::derivative(const StateVec& x, const Pose& pose, const Vec6& twist,
+                       const DriveStateVec& z, const CableDrives& drives, const VecM& u,
+                       const VecM& lddot_ref, const Vec6& w_d, DynamicsData& d, StateVec& dx,
+                       DriveStateVec& dz, VecM& tensions_N, VecM& motor_forces_N,
+                       bool kinematics_ready) const {
+  if (!kinematics_ready) inverse_kinematics(*robot_, pose, d.kin);
+  const VecM Ldot = d.kin.J * twist;
+  drives.tensions(d.kin.L, Ldot, z, tensions_N);
+  drives.motor_forces(u, lddot_ref, motor_forces_N);
+  drives.drum_rates(tensions_N, motor_forces_N, z, dz);
+  derivative(x, pose, twist, tensions_N, w_d, d, dx, true);
+}
+
 }  // namespace cdpr

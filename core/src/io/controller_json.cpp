@@ -49,6 +49,12 @@ ControllerConfig controller_config_from_json(const JsonView& v,
   if (!(c.tension_rate_limit_N > 0.0))
     v.fail_field("tension_rate_limit_N",
                  "expected a positive number of N, got " + format_shortest(c.tension_rate_limit_N));
+  c.stretch_compensation_EA_N =
+      v.number_or("stretch_compensation_EA_N", c.stretch_compensation_EA_N);
+  if (!(c.stretch_compensation_EA_N >= 0.0))
+    v.fail_field("stretch_compensation_EA_N",
+                 "expected 0 (none) or an axial stiffness > 0 N, got " +
+                     format_shortest(c.stretch_compensation_EA_N));
   c.guard = v.choice_or("tension_guard", {"none", "null_space_shift"}, "none") == "none"
                 ? TensionGuard::None
                 : TensionGuard::NullSpaceShift;

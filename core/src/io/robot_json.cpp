@@ -52,11 +52,36 @@ void read_range(const JsonView& v, std::optional<double>& lo, std::optional<doub
 
 }  // namespace
 
+void read_drive_fields(const JsonView& v, CableElasticity& e, WinchParams& w) {
+  e.EA_N = v.number_or("cable_EA_N", e.EA_N);
+  e.damping_N_s = v.number_or("cable_damping_N_s", e.damping_N_s);
+  if (const std::string why = check_elasticity(e); !why.empty()) {
+    const std::size_t colon = why.find(": ");
+    v.fail_field(why.substr(0, colon), why.substr(colon + 2));
+  }
+  if (!v.has("winch")) return;
+  const JsonView wv = v.at("winch");
+  wv.require_object();
+  wv.only_keys({"inertia_kg_m2", "gear_ratio", "drum_radius_m", "viscous_N_m_s", "coulomb_N_m",
+                "torque_limit_N_m"});
+  w.inertia_kg_m2 = wv.number_or("inertia_kg_m2", w.inertia_kg_m2);
+  w.gear_ratio = wv.number_or("gear_ratio", w.gear_ratio);
+  w.drum_radius_m = wv.number_or("drum_radius_m", w.drum_radius_m);
+  w.viscous_N_m_s = wv.number_or("viscous_N_m_s", w.viscous_N_m_s);
+  w.coulomb_N_m = wv.number_or("coulomb_N_m", w.coulomb_N_m);
+  w.torque_limit_N_m = wv.number_or("torque_limit_N_m", w.torque_limit_N_m);
+  if (const std::string why = check_winch(w); !why.empty()) {
+    const std::size_t colon = why.find(": ");
+    wv.fail_field(why.substr(6, colon - 6), why.substr(colon + 2));  // past "winch."
+  }
+}
+
 RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   const JsonView root(j, source);
   root.require_object();
   root.only_keys({"name", "source", "frame", "platform", "cable_density_kg_per_m", "tension_N",
-                  "length_m", "cable_diameter_m", "gravity_m_s2", "cables"});
+                  "length_m", "cable_diameter_m", "gravity_m_s2", "cable_EA_N", "cable_damping_N_s",
+                  "winch", "cables"});
   RobotParams p;
   p.name = root.string_or("name", "robot");
   p.source = root.string_or("source", "");
@@ -86,6 +111,7 @@ RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   }
   p.cable_diameter_m = root.number_or("cable_diameter_m", p.cable_diameter_m);
   p.gravity_m_s2 = root.vec3_or("gravity_m_s2", Vec3(0.0, 0.0, -kGravity_m_s2));
+  read_drive_fields(root, p.elasticity, p.winch);
 
   const JsonView cables = root.at("cables");
   cables.require_array();
@@ -143,6 +169,21 @@ nlohmann::json robot_to_json(const RobotModel& robot) {
   if (!len.empty()) j["length_m"] = len;
   if (p.cable_diameter_m != def.cable_diameter_m) j["cable_diameter_m"] = p.cable_diameter_m;
   j["gravity_m_s2"] = v3(p.gravity_m_s2);
+  if (std::isfinite(p.elasticity.EA_N)) j["cable_EA_N"] = p.elasticity.EA_N;
+  if (p.elasticity.damping_N_s != def.elasticity.damping_N_s)
+    j["cable_damping_N_s"] = p.elasticity.damping_N_s;
+  {
+    const WinchParams& w = p.winch;
+    const WinchParams& d = def.winch;
+    nlohmann::json wj = nlohmann::json::object();
+    if (w.inertia_kg_m2 != d.inertia_kg_m2) wj["inertia_kg_m2"] = w.inertia_kg_m2;
+    if (w.gear_ratio != d.gear_ratio) wj["gear_ratio"] = w.gear_ratio;
+    if (w.drum_radius_m != d.drum_radius_m) wj["drum_radius_m"] = w.drum_radius_m;
+    if (w.viscous_N_m_s != d.viscous_N_m_s) wj["viscous_N_m_s"] = w.viscous_N_m_s;
+    if (w.coulomb_N_m != d.coulomb_N_m) wj["coulomb_N_m"] = w.coulomb_N_m;
+    if (std::isfinite(w.torque_limit_N_m)) wj["torque_limit_N_m"] = w.torque_limit_N_m;
+    if (!wj.empty()) j["winch"] = wj;
+  }
   j["cables"] = nlohmann::json::array();
   for (std::size_t i = 0; i < p.frame_anchors_m.size(); ++i) {
     nlohmann::json c = {{"frame_anchor_m", v3(p.frame_anchors_m[i])},

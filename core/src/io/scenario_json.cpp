@@ -106,7 +106,8 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
   if (root.has("plant")) {
     const JsonView pv = root.at("plant");
     pv.require_object();
-    pv.only_keys({"cable_model", "slack_cables", "disturbance"});
+    pv.only_keys({"cable_model", "slack_cables", "disturbance", "drive", "cable_EA_N",
+                  "cable_damping_N_s", "winch", "inertia_feedforward", "coulomb_smoothing_m_s"});
     if (pv.has("cable_model")) {
       const std::string name = pv.string("cable_model");
       if (!parse_cable_model(name, sc.plant.cables))
@@ -114,6 +115,26 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
                                          ", got \"" + name + "\"");
     }
     sc.plant.slack_cables = pv.boolean_or("slack_cables", true);
+    // The drive (docs/MODEL.md §Elastic cables and winches): the plant robot's stiffness and
+    // winches, with the fields given here substituted.
+    PlantOptions& pl = sc.plant;
+    pl.drive = pv.choice_or("drive", {"ideal", "winch"}, "ideal") == "winch" ? DriveKind::Winch
+                                                                             : DriveKind::Ideal;
+    pl.drive_params_set = true;
+    pl.elasticity = sc.plant_robot->params().elasticity;
+    pl.winch = sc.plant_robot->params().winch;
+    read_drive_fields(pv, pl.elasticity, pl.winch);
+    pl.inertia_feedforward = pv.boolean_or("inertia_feedforward", true);
+    pl.coulomb_smoothing_m_s = pv.number_or("coulomb_smoothing_m_s", pl.coulomb_smoothing_m_s);
+    if (!(pl.coulomb_smoothing_m_s > 0.0))
+      pv.fail_field("coulomb_smoothing_m_s",
+                    "expected a speed > 0 m/s, got " + format_shortest(pl.coulomb_smoothing_m_s));
+    try {
+      resolve_drive_model(*sc.plant_robot, pl);
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();  // "plant: <field>: <problem>"
+      pv.fail(what.substr(what.find(": ") + 2));
+    }
     if (pv.has("disturbance")) {
       const JsonView dv = pv.at("disturbance");
       dv.require_object();

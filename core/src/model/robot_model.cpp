@@ -82,6 +82,11 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
     bad(source, "cable_diameter_m",
         "expected a finite diameter > 0 m, got " + num(p.cable_diameter_m));
   if (!finite3(p.gravity_m_s2)) bad(source, "gravity_m_s2", "expected finite numbers");
+  for (const std::string& why : {check_elasticity(p.elasticity), check_winch(p.winch)})
+    if (!why.empty()) {
+      const std::size_t colon = why.find(": ");
+      bad(source, why.substr(0, colon), why.substr(colon + 2));
+    }
   if (!finite3(p.mass_kg * p.gravity_m_s2))  // derived: the weight enters every wrench
     bad(source, "platform.mass_kg",
         "the weight mass x gravity is not finite (mass " + num(p.mass_kg) + " kg)");

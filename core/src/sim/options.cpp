@@ -54,4 +54,36 @@ bool SimOptions::validate(std::string* why) const {
   return true;
 }
 
+const char* to_string(DriveKind d) { return d == DriveKind::Winch ? "winch" : "ideal"; }
+
+DriveModel resolve_drive_model(const RobotModel& truth, const PlantOptions& plant) {
+  DriveModel d;
+  d.elastic = plant.cables.elastic;
+  d.winch = plant.drive == DriveKind::Winch;
+  d.elasticity = plant.drive_params_set ? plant.elasticity : truth.params().elasticity;
+  d.winch_params = plant.drive_params_set ? plant.winch : truth.params().winch;
+  d.inertia_feedforward = plant.inertia_feedforward;
+  d.coulomb_smoothing_m_s = plant.coulomb_smoothing_m_s;
+  for (const std::string& why : {check_elasticity(d.elasticity), check_winch(d.winch_params)})
+    if (!why.empty()) throw ConfigError("plant: " + why);
+  if (!(d.coulomb_smoothing_m_s > 0.0) || !std::isfinite(d.coulomb_smoothing_m_s))
+    throw ConfigError("plant: coulomb_smoothing_m_s: expected a speed > 0 m/s, got " +
+                      format_shortest(d.coulomb_smoothing_m_s));
+  if (d.winch && !d.elastic)
+    throw ConfigError(
+        "plant: drive: \"winch\" needs an elastic cable model (elastic, "
+        "elastic_inertial): an inextensible cable locks the drum to the platform, "
+        "got cable_model \"" +
+        to_string(plant.cables) + "\"");
+  if (d.winch && !std::isfinite(d.elasticity.EA_N))
+    throw ConfigError(
+        "plant: drive: \"winch\" needs a finite cable_EA_N (the robot's or the "
+        "plant's), got an inextensible cable");
+  if (d.winch && !(d.winch_params.reflected_mass_kg() > 0.0))
+    throw ConfigError(
+        "plant: winch.inertia_kg_m2: the winch drive needs an inertia > 0 kg m^2 "
+        "(a massless drum is the drive \"ideal\")");
+  return d;
+}
+
 }  // namespace cdpr

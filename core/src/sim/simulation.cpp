@@ -61,8 +61,28 @@ SimResult simulate(const Scenario& sc) {
   const double t_end = o.t_end_s >= 0.0 ? o.t_end_s : recommended_end_time_s(traj);
   const VecM& tmin_limit = sc.controller_robot->t_min_N();  // per cable
 
+  // The drives (docs/MODEL.md §Elastic cables and winches). A winch adds the drum states, whose
+  // fastest mode can need a shorter RK4 step than dt_s: the step is then chosen from it.
+  const CableDrives drives(m, resolve_drive_model(truth, sc.plant));
+  double dt = o.dt_s;
+  if (drives.state_size() > 0) {
+    Reference r0;
+    traj.evaluate(0.0, r0);
+    DynamicsData d0(truth);
+    compute_dynamics(truth, sc.plant.cables, r0.pose, r0.twist, d0);
+    const Eigen::LDLT<Mat6> ldlt(d0.M);
+    VecM inv_mass(m);
+    for (int i = 0; i < m; ++i) {
+      const Vec6 Ji = d0.kin.J.row(i).transpose();
+      inv_mass[i] = Ji.dot(ldlt.solve(Ji));
+    }
+    const double gs = sc.controller.gain_scale_auto ? 1.0 : sc.controller.gain_scale;
+    const double rate =
+        drives.fastest_rate(d0.kin.L, inv_mass, gs * sc.controller.Kpj, gs * sc.controller.Kvj);
+    if (rate > 0.0) dt = std::min(dt, std::max(kMinControlPeriod_s, 1.0 / rate));
+  }
   // Step size: with sampled control an integer number of RK4 steps per sample period.
-  double h = o.dt_s;
+  double h = dt;
   int steps_per_sample = 1;
   // The step counts are checked as doubles before any cast: a float-to-integer conversion
   // out of range is undefined behaviour.
@@ -70,12 +90,11 @@ SimResult simulate(const Scenario& sc) {
   const double max_steps = std::min(o.max_steps, kMaxStepsForced);
   if (o.sampled) {
     const double Ts = 1.0 / o.rate_hz;
-    const double k = std::ceil(Ts / o.dt_s - 1e-9);
+    const double k = std::ceil(Ts / dt - 1e-9);
     if (!(k <= kMaxStepsPerSample))
       throw ConfigError("simulator: control.rate_hz: " + format_shortest(o.rate_hz) +
                         " Hz: the period 1/rate_hz = " + format_shortest(Ts) +
-                        " s is more than 1e9 plant steps of dt_s = " + format_shortest(o.dt_s) +
-                        " s");
+                        " s is more than 1e9 plant steps of dt_s = " + format_shortest(dt) + " s");
     steps_per_sample = std::max(1, static_cast<int>(k));
     h = Ts / steps_per_sample;
   }
@@ -157,7 +176,35 @@ SimResult simulate(const Scenario& sc) {
   StateVec x = pack(s0);
 
   VecM held = VecM::Zero(m);  // sampled control: the command between samples
-  VecM applied(m);
+  VecM applied = VecM::Zero(m);
+  // The drives: the drum state z (empty with the ideal drive), the cable tensions, the motor
+  // forces and the reference's cable acceleration the winch feeds forward.
+  DriveStateVec z(drives.state_size());
+  const bool winch = drives.state_size() > 0;
+  VecM cable_tension = VecM::Zero(m), motor_force = VecM::Zero(m), lddot_ref = VecM::Zero(m);
+  VecM tension_at_start = VecM::Zero(m), L_true(m), Ldot_true(m);
+  KinematicsData kin_ff(*sc.controller_robot);
+  Reference ref_ff;
+  // lddot_ref at t: the second central difference (step 1e-4 s, error ~1e-8 relative) of the
+  // controller model's cable lengths along the reference; what a drive computes from its
+  // trajectory generator.
+  auto update_feedforward = [&](double t) {
+    if (!winch || !drives.model().inertia_feedforward) return;
+    constexpr double kDelta = 1e-4;
+    VecM Lm(m), Lp(m);
+    traj.evaluate(t - kDelta, ref_ff);
+    inverse_kinematics(*sc.controller_robot, ref_ff.pose, kin_ff);
+    Lm = kin_ff.L;
+    traj.evaluate(t + kDelta, ref_ff);
+    inverse_kinematics(*sc.controller_robot, ref_ff.pose, kin_ff);
+    Lp = kin_ff.L;
+    inverse_kinematics(*sc.controller_robot, reference_at(t).pose, kin_ff);
+    lddot_ref = (Lp - 2.0 * kin_ff.L + Lm) / (kDelta * kDelta);
+  };
+  // What the encoders read at (s, zs), after measure_exact filled y with the true lengths.
+  auto read_encoders = [&](const DriveStateVec& zs) {
+    if (drives.active()) drives.encoders(y.L, y.Ldot, applied, zs, y.L, y.Ldot);
+  };
   ControlOutput first;  // the command at the start of each step, for the metrics
   // Continuous control measures with dyn.kin, which the plant derivative then reuses, and so
   // does the controller when its model is the plant's (one inverse kinematics per stage).
@@ -165,25 +212,63 @@ SimResult simulate(const Scenario& sc) {
     y.kinematics = &dyn.kin;
     y.kinematics_model = &truth;
   }
-  auto command_at = [&](double t, const StateVec& xs) -> const ControlOutput& {
+  auto command_at = [&](double t, const StateVec& xs,
+                        const DriveStateVec& zs) -> const ControlOutput& {
     const PlantState s = unpack(xs);
     detail::measure_exact(truth, s, dyn.kin, y);
+    if (winch) {
+      L_true = y.L;
+      Ldot_true = y.Ldot;
+    }
+    read_encoders(zs);
+    update_feedforward(t);
     return ctrl->compute(y, reference_at(t));
   };
   auto apply = [&](const VecM& cmd) {
     applied = cmd;
     if (sc.plant.slack_cables) applied = applied.cwiseMax(0.0);
   };
+  // Elastic cables start stretched by the tensions of a first command, measured as if they were
+  // not (one extra controller call at t = 0): the drums at rest relative to the cables.
+  if (drives.active()) {
+    if (winch) {
+      const PlantState s = unpack(x);
+      inverse_kinematics(truth, s.pose(), kin_meas);
+      z << kin_meas.L, kin_meas.J * s.twist();
+    }
+    const ControlOutput& probe = command_at(0.0, x, z);
+    apply(probe.tensions_N);
+    if (winch) drives.initial_state(L_true, Ldot_true, applied, z);
+  }
   bool capture = false;  // the first RK4 stage of a step is the command at the step start
-  auto rhs = [&](double t, const StateVec& xs, StateVec& dx) {
+  auto rhs = [&](double t, const StateVec& xs, const DriveStateVec& zs, StateVec& dx,
+                 DriveStateVec& dz) {
+    const bool at_start = capture;
     if (!o.sampled) {
-      const ControlOutput& out = command_at(t, xs);
+      const ControlOutput& out = command_at(t, xs, zs);
       if (capture) {
         first = out;
         capture = false;
       }
       apply(out.tensions_N);
     }
+    if (winch) {
+      // The cables pull with the tension of their stretch; the motors drive the drums.
+      if (o.sampled) {
+        const PlantState s = unpack(xs);
+        plant.derivative(xs, s.pose(), s.twist(), zs, drives, applied, lddot_ref, dist->at(t), dyn,
+                         dx, dz, cable_tension, motor_force, false);
+      } else {  // command_at measured xs into y and dyn.kin
+        plant.derivative(xs, y.pose, y.twist, zs, drives, applied, lddot_ref, dist->at(t), dyn, dx,
+                         dz, cable_tension, motor_force, true);
+      }
+      if (at_start) {
+        tension_at_start = cable_tension;
+        capture = false;
+      }
+      return;
+    }
+    dz.resize(0);
     if (o.sampled)
       plant.derivative(xs, applied, dist->at(t), dyn, dx);
     else  // y holds xs's exact pose and twist, and dyn.kin its kinematics (command_at)
@@ -254,8 +339,9 @@ SimResult simulate(const Scenario& sc) {
       row.L_m = kin_meas.L;
       row.tensions_N = out.tensions_N;
       // The plant's clipping of the logged command (apply()); identification needs what acted.
-      row.applied_tensions_N =
-          sc.plant.slack_cables ? VecM(out.tensions_N.cwiseMax(0.0)) : out.tensions_N;
+      row.applied_tensions_N = winch                   ? tension_at_start
+                               : sc.plant.slack_cables ? VecM(out.tensions_N.cwiseMax(0.0))
+                                                       : out.tensions_N;
       row.tension_clipped = (row.applied_tensions_N.array() != out.tensions_N.array()).any();
       row.flags = out.flags;
       r.log.push_back(row);
@@ -302,6 +388,7 @@ SimResult simulate(const Scenario& sc) {
       if (k % steps_per_sample == 0) {
         const PlantState s = unpack(x);
         detail::measure_exact(truth, s, kin_meas, y);
+        read_encoders(z);
         if (o.noise_position_m > 0)
           for (int a = 0; a < 3; ++a) y.pose.p_world[a] += o.noise_position_m * gauss(rng);
         if (o.noise_rotation_rad > 0) {
@@ -317,6 +404,7 @@ SimResult simulate(const Scenario& sc) {
         ring[static_cast<std::size_t>(sample_index) % slots] = y;
         const long seen = std::max(0L, sample_index - delay);  // before d samples: the first
         ++sample_index;
+        update_feedforward(t);
         first = ctrl->compute(ring[static_cast<std::size_t>(seen) % slots], reference_at(t));
         held = first.tensions_N;
         apply(held);
@@ -325,9 +413,9 @@ SimResult simulate(const Scenario& sc) {
     const StateVec x_prev = x;
     if (k < n_steps) {
       capture = true;
-      rk4_step(x, t, h, rhs);
+      rk4_step(x, z, t, h, rhs);
     } else if (!o.sampled) {
-      first = command_at(t, x_prev);
+      first = command_at(t, x_prev, z);
     }
     const Vec6 e = record(k, t, x_prev, first);
     const double ep = e.head<3>().norm(), er = e.tail<3>().norm();

@@ -38,6 +38,9 @@ struct ControllerConfig {
   std::string tension_distribution = "exact";  ///< a tension-method registry name
   /// "rate_limited" distribution: the largest change of a cable's tension per call, N (> 0).
   double tension_rate_limit_N = 50.0;
+  /// Elastic cables: 0, the joint loop takes the encoder length l for the cable length; > 0, it
+  /// takes l (1 + t/EA) with EA this value and t the distributed tension.
+  double stretch_compensation_EA_N = 0.0;
   TensionGuard guard = TensionGuard::None;
   /// Adds H^(x_d, xdot_d) = w_d x I^ w_d to F_IDC. Off in the paper; it matters only for an
   /// anisotropic inertia or an offset centre of mass.

@@ -18,6 +18,10 @@ namespace cdpr {
 struct CableOptions {
   bool inertia = false;  ///< inertial reaction of a straight cable of mass rho L (see dynamics.cpp)
   bool weight = false;   ///< the cables' own weight (the paper neglects it)
+  /// Axial elasticity (docs/MODEL.md §Elastic cables and winches): the tension follows from the
+  /// stretch of the unstretched length the winch pays out, and the encoders measure that length.
+  /// The platform terms above are unchanged; the simulator computes the tension.
+  bool elastic = false;
 };
 
 /// Cable-model registry entry: a named combination of the cable physics the plant implements

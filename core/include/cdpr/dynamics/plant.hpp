@@ -1,6 +1,7 @@
 // The simulated robot ("true" model) and its state integration.
 #pragma once
 
+#include "cdpr/dynamics/cable_drive.hpp"
 #include "cdpr/dynamics/dynamics.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/model/types.hpp"
@@ -49,6 +50,15 @@ class Plant {
   void derivative(const StateVec& x, const Pose& pose, const Vec6& twist, const VecM& tensions_N,
                   const Vec6& w_d, DynamicsData& d, StateVec& dx, bool kinematics_ready) const;
 
+  /// With elastic cables on winches (cdpr/dynamics/cable_drive.hpp): the platform under the
+  /// tensions of the cables' stretch, and the drums under those tensions and the motor forces
+  /// for the applied command u. Writes dx, dz, the cable tensions and the motor forces.
+  /// With `kinematics_ready`, d.kin holds the inverse kinematics at `pose`.
+  void derivative(const StateVec& x, const Pose& pose, const Vec6& twist, const DriveStateVec& z,
+                  const CableDrives& drives, const VecM& u, const VecM& lddot_ref, const Vec6& w_d,
+                  DynamicsData& d, StateVec& dx, DriveStateVec& dz, VecM& tensions_N,
+                  VecM& motor_forces_N, bool kinematics_ready) const;
+
  private:
   const RobotModel* robot_;
   CableOptions cables_;
@@ -65,6 +75,21 @@ void rk4_step(StateVec& x, double t, double h, F&& f) {
   f(t + h, StateVec(x + h * k3), k4);
   x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   x.segment<4>(3).normalize();
+}
+
+/// The same RK4 step on the platform state x and the drum state z together (z may be empty):
+/// f(t, x, z, dx, dz). With an empty z it does x's arithmetic exactly as rk4_step above.
+template <class F>
+void rk4_step(StateVec& x, DriveStateVec& z, double t, double h, F&& f) {
+  StateVec k1, k2, k3, k4;
+  DriveStateVec l1, l2, l3, l4;
+  f(t, x, z, k1, l1);
+  f(t + 0.5 * h, StateVec(x + 0.5 * h * k1), DriveStateVec(z + 0.5 * h * l1), k2, l2);
+  f(t + 0.5 * h, StateVec(x + 0.5 * h * k2), DriveStateVec(z + 0.5 * h * l2), k3, l3);
+  f(t + h, StateVec(x + h * k3), DriveStateVec(z + h * l3), k4, l4);
+  x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  x.segment<4>(3).normalize();
+  if (z.size() > 0) z += (h / 6.0) * (l1 + 2.0 * l2 + 2.0 * l3 + l4);
 }
 
 }  // namespace cdpr

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/model/drive_params.hpp"
 #include "cdpr/model/errors.hpp"
 #include "cdpr/model/pulley_params.hpp"
 #include "cdpr/model/types.hpp"
@@ -43,6 +44,11 @@ struct RobotParams {
   /// of the right order for its 0.007 kg/m cable (docs/ROBOTS.md).
   double cable_diameter_m = 0.002;
   Vec3 gravity_m_s2 = Vec3(0.0, 0.0, -kGravity_m_s2);
+  /// Axial stiffness and damping of the cables; used only by the elastic cable models
+  /// (docs/MODEL.md §Elastic cables and winches). Default: inextensible.
+  CableElasticity elasticity;
+  /// The winches, used only with the scenario's plant.drive "winch".
+  WinchParams winch;
   std::vector<Vec3> frame_anchors_m;      ///< a_i in A
   std::vector<Vec3> platform_anchors_m;   ///< b_i in B
   std::vector<CableLimits> cable_limits;  ///< empty (all defaults) or one entry per cable

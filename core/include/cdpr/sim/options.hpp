@@ -4,17 +4,40 @@
 #include <cstdint>
 #include <string>
 
+#include "cdpr/dynamics/cable_drive.hpp"
 #include "cdpr/dynamics/disturbance.hpp"
 #include "cdpr/dynamics/dynamics.hpp"
 #include "cdpr/model/types.hpp"
 
 namespace cdpr {
 
+/// How the controller's tension command reaches the cable (docs/MODEL.md §Elastic cables and
+/// winches): Ideal, the cable holds the commanded tension; Winch, the command drives a winch
+/// with inertia, friction and a torque limit, and the cable tension follows from its stretch.
+enum class DriveKind { Ideal, Winch };
+const char* to_string(DriveKind d);
+
 struct PlantOptions {
   CableOptions cables{true, false};  ///< the paper simulates the cable dynamics of eq. 6
   bool slack_cables = true;          ///< a cable cannot push: negative commands act as 0
   DisturbanceSpec disturbance;       ///< registry name and options (cdpr/dynamics/disturbance.hpp)
+  DriveKind drive = DriveKind::Ideal;
+  /// The cables' stiffness and the winches: the plant robot's, with a scenario's plant fields
+  /// substituted (cdpr/io/scenario_json.hpp). Unset: the plant robot's own.
+  bool drive_params_set = false;
+  CableElasticity elasticity;
+  WinchParams winch;
+  /// The winch drive feeds the reflected drum inertia forward: motor force = command - J (n/r)^2
+  /// times the reference's cable acceleration (on the controller's model).
+  bool inertia_feedforward = true;
+  /// Coulomb friction is tau_c n/r tanh(ldot / v_s): v_s (m/s) > 0 smooths the sign function.
+  double coulomb_smoothing_m_s = 1e-3;
 };
+
+/// The drive of a run: the plant robot's stiffness and winches (or the scenario's, when
+/// drive_params_set), the cable model's elasticity and the drive kind. Throws ConfigError when
+/// they do not fit together: a winch on inextensible cables, or a winch without inertia.
+DriveModel resolve_drive_model(const RobotModel& truth, const PlantOptions& plant);
 
 /// The shortest control period and plant step accepted (s): below it the step counts of a
 /// second of motion leave the range where double time stamps stay exact to the step.

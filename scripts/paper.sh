@@ -64,5 +64,18 @@ if ((PAPER_ONLY == 0)); then
   # results/sensitivity_anchor_error/REPORT.md and README.md quote.
   scripts/anchor_calibration.sh "$THREADS"
   "$PY" scripts/anchor_threshold.py results/sensitivity_anchor_error
+  # Elastic cables and winches (issue 16, docs/MODEL.md §Elastic cables and winches): the
+  # verdicts against the cables' stiffness (with and without stretch compensation), the drums'
+  # inertia and their friction, and where each flips (threshold.md). About 12 min on 2 cores.
+  for s in sensitivity_cable_stiffness sensitivity_cable_stiffness_compensated \
+           sensitivity_winch_inertia sensitivity_winch_friction; do
+    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
+    "$PY" plots/study_plots.py "results/$s"
+  done
+  for s in sensitivity_cable_stiffness sensitivity_cable_stiffness_compensated; do
+    "$PY" scripts/claim_threshold.py "results/$s" plant.cable_EA_N --group plant.winch.inertia_kg_m2 --unit N
+  done
+  "$PY" scripts/claim_threshold.py results/sensitivity_winch_inertia plant.winch.inertia_kg_m2 --unit "kg m^2"
+  "$PY" scripts/claim_threshold.py results/sensitivity_winch_friction plant.winch.coulomb_N_m --unit "N m"
 fi
 echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

@@ -478,17 +478,18 @@ TEST(Catenary, VerticalCableIsAStraightBarCarryingItsWeight) {
             CatenaryStatus::NoSolution);
 }
 
-// Fact 7c: a nearly slack, very long cable (100 and 1000 times its chord, elastic and not) hangs
-// in a deep loop and is solved within the iteration limit, cold and warm.
+// Fact 7c: a nearly slack, very long cable (100 to 10^5 times its chord, elastic and not) hangs
+// in a deep loop and is solved within the iteration limit, cold and warm. (At 10^5 the map's
+// rounding, ~ l ulp, is above 1e-12 of the chord: the tolerance is raised to it.)
 TEST(Catenary, VeryLongSlackCableConverges) {
   for (const double EA : {1e4, 1e6, kInf}) {
-    for (const double ratio : {100.0, 1000.0}) {
+    for (const double ratio : {100.0, 1000.0, 1e5}) {
       for (const double z : {0.0, 3.0, -3.0}) {
         const double x = 4.0, l = ratio * std::hypot(x, z), w = 0.5;
         CatenaryState s;
         ASSERT_EQ(solve_catenary(x, z, l, params(EA, w), s), CatenaryStatus::Ok)
             << EA << " " << ratio << " " << z;
-        EXPECT_LE(residual(x, z, l, params(EA, w), s), tolerance(x, z));
+        EXPECT_LE(residual(x, z, l, params(EA, w), s), tolerance(x, z) + kCatenaryRounding * l);
         EXPECT_LT(s.V_N, 0.0);
         EXPECT_GT(s.V_N + w * l, 0.0);
         EXPECT_LT(s.H_N, 1e-2 * w * l);  // nearly all of the weight is vertical

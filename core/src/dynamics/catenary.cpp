@@ -450,7 +450,9 @@ CatenaryStatus solve_catenary(double x_A, double z_A, double l, const CatenaryPa
     return CatenaryStatus::InvalidInput;
   }
   const double w = params.weight_N_per_m, inv_EA = 1.0 / params.EA_N;
-  const double c = norm2(x_A, z_A), tol = kCatenaryTolerance * (c + 1.0);
+  // The tolerance, raised to the map's own rounding (~ l ulp) for a cable thousands of times
+  // longer than its chord.
+  const double c = norm2(x_A, z_A), tol = kCatenaryTolerance * (c + 1.0) + kCatenaryRounding * l;
   if (w == 0.0) {  // straight; slack (no force) when l >= c
     if (l >= c) return accept(state, 0.0, 0.0, l);
     if (inv_EA == 0.0) {

@@ -35,17 +35,21 @@ struct CatenaryState {
 };
 
 enum class CatenaryStatus {
-  Ok,            ///< the endpoint is reproduced to kCatenaryTolerance * (chord + 1)
+  Ok,            ///< the endpoint is reproduced to the tolerance (kCatenaryTolerance)
   NoSolution,    ///< no equilibrium: an inextensible cable not longer than its chord (shorter,
                  ///< if weightless), or, given t_A, a vertical cable that t_A cannot hold up
-  NotConverged,  ///< kCatenaryMaxIterations reached or the line search failed
+  NotConverged,  ///< kCatenaryMaxIterations reached or the line search failed (given t_A, also
+                 ///< where t_A is too small to hold the cable across the span at all)
   InvalidInput,  ///< a non-finite or out-of-range argument; nothing was solved
 };
 const char* to_string(CatenaryStatus status);
 
 /// Residual tolerance, relative to (chord + 1 m), and the Newton iteration limit of a solve (a
-/// warm start gets 10 of them, the cold start the rest).
+/// warm start gets 10 of them, the cold start the rest). solve_catenary adds kCatenaryRounding * l,
+/// the endpoint map's own rounding, which matters only for a cable thousands of times longer than
+/// its chord.
 inline constexpr double kCatenaryTolerance = 1e-12;
+inline constexpr double kCatenaryRounding = 4e-15;
 inline constexpr int kCatenaryMaxIterations = 30;
 
 /// The endpoint map at (H, V, l) and its analytic partial derivatives.

@@ -39,7 +39,7 @@ enum class CatenaryStatus {
   NoSolution,    ///< no equilibrium: an inextensible cable not longer than its chord (shorter,
                  ///< if weightless), or, given t_A, a vertical cable that t_A cannot hold up
   NotConverged,  ///< kCatenaryMaxIterations reached or the line search failed (given t_A, also
-                 ///< where t_A is too small to hold the cable across the span at all)
+                 ///< where t_A is below what any length of the cable needs: no solution)
   InvalidInput,  ///< a non-finite or out-of-range argument; nothing was solved
 };
 const char* to_string(CatenaryStatus status);

@@ -9,6 +9,8 @@
 //     the motors and the wound-off strain energy take out, to the integrator's order;
 //   limits: an inextensible "elastic" cable on the ideal drive reproduces the rigid plant, and
 //     EA -> infinity converges to it (1e-9 m at EA = 1e14 N);
+//   sag: weightless catenaries are the straight elastic cables; a cable without equilibrium
+//     is flagged, with finite forces;
 //   the step: with stiff drums the simulator takes h <= 1/(fastest rate) and stays stable;
 //   bad input: each invalid field is named with its file.
 #include <gtest/gtest.h>
@@ -157,7 +159,8 @@ TEST(CableDrive, DrumOscillatesAtTheReflectedInertia) {
     prev = cur;
   }
   ASSERT_GE(crossings.size(), 8u);
-  const double period = (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+  const double period =
+      (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
   EXPECT_NEAR(period, T, 1e-5 * T);
   EXPECT_NEAR(drives.drum_kinetic_energy(DriveStateVec::Constant(2 * m, 0.3)),
               m * 0.5 * J * std::pow(n * 0.3 / r, 2), 1e-12);
@@ -265,6 +268,58 @@ TEST(CableDrive, StiffDrumsShortenTheStepAndStayStable) {
   // K_vj / m_w = 2e4 / (1e-5 * 900) = 2.2e6 1/s bounds the step from above.
   EXPECT_LT(r.plant_step_s, 1.0 / 2.2e6);
   EXPECT_LT(r.metrics.max_position_m, 1e-3);
+}
+
+// Sag (docs/MODEL.md §Elastic catenary) with weightless cables is the straight elastic cable:
+// the same run to the catenary solver's tolerance.
+TEST(CableDrive, WeightlessCatenaryIsTheStraightElasticCable) {
+  nlohmann::json j = base_scenario();
+  j["controller"]["type"] = "joint";  // stable on winches (the loop is collocated)
+  j["controller"]["stretch_compensation_EA_N"] = 2e5;
+  j["plant"] = {
+      {"cable_model", "elastic"},
+      {"drive", "winch"},
+      {"cable_EA_N", 2e5},
+      {"winch", {{"inertia_kg_m2", 1.527e-3}, {"gear_ratio", 3.0}, {"drum_radius_m", 0.1}}}};
+  j["simulator"]["t_end_s"] = 0.5;
+  Scenario sc = make(j);
+  RobotParams p = sc.plant_robot->params();
+  p.cable_density_kg_per_m = 0.0;
+  sc.plant_robot = std::make_shared<const RobotModel>(p);
+  sc.controller_robot = sc.plant_robot;
+  const SimResult straight = simulate(sc);
+  ASSERT_EQ(straight.status, RunStatus::Ok) << straight.report();
+  sc.plant.cables.sag = true;
+  const SimResult sag = simulate(sc);
+  ASSERT_EQ(sag.status, RunStatus::Ok) << sag.report();
+  EXPECT_LT(max_position_difference(straight, sag), 1e-9);
+  // With the robot's own cable weight the catenary differs.
+  sc.plant_robot = make(j).plant_robot;
+  sc.controller_robot = sc.plant_robot;
+  const SimResult heavy = simulate(sc);
+  EXPECT_GT(max_position_difference(straight, heavy), 1e-8);
+}
+
+TEST(CableDrive, SaggingCableWithoutEquilibriumIsFlagged) {
+  const RobotModel robot(default_robot_params());
+  DriveModel dm;
+  dm.elastic = dm.winch = dm.sag = true;  // inextensible: a cable shorter than its chord
+  dm.weight_N_per_m = 0.07;
+  dm.winch_params.inertia_kg_m2 = 1e-3;
+  const int m = robot.num_cables();
+  const CableDrives drives(m, dm);
+  KinematicsData kin(robot);
+  Pose home;
+  inverse_kinematics(robot, home, kin);
+  DriveStateVec z(2 * m);
+  z.head(m) = 0.99 * kin.L;
+  z.tail(m).setZero();
+  Vec6 w;
+  VecM tA(m);
+  drives.catenary_wrench(kin, VecM::Constant(m, 50.0), z, w, tA);
+  EXPECT_TRUE(drives.failed());
+  EXPECT_TRUE(w.allFinite());
+  EXPECT_TRUE(tA.allFinite());
 }
 
 void expect_config_error(const std::function<void()>& f, const std::string& a,

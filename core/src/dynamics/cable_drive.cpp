@@ -11,7 +11,50 @@ CableDrives::CableDrives(int num_cables, const DriveModel& model)
       m_w_(model.winch_params.reflected_mass_kg()),
       b_w_(model.winch_params.reflected_viscous_N_s_per_m()),
       f_c_(model.winch_params.reflected_coulomb_N()),
-      F_max_(model.winch_params.force_limit_N()) {}
+      F_max_(model.winch_params.force_limit_N()) {
+  last_l_.setZero(num_cables);
+}
+
+void CableDrives::catenary_wrench(const KinematicsData& kin, const VecM& u, const DriveStateVec& z,
+                                  Vec6& wrench, VecM& t_A) const {
+  const CatenaryParams params{model_.elasticity.EA_N, model_.weight_N_per_m};
+  wrench.setZero();
+  t_A.resize(m_);
+  for (int i = 0; i < m_; ++i) {
+    const Vec3 C = kin.exit.col(i);
+    const Vec3 B = C + kin.l.col(i);                    // p + E_i
+    const double arc = kin.L[i] - kin.l.col(i).norm();  // on the pulley, 0 without one
+    CatenaryForces f;
+    CatenaryStatus st;
+    if (model_.winch) {
+      st = catenary_forces(B, C, model_.up, z[i] - arc, params, cat_[static_cast<std::size_t>(i)],
+                           f);
+    } else if (u[i] > 0.0) {
+      st = catenary_forces_for_tension(B, C, model_.up, u[i], params,
+                                       cat_[static_cast<std::size_t>(i)], f);
+    } else {  // a slack command: the cable hangs with no tension at A, and its length is free
+      t_A[i] = 0.0;
+      last_l_[i] = kin.L[i];
+      continue;
+    }
+    if (st != CatenaryStatus::Ok) {
+      failed_ = true;
+      // A finite stand-in for the rest of this stage: the straight cable's tension, or the
+      // command when the cable is inextensible.
+      double t = u[i];
+      if (model_.winch && std::isfinite(model_.elasticity.EA_N))
+        t = std::max(0.0, model_.elasticity.EA_N * (kin.L[i] - z[i]) / z[i]);
+      f.force_on_platform_N = -t * kin.s.col(i);
+      f.t_A_N = t;
+      f.l_m = kin.L[i] - arc;
+    }
+    t_A[i] = f.t_A_N;
+    last_l_[i] = f.l_m + arc;
+    wrench.head<3>() += f.force_on_platform_N;
+    wrench.tail<3>() += kin.E.col(i).cross(f.force_on_platform_N);
+  }
+  have_last_l_ = true;
+}
 
 void CableDrives::tensions(const VecM& L, const VecM& Ldot, const DriveStateVec& z, VecM& t) const {
   const double EA = model_.elasticity.EA_N, c = model_.elasticity.damping_N_s;
@@ -50,6 +93,20 @@ double unstretched_fraction(double EA, double t) {
 }
 }  // namespace
 
+void CableDrives::sag_initial_lengths(const KinematicsData& kin, const VecM& t,
+                                      DriveStateVec& z) const {
+  const CatenaryParams params{model_.elasticity.EA_N, model_.weight_N_per_m};
+  for (int i = 0; i < m_; ++i) {
+    const Vec3 C = kin.exit.col(i);
+    const double arc = kin.L[i] - kin.l.col(i).norm();
+    CatenaryForces f;
+    if (t[i] > 0.0 &&
+        catenary_forces_for_tension(C + kin.l.col(i), C, model_.up, t[i], params,
+                                    cat_[static_cast<std::size_t>(i)], f) == CatenaryStatus::Ok)
+      z[i] = f.l_m + arc;
+  }
+}
+
 void CableDrives::encoders(const VecM& L, const VecM& Ldot, const VecM& t, const DriveStateVec& z,
                            VecM& l_meas, VecM& ldot_meas) const {
   if (model_.winch) {
@@ -59,6 +116,10 @@ void CableDrives::encoders(const VecM& L, const VecM& Ldot, const VecM& t, const
   }
   l_meas.resize(m_);
   ldot_meas.resize(m_);
+  if (model_.sag) {  // the last catenary solves' lengths; before the first, the chords
+    if (have_last_l_) l_meas = last_l_;
+    return;
+  }
   for (int i = 0; i < m_; ++i) {
     const double f = model_.elastic ? unstretched_fraction(model_.elasticity.EA_N, t[i]) : 1.0;
     l_meas[i] = L[i] * f;

@@ -24,7 +24,7 @@ bool parse_cable_model(const std::string& name, CableOptions& out) {
 std::string to_string(const CableOptions& c) {
   for (const CableModelEntry* e : cable_model_registry().entries())
     if (e->physics.inertia == c.inertia && e->physics.weight == c.weight &&
-        e->physics.elastic == c.elastic)
+        e->physics.elastic == c.elastic && e->physics.sag == c.sag)
       return e->name;
   return "custom";
 }

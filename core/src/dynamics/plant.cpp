@@ -59,6 +59,20 @@ void Plant::derivative(const StateVec& x, const Pose& pose, const Vec6& twist,
                        DriveStateVec& dz, VecM& tensions_N, VecM& motor_forces_N,
                        bool kinematics_ready) const {
   if (!kinematics_ready) inverse_kinematics(*robot_, pose, d.kin);
+  if (drives.model().sag) {
+    Vec6 w_cables;
+    drives.catenary_wrench(d.kin, u, z, w_cables, tensions_N);
+    if (drives.state_size() > 0) {
+      drives.motor_forces(u, lddot_ref, motor_forces_N);
+      drives.drum_rates(tensions_N, motor_forces_N, z, dz);
+    } else {
+      dz.resize(0);
+      motor_forces_N = tensions_N;
+    }
+    const VecM none = VecM::Zero(robot_->num_cables());
+    derivative(x, pose, twist, none, w_d + w_cables, d, dx, true);
+    return;
+  }
   const VecM Ldot = d.kin.J * twist;
   drives.tensions(d.kin.L, Ldot, z, tensions_N);
   drives.motor_forces(u, lddot_ref, motor_forces_N);

@@ -64,6 +64,12 @@ DriveModel resolve_drive_model(const RobotModel& truth, const PlantOptions& plan
   d.winch_params = plant.drive_params_set ? plant.winch : truth.params().winch;
   d.inertia_feedforward = plant.inertia_feedforward;
   d.coulomb_smoothing_m_s = plant.coulomb_smoothing_m_s;
+  d.sag = plant.cables.sag;
+  const Vec3 g = truth.gravity_m_s2();
+  if (g.norm() > 0.0) {
+    d.weight_N_per_m = truth.cable_density_kg_per_m() * g.norm();
+    d.up = -g / g.norm();
+  }
   for (const std::string& why : {check_elasticity(d.elasticity), check_winch(d.winch_params)})
     if (!why.empty()) throw ConfigError("plant: " + why);
   if (!(d.coulomb_smoothing_m_s > 0.0) || !std::isfinite(d.coulomb_smoothing_m_s))

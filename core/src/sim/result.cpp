@@ -28,6 +28,8 @@ const char* to_string(DivergenceReason r) {
       return "position error above bound";
     case DivergenceReason::RotationBound:
       return "rotation error above bound";
+    case DivergenceReason::NoCableEquilibrium:
+      return "no catenary equilibrium";
   }
   return "?";
 }

@@ -239,6 +239,7 @@ SimResult simulate(const Scenario& sc) {
     const ControlOutput& probe = command_at(0.0, x, z);
     apply(probe.tensions_N);
     if (winch) drives.initial_state(L_true, Ldot_true, applied, z);
+    if (winch && drives.model().sag) drives.sag_initial_lengths(dyn.kin, applied, z);
   }
   bool capture = false;  // the first RK4 stage of a step is the command at the step start
   auto rhs = [&](double t, const StateVec& xs, const DriveStateVec& zs, StateVec& dx,
@@ -252,8 +253,9 @@ SimResult simulate(const Scenario& sc) {
       }
       apply(out.tensions_N);
     }
-    if (winch) {
-      // The cables pull with the tension of their stretch; the motors drive the drums.
+    if (drives.own_plant()) {
+      // The cables pull with the tension of their stretch (or their catenary's end force); the
+      // motors drive the drums.
       if (o.sampled) {
         const PlantState s = unpack(xs);
         plant.derivative(xs, s.pose(), s.twist(), zs, drives, applied, lddot_ref, dist->at(t), dyn,
@@ -339,7 +341,7 @@ SimResult simulate(const Scenario& sc) {
       row.L_m = kin_meas.L;
       row.tensions_N = out.tensions_N;
       // The plant's clipping of the logged command (apply()); identification needs what acted.
-      row.applied_tensions_N = winch                   ? tension_at_start
+      row.applied_tensions_N = drives.own_plant()      ? tension_at_start
                                : sc.plant.slack_cables ? VecM(out.tensions_N.cwiseMax(0.0))
                                                        : out.tensions_N;
       row.tension_clipped = (row.applied_tensions_N.array() != out.tensions_N.array()).any();
@@ -420,6 +422,12 @@ SimResult simulate(const Scenario& sc) {
     const Vec6 e = record(k, t, x_prev, first);
     const double ep = e.head<3>().norm(), er = e.tail<3>().norm();
     if (!o.sampled || k % steps_per_sample == 0) tail_sample(t, e, first);
+    if (drives.failed()) {  // a sagging cable without equilibrium: no physics to go on with
+      r.status = RunStatus::Diverged;
+      r.t_diverged_s = t;
+      r.diverged_reason = DivergenceReason::NoCableEquilibrium;
+      break;
+    }
     if (!x_prev.allFinite() || !std::isfinite(ep) || !std::isfinite(er) ||
         ep > o.diverge_position_m || er > o.diverge_rotation_rad) {
       r.status = RunStatus::Diverged;

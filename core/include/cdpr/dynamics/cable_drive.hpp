@@ -10,8 +10,11 @@
 // t = u and l is its quasi-static unstretched length L EA/(EA + t).
 #pragma once
 
+#include <array>
 #include <string>
 
+#include "cdpr/dynamics/catenary.hpp"
+#include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/drive_params.hpp"
 #include "cdpr/model/types.hpp"
 
@@ -28,6 +31,11 @@ struct DriveModel {
   WinchParams winch_params;
   bool inertia_feedforward = true;
   double coulomb_smoothing_m_s = 1e-3;
+  /// Sag (cable model "catenary"): the cables hang as elastic catenaries of weight w per metre
+  /// under gravity along -up.
+  bool sag = false;
+  double weight_N_per_m = 0.0;
+  Vec3 up = Vec3::UnitZ();
 };
 
 class CableDrives {
@@ -39,6 +47,22 @@ class CableDrives {
   int state_size() const { return model_.winch ? 2 * m_ : 0; }
   /// Whether the drive changes anything against rigid cables held at the commanded tension.
   bool active() const { return model_.elastic; }
+  /// Whether the platform needs the drive's own derivative (winch states or sag).
+  bool own_plant() const { return model_.winch || model_.sag; }
+
+  /// Sag: the platform wrench about its origin (world frame) of every cable's catenary end
+  /// force, and t_A, the tension at each frame end (what the drum holds). The catenary spans the
+  /// free segment from the exit point C_i (pulley or frame anchor) to B_i; the cable on a pulley
+  /// arc counts as inextensible, so the free unstretched length is l - (L - |C_i B_i|). Winch:
+  /// l from z; ideal drive: t_A = u. Each cable is warm-started from its last solve. A cable
+  /// without an equilibrium gets the straight cable's force and sets failed().
+  void catenary_wrench(const KinematicsData& kin, const VecM& u, const DriveStateVec& z,
+                       Vec6& wrench, VecM& t_A) const;
+  /// Sag on winches: the drums' lengths l at which each catenary holds t at its frame end (the
+  /// rates in z are kept).
+  void sag_initial_lengths(const KinematicsData& kin, const VecM& t, DriveStateVec& z) const;
+  /// Some catenary had no equilibrium since construction (the run is then stopped).
+  bool failed() const { return failed_; }
 
   /// Cable tensions from the geometric lengths and rates and the drum state (winch drive).
   void tensions(const VecM& L, const VecM& Ldot, const DriveStateVec& z, VecM& t) const;
@@ -72,6 +96,11 @@ class CableDrives {
   int m_;
   DriveModel model_;
   double m_w_, b_w_, f_c_, F_max_;
+  // Sag: per-cable warm starts and the last unstretched lengths (the ideal drive's encoders).
+  mutable std::array<CatenaryState, kMaxCables> cat_{};
+  mutable VecM last_l_;
+  mutable bool have_last_l_ = false;
+  mutable bool failed_ = false;
 };
 
 }  // namespace cdpr

@@ -22,6 +22,9 @@ struct CableOptions {
   /// stretch of the unstretched length the winch pays out, and the encoders measure that length.
   /// The platform terms above are unchanged; the simulator computes the tension.
   bool elastic = false;
+  /// Sag (docs/MODEL.md §Elastic catenary): each elastic cable hangs as Irvine's catenary under
+  /// its own weight, and the platform feels the catenary's end force instead of -t s.
+  bool sag = false;
 };
 
 /// Cable-model registry entry: a named combination of the cable physics the plant implements

@@ -29,8 +29,15 @@ enum class RunStatus { Ok, Diverged };
 const char* to_string(RunStatus s);
 
 /// Why a run was stopped (None while it runs or when it finished).
-enum class DivergenceReason { None, NonFiniteState, PositionBound, RotationBound };
-/// "non-finite state", "position error above bound", "rotation error above bound", "".
+enum class DivergenceReason {
+  None,
+  NonFiniteState,
+  PositionBound,
+  RotationBound,
+  NoCableEquilibrium
+};
+/// "non-finite state", "position error above bound", "rotation error above bound", "no
+/// catenary equilibrium" (a sagging cable with no solution, e.g. too short for its span), "".
 const char* to_string(DivergenceReason r);
 
 /// The stability class of a run (docs/MODEL.md §Stability):

@@ -66,7 +66,7 @@ if ((PAPER_ONLY == 0)); then
   "$PY" scripts/anchor_threshold.py results/sensitivity_anchor_error
   # Elastic cables and winches (issue 16, docs/MODEL.md §Elastic cables and winches): the
   # verdicts against the cables' stiffness (with and without stretch compensation), the drums'
-  # inertia and their friction, and where each flips (threshold.md). About 12 min on 2 cores.
+  # inertia and their friction, and where each flips (threshold.md). About 15 min on 2 cores.
   for s in sensitivity_cable_stiffness sensitivity_cable_stiffness_compensated \
            sensitivity_winch_inertia sensitivity_winch_friction; do
     build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
@@ -77,5 +77,10 @@ if ((PAPER_ONLY == 0)); then
   done
   "$PY" scripts/claim_threshold.py results/sensitivity_winch_inertia plant.winch.inertia_kg_m2 --unit "kg m^2"
   "$PY" scripts/claim_threshold.py results/sensitivity_winch_friction plant.winch.coulomb_N_m --unit "N m"
+  # Sag on a large robot: CoGiRo with straight heavy cables against Irvine's catenary.
+  build/studies/cdpr study studies/sensitivity_sag_cogiro.json --fresh --threads "$THREADS"
+  "$PY" plots/study_plots.py results/sensitivity_sag_cogiro
+  "$PY" scripts/claim_threshold.py results/sensitivity_sag_cogiro plant.cable_density_kg_per_m \
+    --group plant.cable_model --unit kg/m
 fi
 echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

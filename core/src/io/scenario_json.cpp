@@ -106,8 +106,9 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
   if (root.has("plant")) {
     const JsonView pv = root.at("plant");
     pv.require_object();
-    pv.only_keys({"cable_model", "slack_cables", "disturbance", "drive", "cable_EA_N",
-                  "cable_damping_N_s", "winch", "inertia_feedforward", "coulomb_smoothing_m_s"});
+    pv.only_keys({"cable_model", "slack_cables", "disturbance", "drive", "cable_density_kg_per_m",
+                  "cable_EA_N", "cable_damping_N_s", "winch", "inertia_feedforward",
+                  "coulomb_smoothing_m_s"});
     if (pv.has("cable_model")) {
       const std::string name = pv.string("cable_model");
       if (!parse_cable_model(name, sc.plant.cables))
@@ -115,6 +116,16 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
                                          ", got \"" + name + "\"");
     }
     sc.plant.slack_cables = pv.boolean_or("slack_cables", true);
+    // The true cables' mass per metre (their weight and inertia), which the controller's model
+    // keeps from the robot file: a model error like any other.
+    if (pv.has("cable_density_kg_per_m")) {
+      RobotParams p = sc.plant_robot->params();
+      p.cable_density_kg_per_m = pv.number("cable_density_kg_per_m");
+      if (!(p.cable_density_kg_per_m >= 0.0))
+        pv.fail_field("cable_density_kg_per_m", "expected a mass per length >= 0 kg/m, got " +
+                                                    format_shortest(p.cable_density_kg_per_m));
+      sc.plant_robot = std::make_shared<const RobotModel>(std::move(p), source + ": plant");
+    }
     // The drive (docs/MODEL.md §Elastic cables and winches): the plant robot's stiffness and
     // winches, with the fields given here substituted.
     PlantOptions& pl = sc.plant;

@@ -228,8 +228,9 @@ SimResult simulate(const Scenario& sc) {
     applied = cmd;
     if (sc.plant.slack_cables) applied = applied.cwiseMax(0.0);
   };
-  // Elastic cables start stretched by the tensions of a first command, measured as if they were
-  // not (one extra controller call at t = 0): the drums at rest relative to the cables.
+  // Elastic cables start stretched by the distributed tensions of a first command, measured as
+  // if they were not (one extra controller call at t = 0): the drums at rest relative to the
+  // cables, and a stretch-compensated joint loop at equilibrium (its t_j is then 0).
   if (drives.active()) {
     if (winch) {
       const PlantState s = unpack(x);
@@ -237,7 +238,7 @@ SimResult simulate(const Scenario& sc) {
       z << kin_meas.L, kin_meas.J * s.twist();
     }
     const ControlOutput& probe = command_at(0.0, x, z);
-    apply(probe.tensions_N);
+    apply(probe.td_tensions_N.size() == m ? probe.td_tensions_N : probe.tensions_N);
     if (winch) drives.initial_state(L_true, Ldot_true, applied, z);
     if (winch && drives.model().sag) drives.sag_initial_lengths(dyn.kin, applied, z);
   }

@@ -450,6 +450,107 @@ if m:
         for r_ in red:
             check(m, 13, r_, ANCHOR, what="calibrated: position reduction vs IDC, %")
 
+# ---------------------------------------------------------------- elastic cables and winches (issue 16)
+def study_runs(folder):
+    path = os.path.join(RESULTS, folder, "runs.csv")
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f)), rel(path)
+
+
+def runs_where(rows, **cond):
+    """Rows whose columns equal cond (keys with '__' for '.'; numbers compared as numbers)."""
+    out = []
+    for r_ in rows:
+        ok = True
+        for k, v in cond.items():
+            cell = r_[k.replace("__", ".")]
+            ok &= (float(cell) == float(v)) if isinstance(v, float) else (cell == v)
+        if ok:
+            out.append(r_)
+    return out
+
+
+def one_rms(rows, src, what, **cond):
+    rs = runs_where(rows, **cond)
+    if len(rs) != 1 or rs[0]["status"] != "ok":
+        failures.append(f"{src}: expected one finished run for {what} {cond}, got {len(rs)}")
+        return None
+    return float(rs[0]["rms_position_m"])
+
+
+stiff, STIFF = study_runs("sensitivity_cable_stiffness")
+comp, COMP = study_runs("sensitivity_cable_stiffness_compensated")
+winer, WINER = study_runs("sensitivity_winch_inertia")
+wfric, WFRIC = study_runs("sensitivity_winch_friction")
+with open(os.path.join(REPO, "studies", "sensitivity_winch_inertia.json"), encoding="utf-8") as f:
+    winer_spec = json.load(f)
+WX = 0.001527  # WireX's IPAnema winch (the studies' heavy drum)
+m = find(rf"diverge on WireX's drum \({NUM} kg\s+along the cable\) at every stiffness[\s\S]*?RMS "
+         rf"position\s+error is {NUM} µm at EA = {NUM} N \(a {NUM} mm steel rope\), within the "
+         rf"paper's bounds only at\s+{NUM} N, and on WireX's drum it diverges from {NUM} N\. The "
+         rf"drum's inertia, fed forward, hardly\s+matters \({NUM} µm from {NUM} to {NUM} kg along "
+         rf"the cable at EA = {NUM} N\); uncompensated\s+Coulomb friction of {NUM} N m raises that "
+         rf"to {NUM} µm;", "elastic cables and winches")
+if m:
+    w = winer_spec["base"]["plant"]["winch"]
+    k2 = (w["gear_ratio"] / w["drum_radius_m"]) ** 2  # J (n/r)^2
+    check(m, 1, WX * k2, "studies/sensitivity_winch_inertia.json", what="WireX drum along the cable, kg")
+    heavy = [r_ for rows in (stiff, comp) for r_ in runs_where(rows, plant__winch__inertia_kg_m2=WX)]
+    check_true(m, bool(heavy) and all(r_["status"] == "diverged" for r_ in heavy
+                                      if r_["controller"] in ("idc", "workspace")),
+               f"{STIFF}, {COMP}", "IDC and workspace diverge on WireX's drum at every EA")
+    ea = float(m.group(3))
+    check(m, 2, one_rms(comp, COMP, "integrated", controller="integrated", plant__cable_EA_N=ea,
+                        plant__winch__inertia_kg_m2=WX), COMP, 1e6, "compensated integrated, µm")
+    check_true(m, 2e5 <= ea <= 4e5 and "2 mm" in json.dumps(winer_spec) + read_text(
+        "studies", "sensitivity_cable_stiffness.json")[0], "studies/sensitivity_cable_stiffness.json",
+        "EA of a 2 mm steel rope")
+    with open(os.path.join(RESULTS, "sensitivity_cable_stiffness_compensated", "threshold.json"),
+              encoding="utf-8") as f:
+        cthr = json.load(f)["groups"]
+    light = cthr.get("0.0001", {}).get("verdicts", {})
+    bounds_at = [float(v) for v, t in light.items() if t["paper bounds"]]
+    check(m, 5, min(bounds_at) if bounds_at == [max(map(float, light))] else None, COMP,
+          what="paper bounds only at the stiffest EA (light drum)")
+    heavy_v = cthr.get(f"{WX:g}", {}).get("verdicts", {})
+    first_div = min((float(v) for v, t in heavy_v.items() if not t["integrated stable"]), default=None)
+    check(m, 6, first_div, COMP, what="integrated diverges from this EA on WireX's drum")
+    check_true(m, first_div is not None and all(t["integrated stable"] for v, t in heavy_v.items()
+                                                if float(v) < first_div), COMP,
+               "stable below that EA")
+    rms_j = [float(r_["rms_position_m"]) for r_ in runs_where(winer, controller="integrated")]
+    for v in rms_j:
+        check(m, 7, v, WINER, 1e6, "integrated at every drum inertia, µm")
+    js = [float(v) for v in winer_spec["axes"][0]["values"]]
+    check(m, 8, min(js) * k2, WINER, what="lightest drum, kg")
+    check(m, 9, max(js) * k2, WINER, what="heaviest drum, kg")
+    check(m, 10, winer_spec["base"]["plant"]["cable_EA_N"], WINER, what="EA of the drum studies")
+    cmax = max(float(r_["plant.winch.coulomb_N_m"]) for r_ in wfric)
+    check(m, 11, cmax, WFRIC, what="largest Coulomb friction, N m")
+    check(m, 12, one_rms(wfric, WFRIC, "integrated", controller="integrated",
+                         plant__winch__coulomb_N_m=cmax), WFRIC, 1e6, "integrated with friction, µm")
+
+sag, SAG = study_runs("sensitivity_sag_cogiro")
+m = find(rf"IDC's RMS position error\s+grows from {NUM} µm to {NUM} mm as the cables' weight goes "
+         rf"from {NUM} to {NUM} kg/m, about as\s+much with straight heavy cables as with catenaries",
+         "sag on CoGiRo")
+if m:
+    dens = sorted({float(r_["plant.cable_density_kg_per_m"]) for r_ in sag})
+    lo = one_rms(sag, SAG, "idc", controller="idc", plant__cable_model="catenary",
+                 plant__cable_density_kg_per_m=dens[0])
+    hi = one_rms(sag, SAG, "idc", controller="idc", plant__cable_model="catenary",
+                 plant__cable_density_kg_per_m=dens[-1])
+    check(m, 1, lo, SAG, 1e6, "IDC at the lightest cables, µm")
+    check(m, 2, hi, SAG, 1e3, "IDC at the heaviest cables, mm")
+    check(m, 3, dens[0], SAG, what="lightest cables, kg/m")
+    check(m, 4, dens[-1], SAG, what="heaviest cables, kg/m")
+    straight = [one_rms(sag, SAG, "idc", controller="idc", plant__cable_model="weight_only",
+                        plant__cable_density_kg_per_m=d) for d in dens]
+    cat = [one_rms(sag, SAG, "idc", controller="idc", plant__cable_model="catenary",
+                   plant__cable_density_kg_per_m=d) for d in dens]
+    check_true(m, None not in straight + cat and all(abs(a - b) <= 0.1 * b for a, b in zip(straight, cat)),
+               SAG, "straight heavy cables within 10 % of catenaries (IDC)")
+
 # ---------------------------------------------------------------- identification
 ident, IDENT = read_norms(os.path.join("identification", "study"))
 true_g = "controller.model = {}"

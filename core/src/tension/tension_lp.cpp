@@ -14,33 +14,12 @@
 #include <limits>
 
 #include "cdpr/tension/tension_distribution.hpp"
+#include "solve_augmented.hpp"
 
 namespace cdpr::detail {
 namespace {
 
 constexpr int kLpMaxIterations = 200;
-
-// Gaussian elimination with partial pivoting on n x n (n <= kLpMaxVars); false if singular.
-bool solve_square(double (&a)[kLpMaxVars][kLpMaxVars + 1], int n, double* x) {
-  for (int c = 0; c < n; ++c) {
-    int p = c;
-    for (int r = c + 1; r < n; ++r)
-      if (std::abs(a[r][c]) > std::abs(a[p][c])) p = r;
-    if (!(std::abs(a[p][c]) > 1e-14)) return false;
-    if (p != c)
-      for (int k = 0; k <= n; ++k) std::swap(a[p][k], a[c][k]);
-    for (int r = c + 1; r < n; ++r) {
-      const double f = a[r][c] / a[c][c];
-      for (int k = c; k <= n; ++k) a[r][k] -= f * a[c][k];
-    }
-  }
-  for (int c = n - 1; c >= 0; --c) {
-    double s = a[c][n];
-    for (int k = c + 1; k < n; ++k) s -= a[c][k] * x[k];
-    x[c] = s / a[c][c];
-  }
-  return true;
-}
 
 // NV > 0 fixes the number of variables at compile time (the loops unroll); NV = 0 reads lp.n.
 template <int NV>
@@ -139,7 +118,7 @@ LpOutcome small_lp_impl(const SmallLp& lp, double* x, bool& unique, int& iterati
           for (int j = 0; j < n; ++j) a[i][j] = lp.A[ws[i]][j];
           a[i][n] = lp.b[ws[i]];
         }
-        if (solve_square(a, n, xv))
+        if (solve_augmented(a, n, xv, 1e-14))
           for (int j = 0; j < n; ++j) x[j] = xv[j];
       }
       return LpOutcome::Optimal;

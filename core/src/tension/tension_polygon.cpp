@@ -22,6 +22,7 @@
 #include <limits>
 
 #include "cdpr/tension/tension_distribution.hpp"
+#include "solve_augmented.hpp"
 
 namespace cdpr::detail {
 
@@ -187,32 +188,6 @@ bool nearest_in_polygon(const VecM& base, const MatMM& N, const TensionBounds& b
   return true;
 }
 
-namespace {
-
-// Gaussian elimination with partial pivoting on an n x (n+1) augmented system, n <= 7.
-bool solve_small(double (&a)[7][8], int n, double (&x)[7]) {
-  for (int c = 0; c < n; ++c) {
-    int p = c;
-    for (int r = c + 1; r < n; ++r)
-      if (std::abs(a[r][c]) > std::abs(a[p][c])) p = r;
-    if (std::abs(a[p][c]) < 1e-12) return false;
-    if (p != c)
-      for (int k = 0; k <= n; ++k) std::swap(a[p][k], a[c][k]);
-    for (int r = c + 1; r < n; ++r) {
-      const double f = a[r][c] / a[c][c];
-      for (int k = c; k <= n; ++k) a[r][k] -= f * a[c][k];
-    }
-  }
-  for (int c = n - 1; c >= 0; --c) {
-    double s = a[c][n];
-    for (int k = c + 1; k < n; ++k) s -= a[c][k] * x[k];
-    x[c] = s / a[c][c];
-  }
-  return true;
-}
-
-}  // namespace
-
 // max_{lambda, sigma} sigma  s.t.  sigma <= c_k + d_k . lambda for the 2m slack functions
 // (c = base_i - lo_i, d = n_i; c = hi_i - base_i, d = -n_i). sigma is bounded (the two slacks
 // of a cable sum to hi_i - lo_i) and the feasible set holds no line (N has full column rank),
@@ -247,7 +222,7 @@ double max_uniform_slack(const VecM& base, const MatMM& N, int r, const TensionB
       a[row][r] = -1.0;
       a[row][n] = k % 2 == 0 ? bounds.lo[i] - base[i] : base[i] - bounds.hi[i];
     }
-    if (solve_small(a, n, x)) {
+    if (solve_augmented(a, n, x, 1e-12)) {
       const double s = slack_at(x);
       if (s > best) {
         best = s;

@@ -10,17 +10,23 @@ namespace {
 
 using namespace cdpr;
 
+// A pose off the centre with a twist in every direction.
+PlantState moving_state() {
+  PlantState s;
+  s.p_world = Vec3(0.05, -0.1, -0.05);
+  s.q_world_platform = Quat(exp_so3(Vec3(0.05, -0.03, 0.08)));
+  s.v_world = Vec3(0.2, 0.1, -0.05);
+  s.w_world = Vec3(0.1, 0.2, -0.1);
+  return s;
+}
+
 void run(benchmark::State& st, const char* model) {
   const RobotModel robot(default_robot_params());
   CableOptions c;
   parse_cable_model(model, c);
   const Plant plant(robot, c);
   DynamicsData d(robot);
-  PlantState s;
-  s.p_world = Vec3(0.05, -0.1, -0.05);
-  s.q_world_platform = Quat(exp_so3(Vec3(0.05, -0.03, 0.08)));
-  s.v_world = Vec3(0.2, 0.1, -0.05);
-  s.w_world = Vec3(0.1, 0.2, -0.1);
+  const PlantState s = moving_state();
   const StateVec x = pack(s);
   const VecM t = VecM::Constant(robot.num_cables(), 50.0);
   const Vec6 wd = Vec6::Zero();
@@ -50,11 +56,7 @@ void run_winch(benchmark::State& st, const char* model) {
   const int m = robot.num_cables();
   const CableDrives drives(m, dm);
   DynamicsData d(robot);
-  PlantState s;
-  s.p_world = Vec3(0.05, -0.1, -0.05);
-  s.q_world_platform = Quat(exp_so3(Vec3(0.05, -0.03, 0.08)));
-  s.v_world = Vec3(0.2, 0.1, -0.05);
-  s.w_world = Vec3(0.1, 0.2, -0.1);
+  const PlantState s = moving_state();
   const StateVec x = pack(s);
   const Pose pose = s.pose();
   const Vec6 twist = s.twist();

@@ -322,6 +322,28 @@ TEST(CableDrive, SaggingCableWithoutEquilibriumIsFlagged) {
   EXPECT_TRUE(tA.allFinite());
 }
 
+// IDC on a heavy winch (WireX's drum, 1.37 kg along each cable) at the paper's gains diverges,
+// and at a tenth of the step just the same: the non-collocated loop is unstable, not RK4.
+TEST(CableDrive, IdcOnHeavyWinchesDivergesAtAnyStep) {
+  nlohmann::json j = base_scenario();
+  j["controller"]["type"] = "idc";
+  j["plant"] = {
+      {"cable_model", "elastic"},
+      {"drive", "winch"},
+      {"cable_EA_N", 1e5},
+      {"cable_damping_N_s", 100.0},
+      {"winch", {{"inertia_kg_m2", 1.527e-3}, {"gear_ratio", 3.0}, {"drum_radius_m", 0.1}}}};
+  j["simulator"]["t_end_s"] = 0.3;
+  double t_div[2];
+  for (int k = 0; k < 2; ++k) {
+    j["simulator"]["dt_s"] = k == 0 ? 5e-5 : 5e-6;
+    const SimResult r = simulate(make(j));
+    EXPECT_EQ(r.status, RunStatus::Diverged);
+    t_div[k] = r.t_diverged_s;
+  }
+  EXPECT_NEAR(t_div[0], t_div[1], 0.1 * t_div[1]);  // the same growth, step for step
+}
+
 void expect_config_error(const std::function<void()>& f, const std::string& a,
                          const std::string& b) {
   try {

@@ -12,23 +12,13 @@
 #include <random>
 #include <vector>
 
+#include "../tests/test_util.hpp"
 #include "cdpr/kinematics/forward_kinematics.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/so3.hpp"
 
 namespace cdpr {
 namespace {
-
-// The same distribution as tests/test_util.hpp random_pose (the benches do not include tests/).
-Pose random_pose(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Pose x;
-  x.p_world = Vec3(0.4 * u(rng), 1.0 * u(rng), 0.2 * u(rng));
-  Vec3 axis(u(rng), u(rng), u(rng));
-  if (axis.norm() < 1e-3) axis = Vec3::UnitZ();
-  x.R_world_platform = exp_so3(axis.normalized() * 0.3 * std::abs(u(rng)));
-  return x;
-}
 
 struct FkCase {
   VecM lengths_m;
@@ -46,7 +36,7 @@ const std::vector<FkCase>& fk_cases() {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     std::vector<FkCase> out;
     for (int k = 0; k < 64; ++k) {
-      const Pose truth = random_pose(rng);
+      const Pose truth = test::random_pose(rng);
       FkCase c;
       c.lengths_m = cable_lengths(robot(), truth);
       c.warm_guess.p_world = truth.p_world + 5e-3 * Vec3(u(rng), u(rng), u(rng));
@@ -61,7 +51,7 @@ const std::vector<FkCase>& fk_cases() {
 
 void BM_InverseKinematicsAndJacobian(benchmark::State& state) {
   std::mt19937_64 rng(1);
-  const Pose pose = random_pose(rng);
+  const Pose pose = test::random_pose(rng);
   KinematicsData kd(robot());
   for (auto _ : state) {
     inverse_kinematics(robot(), pose, kd);

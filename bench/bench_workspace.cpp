@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../tests/test_util.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/so3.hpp"
@@ -23,22 +24,11 @@
 namespace cdpr {
 namespace {
 
-// The distribution of tests/test_util.hpp random_pose (the benches do not include tests/).
-Pose random_pose(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Pose x;
-  x.p_world = Vec3(0.4 * u(rng), 1.0 * u(rng), 0.2 * u(rng));
-  Vec3 axis(u(rng), u(rng), u(rng));
-  if (axis.norm() < 1e-3) axis = Vec3::UnitZ();
-  x.R_world_platform = exp_so3(axis.normalized() * 0.3 * std::abs(u(rng)));
-  return x;
-}
-
 const std::vector<Pose>& poses() {
   static const std::vector<Pose> out = [] {
     std::mt19937_64 rng(20261214);
     std::vector<Pose> v;
-    for (int k = 0; k < 64; ++k) v.push_back(random_pose(rng));
+    for (int k = 0; k < 64; ++k) v.push_back(test::random_pose(rng));
     return v;
   }();
   return out;

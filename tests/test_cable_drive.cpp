@@ -400,6 +400,15 @@ TEST(CableDrive, BadInputsAreNamed) {
       "test.json", "winch.inertia_kg_m2");
   expect_config_error(scenario_with({{"cable_model", "elastic"}, {"drive", "motor"}}), "test.json",
                       "plant.drive");
+  expect_config_error(scenario_with({{"cable_model", "elastic"}, {"coulomb_smoothing_m_s", 0.0}}),
+                      "test.json", "plant.coulomb_smoothing_m_s");
+  expect_config_error(scenario_with({{"cable_density_kg_per_m", -0.01}}), "test.json",
+                      "plant.cable_density_kg_per_m");
+  {
+    nlohmann::json j = base_scenario();
+    j["controller"]["stretch_compensation_EA_N"] = -1.0;
+    expect_config_error([j] { make(j); }, "test.json", "controller.stretch_compensation_EA_N");
+  }
 }
 
 }  // namespace

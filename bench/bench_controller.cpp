@@ -43,8 +43,13 @@ void BM_ControlStep(benchmark::State& st, const std::string& type) {
   // while the reference pose is unchanged, and a control step in a run always has a new one.
   Reference refs[2] = {ref, ref};
   make_helix(HelixParams{})->evaluate(1.3 + 1e-6, refs[1]);
+  // The time advances at every call, so that a stateful law (integrator, observer, adaptation)
+  // updates its states as in a run.
   int k = 0;
+  double t = 1.3;
   for (auto _ : st) {
+    t += 1e-6;
+    refs[k].t_s = t;
     const ControlOutput& out = ctrl->compute(y, refs[k]);
     k ^= 1;
     benchmark::DoNotOptimize(out.tensions_N.data());

@@ -123,8 +123,8 @@ TEST_F(StudyTest, BadSpecsFailBeforeAnyRun) {
       {R"([{"path": "trajectory.radius", "values": [0.1]}])", "trajectory.radius: unknown field"},
       {R"([{"path": "controller.type", "values": []}])", "axes[0]: empty axis"},
       {R"([{"path": "controller.type", "values": ["pid"]}])",
-       "controller.type: expected one of \"joint\", \"workspace\", \"idc\", \"integrated\", got "
-       "\"pid\""},
+       "controller.type: expected one of \"joint\", \"workspace\", \"idc\", \"integrated\", "
+       "\"idc_integral\", \"idc_eso\", \"adaptive\", got \"pid\""},
       {R"([{"path": "controller.type", "values": ["idc"], "range": [1, 2]}])",
        "axes[0].range: unknown field"},
       {R"([{"zip": [{"path": "trajectory.radius_m", "values": [0.1, 0.2]},

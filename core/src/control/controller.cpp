@@ -36,6 +36,9 @@ ControllerRegistry& controller_registry() {
         "\"none\" (as in the paper) or \"null_space_shift\": restore t >= t_min after t_j"},
        {"coriolis_feedforward", OptionValue::of_boolean(false),
         "add w_d x I^ w_d to F_IDC (off in the paper)"},
+       {"joint_loop", OptionValue::of_boolean(false),
+        "add the joint PD t_j after the distribution: the law becomes the outer loop of the "
+        "integrated cascade (always on for joint and integrated)"},
        {"gain_scale", OptionValue::of_text("1"),
         "multiplies every gain; \"auto\": the largest scale <= 1 with a gain margin of "
         "gain_margin at the run's control rate (docs/MODEL.md §Stability)"},
@@ -76,6 +79,11 @@ bool ControllerConfig::validate(std::string* why) const {
     bool known = false;
     for (const OptionSpec& s : entry->options) known = known || s.name == kv.first;
     if (!known) return fail(kv.first + ": not an option of the " + type + " controller");
+  }
+  if (entry->check_options) {
+    OptionValues full(entry->options);
+    for (const auto& kv : options.all()) full.set(kv.first, kv.second);
+    if (!entry->check_options(full, why)) return false;
   }
   return true;
 }

@@ -59,6 +59,7 @@ ControllerConfig controller_config_from_json(const JsonView& v,
                 ? TensionGuard::None
                 : TensionGuard::NullSpaceShift;
   c.coriolis_feedforward = v.boolean_or("coriolis_feedforward", false);
+  c.joint_loop = v.boolean_or("joint_loop", false);
   if (v.has("gain_scale")) {
     const JsonView g = v.at("gain_scale");
     if (g.raw().is_string()) {

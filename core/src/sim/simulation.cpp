@@ -133,6 +133,12 @@ SimResult simulate(const Scenario& sc) {
   }
   Plant plant(truth, sc.plant.cables);
   const std::unique_ptr<Controller> ctrl = make_controller(*sc.controller_robot, cfg);
+  {
+    // A law with discrete-time parts (an observer) must be stable at the period it is called
+    // with: the control period, or in continuous control the RK4 half step.
+    const double period = o.sampled ? 1.0 / o.rate_hz : 0.5 * h;
+    if (!ctrl->check_period(period, &why)) throw ConfigError("controller: " + why);
+  }
   const std::unique_ptr<Disturbance> dist = make_disturbance(sc.plant.disturbance);
   DynamicsData dyn(truth);
   KinematicsData kin_meas(truth);

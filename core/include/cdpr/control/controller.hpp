@@ -45,6 +45,10 @@ struct ControllerConfig {
   /// Adds H^(x_d, xdot_d) = w_d x I^ w_d to F_IDC. Off in the paper; it matters only for an
   /// anisotropic inertia or an offset centre of mass.
   bool coriolis_feedforward = false;
+  /// Adds the joint PD t_j after the distribution: any workspace law becomes the outer loop of
+  /// the paper's cascade (idc with it is exactly "integrated"). Always on for joint and
+  /// integrated.
+  bool joint_loop = false;
   OptionValues options;  ///< the type's own options; empty: the entry's defaults
   /// Multiplies K_pw, K_vw, K_pj and K_vj when the controller is built (the gains above stay
   /// as configured). "auto" in a scenario sets gain_scale_auto: the simulator then picks the
@@ -102,8 +106,24 @@ class Controller {
   /// One control step. No allocation, no throw; problems are flags in the output.
   virtual const ControlOutput& compute(const Measurement& y, const Reference& ref) = 0;
   /// Clears any internal state (integrators, filters) before a new run.
-  /// Overrides must call Controller::reset() (it clears the tension-distribution workspace).
-  virtual void reset() { td_ws_.clear(); }
+  /// Overrides must call Controller::reset() (it clears the tension-distribution workspace and
+  /// the clock of advance_clock()).
+  virtual void reset() {
+    td_ws_.clear();
+    t_prev_s_ = -1.0;
+  }
+  /// Whether the law's discrete-time parts (observers) are stable when it is called every
+  /// `period_s` seconds; otherwise false and `why` names the option and the poles. The
+  /// simulator asks before a run (the control period, or the RK4 half step in continuous
+  /// control). Static laws: always true.
+  virtual bool check_period(double period_s, std::string* why) const {
+    (void)period_s;
+    (void)why;
+    return true;
+  }
+  /// The law's own states (integrator, observer, parameter estimates; each controller's file
+  /// says the layout), for logs and tests. Empty for a static law.
+  const Eigen::VectorXd& internal_state() const { return state_; }
 
   const ControllerConfig& config() const { return config_; }
   const RobotModel& model() const { return *model_; }
@@ -131,6 +151,16 @@ class Controller {
   void add_joint_pd(const Measurement& y, const Reference& ref);
   /// Sets the bound flags and returns the output.
   const ControlOutput& finish();
+  /// The time since the previous call at a later reference time (s), 0 at the first call and
+  /// whenever ref.t_s has not advanced (RK4 stages 2 and 3 share a time; the stability analysis
+  /// calls at a frozen time). Stateful laws integrate their states over it, so that they are
+  /// digital controllers at the control period in sampled control, and are updated at the
+  /// stage times (forward Euler) in continuous control.
+  double advance_clock(const Reference& ref) {
+    const double dt = t_prev_s_ >= 0.0 && ref.t_s > t_prev_s_ ? ref.t_s - t_prev_s_ : 0.0;
+    if (t_prev_s_ < 0.0 || ref.t_s > t_prev_s_) t_prev_s_ = ref.t_s;
+    return dt;
+  }
 
   const RobotModel* model_;
   ControllerConfig config_;
@@ -145,12 +175,18 @@ class Controller {
   bool kin_d_valid_ = false;
   Mat6M W_;  ///< structure matrix of the current step
   ControlOutput out_;
+  Eigen::VectorXd state_;   ///< internal_state(): sized by a stateful law's constructor
+  double t_prev_s_ = -1.0;  ///< advance_clock(): the last reference time, < 0 before the first
 };
 
 /// Controller registry entry: makes a controller from its model and configuration.
 struct ControllerEntry : EntryInfo {
   std::unique_ptr<Controller> (*make)(const RobotModel& model,
                                       const ControllerConfig& config) = nullptr;
+  /// Optional: checks the values of the entry's own options (all present, defaults filled in);
+  /// false and `why` ("option: expected ...") if one is unusable. Run by
+  /// ControllerConfig::validate, so a scenario file's error names the file.
+  bool (*check_options)(const OptionValues& options, std::string* why) = nullptr;
 };
 using ControllerRegistry = Registry<ControllerEntry>;
 

@@ -14,6 +14,7 @@ class IdcController final : public Controller {
     add_workspace_pd(y, ref, F);
     add_idc_feedforward(y, ref, F);
     distribute(F);
+    if (config_.joint_loop) add_joint_pd(y, ref);
     return finish();
   }
 };

@@ -12,6 +12,7 @@ class WorkspaceController final : public Controller {
     Vec6 F = gravity_wrench(y, ref, true);
     add_workspace_pd(y, ref, F);
     distribute(F);
+    if (config_.joint_loop) add_joint_pd(y, ref);
     return finish();
   }
 };

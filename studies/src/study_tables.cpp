@@ -75,17 +75,27 @@ std::string stability_of(const nlohmann::json& rec) {
   return rec.value("status", std::string("failed"));
 }
 
+// The controller's label: its type, with "+joint_loop" when a workspace law is the outer loop
+// of the cascade (docs/MODEL.md §Controllers beyond the paper); joint and integrated have it
+// built in.
 std::string controller_of(const Run& r) {
-  if (r.scenario.contains("controller") && r.scenario["controller"].contains("type"))
-    return r.scenario["controller"]["type"].get<std::string>();
-  return "integrated";
+  std::string type = "integrated";
+  bool joint_loop = false;
+  if (r.scenario.contains("controller")) {
+    const nlohmann::json& c = r.scenario["controller"];
+    if (c.contains("type")) type = c["type"].get<std::string>();
+    joint_loop = c.contains("joint_loop") && c["joint_loop"].is_boolean() &&
+                 c["joint_loop"].get<bool>();
+  }
+  return joint_loop && type != "joint" && type != "integrated" ? type + "+joint_loop" : type;
 }
 
 // The other axes' values: the group a run belongs to in the summaries.
 std::string group_of(const Run& r) {
   std::string g;
   for (const auto& [k, v] : r.params)
-    if (k != "controller.type") g += (g.empty() ? "" : ", ") + k + " = " + param_text(v);
+    if (k != "controller.type" && k != "controller.joint_loop")
+      g += (g.empty() ? "" : ", ") + k + " = " + param_text(v);
   return g.empty() ? "base" : g;
 }
 

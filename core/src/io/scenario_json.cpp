@@ -189,7 +189,8 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
       const JsonView c = sv.at("control");
       c.require_object();
       c.only_keys({"mode", "rate_hz", "noise_length_m", "noise_position_m", "noise_rotation_rad",
-                   "encoder_resolution_m", "delay_samples", "seed"});
+                   "encoder_resolution_m", "delay_samples", "seed", "estimator",
+                   "velocity_bandwidth_hz", "velocity_damping"});
       // "rate_hz": "continuous" is continuous control, a mode and not a rate, so that a study
       // axis over rates can include it without a stand-in number.
       const bool rate_continuous = c.has("rate_hz") && c.at("rate_hz").raw().is_string();
@@ -213,6 +214,14 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
       o.noise_rotation_rad = c.number_or("noise_rotation_rad", 0.0);
       o.encoder_resolution_m = c.number_or("encoder_resolution_m", 0.0);
       o.seed = seed_of(c, "seed", 1);
+      // The pose estimator (docs/MODEL.md §State estimation); SimOptions::validate below checks
+      // the differentiator against the rate and the pose noise against the estimator.
+      const std::string estimator =
+          c.choice_or("estimator", {"true_pose", "forward_kinematics"}, "true_pose");
+      o.estimator = estimator == "forward_kinematics" ? EstimatorKind::ForwardKinematics
+                                                      : EstimatorKind::TruePose;
+      o.velocity_bandwidth_hz = c.number_or("velocity_bandwidth_hz", o.velocity_bandwidth_hz);
+      o.velocity_damping = c.number_or("velocity_damping", o.velocity_damping);
     }
     if (sv.has("initial_offset")) {
       const JsonView c = sv.at("initial_offset");

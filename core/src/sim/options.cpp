@@ -43,6 +43,33 @@ bool SimOptions::validate(std::string* why) const {
     return fail(
         "control: measurement noise and quantisation need \"mode\": \"sampled\" (a continuous "
         "controller evaluated at every RK4 stage cannot see a fresh noise sample per stage)");
+  if (!(velocity_bandwidth_hz > 0.0) || !std::isfinite(velocity_bandwidth_hz))
+    return fail("control.velocity_bandwidth_hz: expected a frequency > 0 Hz, got " +
+                format_shortest(velocity_bandwidth_hz));
+  if (!(velocity_damping > 0.0) || !std::isfinite(velocity_damping))
+    return fail("control.velocity_damping: expected a damping ratio > 0, got " +
+                format_shortest(velocity_damping));
+  if (estimator == EstimatorKind::ForwardKinematics) {
+    // The pose is computed from the lengths; a pose sensor's noise has no meaning then.
+    const std::pair<const char*, double> pose_noise[] = {
+        {"noise_position_m", noise_position_m}, {"noise_rotation_rad", noise_rotation_rad}};
+    for (const auto& [name, v] : pose_noise)
+      if (v > 0)
+        return fail(std::string("control.") + name +
+                    ": pose noise applies to \"estimator\": \"true_pose\" only; with "
+                    "\"forward_kinematics\" the pose comes from the encoder lengths (use "
+                    "noise_length_m), got " +
+                    format_shortest(v));
+    // Tustin's rule maps the whole imaginary axis below the Nyquist frequency: a corner above
+    // it would be squeezed against Nyquist, a differentiator in name only.
+    if (sampled && !(velocity_bandwidth_hz < 0.5 * rate_hz))
+      return fail(
+          "control.velocity_bandwidth_hz: expected a frequency below the Nyquist rate "
+          "rate_hz / 2 = " +
+          format_shortest(0.5 * rate_hz) +
+          " Hz (the discrete differentiator cannot resolve more), got " +
+          format_shortest(velocity_bandwidth_hz) + " Hz");
+  }
   if (!(diverge_position_m > 0.0))
     return fail("divergence.position_m: expected a positive bound, got " +
                 format_shortest(diverge_position_m));
@@ -52,6 +79,10 @@ bool SimOptions::validate(std::string* why) const {
   if (!offset_position_m.allFinite() || !offset_rotation_rad.allFinite())
     return fail("initial_offset: expected finite numbers");
   return true;
+}
+
+const char* to_string(EstimatorKind e) {
+  return e == EstimatorKind::ForwardKinematics ? "forward_kinematics" : "true_pose";
 }
 
 const char* to_string(DriveKind d) { return d == DriveKind::Winch ? "winch" : "ideal"; }

@@ -15,6 +15,7 @@
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/model/errors.hpp"
 #include "cdpr/model/so3.hpp"
+#include "cdpr/sim/estimator.hpp"
 #include "cdpr/sim/stability.hpp"
 #include "cdpr/workspace/interference.hpp"
 #include "measure.hpp"
@@ -143,6 +144,12 @@ SimResult simulate(const Scenario& sc) {
   Measurement y;
   y.L.setZero(m);
   y.Ldot.setZero(m);
+  // The pose estimator (docs/MODEL.md §State estimation) on the controller's model. In
+  // continuous control the controller sees y_est, while y keeps the plant's exact state, which
+  // the plant derivative reuses.
+  const bool estimate = o.estimator == EstimatorKind::ForwardKinematics;
+  PoseEstimator estimator(*sc.controller_robot, o);
+  Measurement y_est = y;
   // Sampled control with a delay of d samples: a ring of the last d + 1 measurements.
   const int delay = o.sampled ? o.delay_samples : 0;
   std::vector<Measurement> ring(static_cast<std::size_t>(delay + 1), y);
@@ -168,6 +175,8 @@ SimResult simulate(const Scenario& sc) {
 
   // Initial state: the reference at t = 0, offset by the given pose error.
   const Reference& ref0 = reference_at(0.0);
+  const Reference ref_start = ref0;  // the slot may be reused
+  estimator.reset(ref_start);
   PlantState s0;
   s0.p_world = ref0.pose.p_world + o.offset_position_m;
   s0.q_world_platform = Quat(exp_so3(o.offset_rotation_rad) * ref0.pose.R_world_platform);
@@ -222,7 +231,11 @@ SimResult simulate(const Scenario& sc) {
     }
     read_encoders(zs);
     update_feedforward(t);
-    return ctrl->compute(y, reference_at(t));
+    if (!estimate) return ctrl->compute(y, reference_at(t));
+    y_est.L = y.L;
+    y_est.Ldot = y.Ldot;
+    estimator.evaluate(y_est, s.pose());
+    return ctrl->compute(y_est, reference_at(t));
   };
   auto apply = [&](const VecM& cmd) {
     applied = cmd;
@@ -241,6 +254,7 @@ SimResult simulate(const Scenario& sc) {
     apply(probe.td_tensions_N.size() == m ? probe.td_tensions_N : probe.tensions_N);
     if (winch) drives.initial_state(L_true, Ldot_true, applied, z);
     if (winch && drives.model().sag) drives.sag_initial_lengths(dyn.kin, applied, z);
+    estimator.reset(ref_start);  // the run's statistics and warm start begin at k = 0
   }
   bool capture = false;  // the first RK4 stage of a step is the command at the step start
   auto rhs = [&](double t, const StateVec& xs, const DriveStateVec& zs, StateVec& dx,
@@ -403,6 +417,7 @@ SimResult simulate(const Scenario& sc) {
           if (o.encoder_resolution_m > 0)
             y.L[i] = o.encoder_resolution_m * std::round(y.L[i] / o.encoder_resolution_m);
         }
+        if (estimate) estimator.sample(y, s.pose());
         const std::size_t slots = ring.size();
         ring[static_cast<std::size_t>(sample_index) % slots] = y;
         const long seen = std::max(0L, sample_index - delay);  // before d samples: the first
@@ -456,6 +471,7 @@ SimResult simulate(const Scenario& sc) {
   r.plant_step_s = h;
   r.substeps_per_sample = steps_per_sample;
   r.gain_scale = cfg.gain_scale;
+  if (estimate) r.estimator = estimator.stats();
   // The class.
   if (tail_n > 0) {
     V.tail_rms_position_m = std::sqrt(tail_e_p / static_cast<double>(tail_n));

@@ -25,7 +25,11 @@
 //                             "rate_hz": 1000 | "continuous",  // a rate alone: sampled
 //                             "delay_samples": 0,              // measurement delay (samples)
 //                             "noise_length_m": 0, "noise_position_m": 0,
-//                             "noise_rotation_rad": 0, "encoder_resolution_m": 0, "seed": 1},
+//                             "noise_rotation_rad": 0, "encoder_resolution_m": 0, "seed": 1,
+//                             // docs/MODEL.md §State estimation; pose noise: true_pose only
+//                             "estimator": "true_pose" | "forward_kinematics",
+//                             "velocity_bandwidth_hz": 200,  // sampled: < rate_hz / 2
+//                             "velocity_damping": 0.7071},
 //                 "initial_offset": {"position_m": [0, 0, 0], "rotation_rad": [0, 0, 0]},
 //                 "divergence": {"position_m": 0.05, "rotation_rad": 0.5},
 //                 "log_rate_hz": 1000,              // 0: no log; else >= 0.001

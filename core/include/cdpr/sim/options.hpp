@@ -48,6 +48,14 @@ inline constexpr double kMinControlPeriod_s = 1e-7;
 inline constexpr double kMaxStepsDefault = 1e9;
 inline constexpr double kMaxStepsForced = 1e12;
 
+/// Where the controllers' pose and twist come from (docs/MODEL.md §State estimation):
+/// TruePose, the plant's state (with the optional pose noise of sampled control);
+/// ForwardKinematics, forward kinematics of the encoder lengths on the controller's model, and
+/// a twist from a low-pass differentiator (sampled control) or J^+ Ldot (continuous control).
+enum class EstimatorKind { TruePose, ForwardKinematics };
+/// "true_pose", "forward_kinematics".
+const char* to_string(EstimatorKind e);
+
 struct SimOptions {
   double dt_s = 5e-5;             ///< RK4 step (continuous control); upper bound when sampled
   double t_end_s = -1;            ///< < 0: the trajectory's recommended end (helix: T + 0.5 s)
@@ -59,6 +67,14 @@ struct SimOptions {
   double noise_rotation_rad = 0.0;    ///< sigma per axis of a world-frame rotation (sampled only)
   double encoder_resolution_m = 0.0;  ///< length quantum (sampled only), 0: none
   std::uint64_t seed = 1;
+  /// The pose estimator. noise_position_m and noise_rotation_rad apply to TruePose only: with
+  /// ForwardKinematics the pose comes from the (noisy, quantised) lengths.
+  EstimatorKind estimator = EstimatorKind::TruePose;
+  /// ForwardKinematics in sampled control: the differentiator's natural frequency (Hz, > 0,
+  /// below the Nyquist rate rate_hz / 2) and damping ratio (> 0); its low-frequency group
+  /// delay is 2 zeta / omega (1.13 ms at the defaults).
+  double velocity_bandwidth_hz = 200.0;
+  double velocity_damping = 0.7071;
   Vec3 offset_position_m = Vec3::Zero();  ///< initial pose = reference(0) offset by these
   Vec3 offset_rotation_rad = Vec3::Zero();
   double diverge_position_m = 0.05;  ///< a position error above this stops the run

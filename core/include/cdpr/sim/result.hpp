@@ -81,6 +81,19 @@ struct LogRow {
   unsigned flags;
 };
 
+/// The pose estimator's cost and error (docs/MODEL.md §State estimation), over its forward
+/// kinematics calls: one per control sample, one per RK4 stage in continuous control. Empty
+/// (calls = 0) with true-pose feedback.
+struct EstimatorStats {
+  long calls = 0;
+  long failed = 0;        ///< NoConvergence or InvalidInput: the previous estimate was held
+  long inconsistent = 0;  ///< least-squares poses above the residual tolerance (used)
+  double mean_fk_us = 0, max_fk_us = 0;  ///< wall time of one forward_kinematics_lm call
+  double mean_iterations = 0;
+  double rms_position_m = 0, max_position_m = 0;      ///< |p_hat - p|, the true p
+  double rms_rotation_deg = 0, max_rotation_deg = 0;  ///< |log(R_hat R^T)|
+};
+
 struct SimResult {
   RunStatus status = RunStatus::Ok;
   double t_diverged_s = -1.0;
@@ -105,6 +118,7 @@ struct SimResult {
     long cable_platform_samples = 0;
     double min_cable_distance_m = std::numeric_limits<double>::quiet_NaN();
   } interference;
+  EstimatorStats estimator;
 
   /// One line in the style of Ceres' Summary::BriefReport(): status, why, when, main errors.
   std::string report() const;

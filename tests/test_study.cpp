@@ -194,4 +194,44 @@ TEST_F(StudyTest, RunsCountInterferenceWhenTheyCheckIt) {
   EXPECT_EQ(std::stod(tails[1][2]), std::stod(tails[1][0]));
 }
 
+// The pose estimator (simulator.control.estimator) gets its own runs.csv columns, and only for
+// a study that has one in the loop; its wall times stay out of the table, which is then still
+// byte-identical for any thread count. Exact lengths under continuous control: the estimate is
+// the true pose.
+TEST_F(StudyTest, RunsReportTheEstimatorWhenOneIsInTheLoop) {
+  const fs::path spec = write_spec(R"([
+    {"path": "simulator.control.estimator", "values": ["true_pose", "forward_kinematics"]}])",
+                                   "estimator");
+  ASSERT_EQ(cdpr("study " + spec.string() + " --quiet --out " + (dir_ / "e").string(), dir_).code,
+            0);
+  std::istringstream runs(read(dir_ / "e" / "runs.csv"));
+  std::string header, line;
+  std::getline(runs, header);
+  const std::string cols =
+      ",estimator_calls,estimator_failed,estimator_inconsistent,estimator_mean_iterations,"
+      "estimator_rms_position_m,estimator_max_position_m,estimator_rms_rotation_deg,"
+      "estimator_max_rotation_deg";
+  ASSERT_GE(header.size(), cols.size());
+  EXPECT_EQ(header.substr(header.size() - cols.size()), cols);
+  EXPECT_EQ(header.find("_us"), std::string::npos) << header;
+  std::vector<std::vector<std::string>> tails;  // the last 8 fields of each row
+  while (std::getline(runs, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_GE(f.size(), 8u);
+    tails.emplace_back(f.end() - 8, f.end());
+  }
+  ASSERT_EQ(tails.size(), 2u);
+  for (const std::string& x : tails[0]) EXPECT_EQ(x, "nan");  // true_pose: no estimator
+  const auto& t = tails[1];
+  EXPECT_EQ(std::stod(t[0]), 4.0 * 7000 + 1);  // every RK4 stage of 0.35 s at 5e-5 s, and the end
+  EXPECT_EQ(std::stod(t[1]), 0.0);
+  EXPECT_EQ(std::stod(t[2]), 0.0);
+  EXPECT_GT(std::stod(t[3]), 0.0);
+  EXPECT_LT(std::stod(t[5]), 1e-9);  // max position error of the estimate (m)
+  // The wall times are in the run's record.
+  EXPECT_NE(read(dir_ / "e" / "journal.jsonl").find("\"mean_fk_us\""), std::string::npos);
+}
+
 }  // namespace

@@ -63,6 +63,12 @@ int run_simulate(const SimulateArgs& a) {
       r.metrics.min_tension_N, r.metrics.max_tension_N, r.wall_s);
   if (!r.stability.reason.empty())
     std::printf("stability: %s (%s)\n", to_string(r.stability.cls), r.stability.reason.c_str());
+  if (const EstimatorStats& E = r.estimator; E.calls > 0)
+    std::printf(
+        "estimator: pose error rms %.3e m, %.3e deg, max %.3e m, %.3e deg; FK %.3g us mean, "
+        "%.3g us max, %.3g iterations, %ld of %ld failed, %ld inconsistent\n",
+        E.rms_position_m, E.rms_rotation_deg, E.max_position_m, E.max_rotation_deg, E.mean_fk_us,
+        E.max_fk_us, E.mean_iterations, E.failed, E.calls, E.inconsistent);
   std::printf("wrote %s/metrics.json%s\n", a.out.c_str(), a.no_log ? "" : " and log.csv");
   return r.status == RunStatus::Ok ? 0 : 3;
 }

@@ -170,6 +170,18 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
                                            "cable_platform_steps", "min_cable_distance_m"};
   if (interference)
     for (const char* k : kInterference) csv << ",interference_" << k;
+  // The pose estimator's error and effort (docs/MODEL.md §State estimation), likewise only for
+  // studies with an estimator in the loop. Its wall times stay in the records (metrics.json,
+  // the journal): a table is byte-identical whatever the machine and thread count.
+  bool estimator = false;
+  for (const auto& kv : records)
+    estimator =
+        estimator || (kv.second.contains("metrics") && kv.second["metrics"].contains("estimator"));
+  constexpr const char* kEstimator[] = {
+      "calls",          "failed",         "inconsistent",     "mean_iterations",
+      "rms_position_m", "max_position_m", "rms_rotation_deg", "max_rotation_deg"};
+  if (estimator)
+    for (const char* k : kEstimator) csv << ",estimator_" << k;
   csv << "\n";
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);
@@ -201,6 +213,8 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
         << "," << csv_field(rec.value("error", std::string()));
     if (interference)
       for (const char* k : kInterference) csv << "," << fmt(metric(rec, "interference", k));
+    if (estimator)
+      for (const char* k : kEstimator) csv << "," << fmt(metric(rec, "estimator", k));
     csv << "\n";
   }
   write_file_atomic(out + "/runs.csv", csv.str());

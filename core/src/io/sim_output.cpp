@@ -74,6 +74,19 @@ nlohmann::json metrics_to_json(const SimResult& r) {
                          {"cable_cable_steps", r.interference.cable_cable_samples},
                          {"cable_platform_steps", r.interference.cable_platform_samples},
                          {"min_cable_distance_m", r.interference.min_cable_distance_m}};
+  // Only with an estimator in the loop, so that true-pose runs keep their records.
+  const EstimatorStats& E = r.estimator;
+  if (E.calls > 0)
+    j["estimator"] = {{"calls", E.calls},
+                      {"failed", E.failed},
+                      {"inconsistent", E.inconsistent},
+                      {"mean_fk_us", E.mean_fk_us},
+                      {"max_fk_us", E.max_fk_us},
+                      {"mean_iterations", E.mean_iterations},
+                      {"rms_position_m", E.rms_position_m},
+                      {"max_position_m", E.max_position_m},
+                      {"rms_rotation_deg", E.rms_rotation_deg},
+                      {"max_rotation_deg", E.max_rotation_deg}};
   const StabilityVerdict& V = r.stability;
   j["stability"] = {{"class", to_string(V.cls)},
                     {"reason", V.reason},

@@ -57,6 +57,13 @@ std::string SimResult::report() const {
                   interference.samples, interference.checked, interference.min_cable_distance_m);
     out += buf;
   }
+  if (estimator.calls > 0) {
+    std::snprintf(buf, sizeof buf,
+                  ", pose estimate RMS %.3e m, %.3e deg (FK %.3g us, %.3g iterations, %ld failed)",
+                  estimator.rms_position_m, estimator.rms_rotation_deg, estimator.mean_fk_us,
+                  estimator.mean_iterations, estimator.failed);
+    out += buf;
+  }
   return out;
 }
 

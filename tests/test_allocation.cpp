@@ -1,7 +1,8 @@
 // No heap allocation in the real-time path: Controller::compute of every registered controller
 // (with every real-time tension method and with the tension guard), every real-time tension
 // method on feasible and infeasible wrenches, the plant derivative with inertial, heavy cables,
-// one rk4_step of the closed loop, and the disturbances and trajectories evaluated per stage.
+// one rk4_step of the closed loop, the pose estimator's sample, and the disturbances and
+// trajectories evaluated per stage.
 //
 // malloc, calloc, realloc, free and the aligned allocators are interposed in this executable
 // (forwarding to glibc's __libc_* entry points), so allocations through operator new, Eigen
@@ -18,6 +19,7 @@
 #include "cdpr/dynamics/disturbance.hpp"
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/sim/estimator.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
 #include "test_util.hpp"
@@ -224,6 +226,31 @@ TEST(Allocation, PlantDerivativeAndRk4StepAreAllocationFree) {
     StateVec x = x0;
     EXPECT_EQ(allocations([&] { rk4_step(x, 0.1, 5e-5, rhs); }), 0);
   }
+}
+
+TEST(Allocation, PoseEstimatorSamplesWithoutAllocating) {
+  // docs/MODEL.md §State estimation: one forward kinematics solve per control sample (or RK4
+  // stage), the differentiator or J^+ Ldot, on lengths a little off the last estimate.
+  Fixture fx;
+  SimOptions o;
+  o.sampled = true;
+  o.estimator = EstimatorKind::ForwardKinematics;
+  PoseEstimator est(fx.robot, o);
+  est.reset(fx.ref);
+  Measurement y = fx.y;
+  EXPECT_EQ(allocations([&] {
+              y.L = fx.y.L;
+              y.L[0] += 1e-5;
+              est.sample(y, fx.y.pose);
+            }),
+            0);
+  EXPECT_EQ(allocations([&] {
+              y.L = fx.y.L;
+              y.L[1] -= 1e-5;
+              est.evaluate(y, fx.y.pose);
+            }),
+            0);
+  EXPECT_GT(est.stats().calls, 0);
 }
 
 TEST(Allocation, DisturbancesAndTrajectoriesEvaluateWithoutAllocating) {

@@ -7,6 +7,8 @@
 //
 // Stability per axis (model exact, at rest): m s^3 + K_v s^2 + K_p s + K_i is Hurwitz iff
 // K_i < K_p K_v / m (Routh); the constructor refuses a larger K_iw with the bound in the message.
+// gain_scale multiplies K_iw by its square, so that the Routh margin K_i m / (K_p K_v) of the
+// configured gains is kept when "auto" scales K_pw and K_vw down for a slow control rate.
 // Internal state: z (6).
 #include <algorithm>
 #include <cmath>
@@ -24,7 +26,7 @@ class IdcIntegralController final : public Controller {
  public:
   IdcIntegralController(const RobotModel& m, const ControllerConfig& c)
       : Controller(m, c),
-        Kiw_(config_.options.vec6("Kiw") * config_.gain_scale),
+        Kiw_(config_.options.vec6("Kiw") * (config_.gain_scale * config_.gain_scale)),
         limit_(config_.options.vec6("integral_limit")) {
     // The axis masses of the model at the home orientation: platform_mass_matrix's diagonal.
     const Mat6 M = platform_mass_matrix(m, Mat3::Identity());

@@ -56,7 +56,7 @@ def read(folder, study):
         fail(path + ": no runs")
     for col in NEEDED + STUDIES[study]:
         if col not in rows[0]:
-            fail(path + ": missing column " + col)
+            fail(path + ": missing column '" + col + "'")
     return rows
 
 
@@ -231,8 +231,10 @@ def main():
     tmp = os.path.join(folder, ".FIGURES.md.tmp")
     with open(tmp, "w") as f:
         f.write("# Figures\n\nMade by `/usr/bin/python3 plots/robustness.py results/robustness`.\n\n"
-                "- `ranking.png`: rank of each controller per condition (RMS position error).\n"
-                "- `error_vs_disturbance.png`: RMS position error against the disturbance.\n")
+                "Rank of each controller per condition (RMS position error; 1 = best):\n\n"
+                "![ranking](ranking.png)\n\n"
+                "RMS position error against the disturbance amplitude:\n\n"
+                "![error against disturbance](error_vs_disturbance.png)\n")
     written.append((tmp, os.path.join(folder, "FIGURES.md")))
     for tmp, final in written:
         os.replace(tmp, final)

@@ -82,5 +82,13 @@ if ((PAPER_ONLY == 0)); then
   "$PY" plots/study_plots.py results/sensitivity_sag_cogiro
   "$PY" scripts/claim_threshold.py results/sensitivity_sag_cogiro plant.cable_density_kg_per_m \
     --group plant.cable_model --unit kg/m
+  # Which controller wins where (issue 17, docs/MODEL.md §Controllers beyond the paper, §State
+  # estimation): disturbance x distribution, mass mismatch, encoder noise x estimator, for
+  # eight controllers; the ranking heat map and results/robustness/VERDICTS.md. About 2 min.
+  for s in disturbance mass_mismatch noise; do
+    build/studies/cdpr study "studies/robustness_$s.json" --fresh --threads "$THREADS" \
+      --out "results/robustness/$s"
+  done
+  "$PY" plots/robustness.py results/robustness
 fi
 echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

@@ -40,7 +40,7 @@ endforeach()
 # The plot scripts, on a small synthetic study (Debian's system Python has matplotlib).
 # One CTest test per test class, so that `ctest -j` runs them side by side.
 foreach(cls PaperFiguresTest StudyPlotsTest RateStabilityTest StabilityPlotsTest RealisticTest
-            WorkspaceMapsTest RobotViewTest)
+            WorkspaceMapsTest RobotViewTest RobustnessTest)
   add_test(NAME plots.${cls} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.py ${cls})
   set_tests_properties(plots.${cls} PROPERTIES TIMEOUT 900)
 endforeach()

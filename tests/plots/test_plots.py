@@ -764,6 +764,69 @@ class RobotViewTest(PlotTestBase):
         self.assertAlmostEqual(g[1]["L"], math.sqrt(5), places=12)
 
 
+# Robustness studies (plots/robustness.py): three controllers whose RMS errors are built in, so
+# that the best per condition and the estimator's extra error are known.
+ROB_CTRL = {"idc": 3e-6, "integrated": 2e-6, "idc_eso+joint_loop": 1e-6}
+
+
+def make_robustness_folder(tmp):
+    root = os.path.join(tmp, "robustness")
+    cols = ["run_id", "controller", "status", "stability", "rms_position_m", "max_position_m",
+            "rms_rotation_deg", "min_tension_N"]
+
+    def write(study, extra_cols, rows):
+        os.makedirs(os.path.join(root, study))
+        with open(os.path.join(root, study, "runs.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(cols[:1] + extra_cols + cols[1:])
+            for k, (extra, ctrl, rms, tmin) in enumerate(rows):
+                w.writerow([k] + extra + [ctrl, "ok", "stable", rms, 2 * rms, 1e-4, tmin])
+
+    rows = []
+    for a in (0.1, 1.0):
+        for td in ("exact", "max_margin"):
+            for c, e in ROB_CTRL.items():
+                rows.append((["[%g;%g;%g;%g;%g;%g]" % (a, a, a, a / 10, a / 10, a / 10), td], c,
+                             e * a, (-5.0 if td == "exact" and c != "idc" else 90.0)))
+    write("disturbance", ["plant.disturbance.amplitude", "controller.tension_distribution"], rows)
+    write("mass_mismatch", ["controller.model.mass_scale"],
+          [([s], c, e * abs(s - 1) * 100, 10.0) for s in (0.9, 1.0, 1.1)
+           for c, e in ROB_CTRL.items()])
+    # FK doubles IDC's error and leaves the others unchanged.
+    write("noise", ["simulator.control.noise_length_m", "simulator.control.estimator"],
+          [([n, est], c, e * (2 if est != "true_pose" and c == "idc" else 1), 10.0)
+           for n in (0.0, 1e-6) for est in ("true_pose", "forward_kinematics")
+           for c, e in ROB_CTRL.items()])
+    return root
+
+
+class RobustnessTest(PlotTestBase):
+    def test_figures_verdicts_and_rerun(self):
+        root = make_robustness_folder(self.tmp)
+        r = run_script("robustness.py", root)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.check_images(root, ["ranking", "error_vs_disturbance"])
+        with open(os.path.join(root, "verdicts.json"), encoding="utf-8") as f:
+            v = json.load(f)
+        self.assertTrue(all(b["best"] == "idc_eso+joint_loop" for b in v["best"]))
+        self.assertEqual(len(v["best"]), 2 + 2 + 4)  # 2 amplitudes, 2 mismatches, 2 x 2 noise
+        for b in v["best"]:
+            self.assertAlmostEqual(b["ratio"], 2.0, places=9)  # integrated / best
+        extra = {(e["controller"], e["noise_m"]): e["extra"] for e in v["estimator"]}
+        self.assertAlmostEqual(extra[("idc", 0.0)], 1.0, places=9)
+        self.assertAlmostEqual(extra[("integrated", 1e-6)], 0.0, places=9)
+        t = {e["controller"]: e for e in v["tensions"]}
+        self.assertEqual(t["integrated"]["exact_min_N"], -5.0)
+        self.assertEqual(t["integrated"]["max_margin_min_N"], 90.0)
+        self.check_rerun("robustness.py", root)
+
+    def test_missing_column(self):
+        root = make_robustness_folder(self.tmp)
+        self.check_missing("robustness.py", root, os.path.join("noise", "runs.csv"),
+                           "simulator.control.estimator")
+        self.assertFalse(os.path.exists(os.path.join(root, "VERDICTS.md")))
+
+
 if __name__ == "__main__":
     prog = unittest.main(exit=False, verbosity=2 if "-v" in sys.argv else 1)
     sys.exit(0 if prog.result.wasSuccessful() else 1)

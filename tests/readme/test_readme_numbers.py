@@ -551,6 +551,125 @@ if m:
     check_true(m, None not in straight + cat and all(abs(a - b) <= 0.1 * b for a, b in zip(straight, cat)),
                SAG, "straight heavy cables within 10 % of catenaries (IDC)")
 
+# ---------------------------------------------------------------- robustness
+dist_r, DIST = study_runs(os.path.join("robustness", "disturbance"))
+mass_r, MASS = study_runs(os.path.join("robustness", "mass_mismatch"))
+noise_r, NOISE = study_runs(os.path.join("robustness", "noise"))
+
+
+def amp(r_):
+    return float(r_["plant.disturbance.amplitude"].strip("[]").split(";")[0])
+
+
+def dist_rms(ctrl, a, td="exact"):
+    rs = [r_ for r_ in dist_r if r_["controller"] == ctrl and amp(r_) == a and
+          r_["controller.tension_distribution"] == td]
+    return float(rs[0]["rms_position_m"]) if len(rs) == 1 and rs[0]["status"] == "ok" else None
+
+
+def best_everywhere(rows, key, winner):
+    groups = {}
+    for r_ in rows:
+        if key(r_) is None:
+            continue
+        groups.setdefault(key(r_), []).append(r_)
+    def e(r_):
+        v = float(r_["rms_position_m"])
+        return v if r_["status"] == "ok" and math.isfinite(v) else math.inf
+    return bool(groups) and all(min(g, key=e)["controller"] == winner for g in groups.values())
+
+
+m = find(rf"the momentum observer inside\s+the cascade \(`idc_eso` with `joint_loop`\) is the best at "
+         rf"every amplitude and every\s+mismatch tried: {NUM} µm RMS at {NUM} N, where the integrated "
+         rf"controller has {NUM} µm, and\s+{NUM} µm at -{NUM} % mass, where it has {NUM} µm. Alone, the "
+         rf"observer is {NUM} times better than\s+IDC under the wrench", "robustness: best")
+if m:
+    W = "idc_eso+joint_loop"
+    check_true(m, best_everywhere([r_ for r_ in dist_r
+                                   if r_["controller.tension_distribution"] == "exact"], amp, W)
+               and best_everywhere(mass_r, lambda r_: None if float(r_["controller.model.mass_scale"])
+                                   == 1.0 else r_["controller.model.mass_scale"], W),
+               DIST + ", " + MASS, "idc_eso+joint_loop best at every amplitude and mismatch")
+    a = float(m.group(2))
+    check(m, 1, dist_rms(W, a), DIST, 1e6, "observer cascade at 0.1 N, µm")
+    check(m, 3, dist_rms("integrated", a), DIST, 1e6, "integrated at 0.1 N, µm")
+    scale = 1.0 - float(m.group(5)) / 100.0
+    check(m, 4, one_rms(mass_r, MASS, W, controller=W, controller__model__mass_scale=scale), MASS,
+          1e6, "observer cascade at -20 % mass, µm")
+    check(m, 6, one_rms(mass_r, MASS, "integrated", controller="integrated",
+                        controller__model__mass_scale=scale), MASS, 1e6, "integrated at -20 %, µm")
+    amps = sorted({amp(r_) for r_ in dist_r})
+    ratios = [dist_rms("idc", x) / dist_rms("idc_eso", x) for x in amps]
+    check(m, 7, min(ratios), DIST, what="IDC / idc_eso, the smallest over the amplitudes")
+m = find(rf"integral action does not help against the 5 Hz random wrench \({NUM} µm at {NUM} N, IDC {NUM} "
+         rf"µm:\s+its slow pole is at 10 s⁻¹\) but removes most of a mass error's bias \({NUM} µm at "
+         rf"-20 %,\s+IDC {NUM} µm\). Slotine-Li adaptation on the helix's weak excitation does less "
+         rf"\({NUM} µm\)", "robustness: integral and adaptive")
+if m:
+    a = float(m.group(2))
+    check(m, 1, dist_rms("idc_integral", a), DIST, 1e6, "idc_integral at 1 N, µm")
+    check(m, 3, dist_rms("idc", a), DIST, 1e6, "idc at 1 N, µm")
+    for g, c in ((4, "idc_integral"), (5, "idc"), (6, "adaptive")):
+        check(m, g, one_rms(mass_r, MASS, c, controller=c, controller__model__mass_scale=0.8), MASS,
+              1e6, c + " at -20 % mass, µm")
+m = find(rf"keeps every commanded tension positive at {NUM} N, the\s+integrated controller's lowest at "
+         rf"{NUM} N, where the minimum-norm one gives -{NUM} N; for\s+the laws without the joint "
+         rf"loop the errors are the minimum-norm ones", "robustness: max margin")
+if m:
+    a = float(m.group(1))
+    mm = [r_ for r_ in dist_r if amp(r_) == a and r_["controller.tension_distribution"] == "max_margin"]
+    check_true(m, bool(mm) and all(float(r_["min_tension_N"]) > 0 for r_ in mm), DIST,
+               "max_margin: every tension positive at the largest amplitude")
+    def tmin(ctrl, td):
+        rs = [r_ for r_ in dist_r if amp(r_) == a and r_["controller"] == ctrl and
+              r_["controller.tension_distribution"] == td]
+        return float(rs[0]["min_tension_N"]) if len(rs) == 1 else None
+    check(m, 2, tmin("integrated", "max_margin"), DIST, what="integrated, max_margin, N")
+    check(m, 3, tmin("integrated", "exact"), DIST, -1.0, what="integrated, exact, N")
+    same = [dist_rms(c, x, "exact") == dist_rms(c, x, "max_margin") for c in
+            {r_["controller"] for r_ in dist_r} if "joint" not in c and c != "integrated"
+            for x in {amp(r_) for r_ in dist_r}]
+    check_true(m, bool(same) and all(same), DIST, "max_margin errors equal exact without joint loop")
+m = find(rf"sampled at {NUM} kHz with the gains scaled for stability", "robustness: rate")
+if m:
+    with open(os.path.join(REPO, "studies", "robustness_noise.json"), encoding="utf-8") as f:
+        noise_spec = json.load(f)
+    check(m, 1, noise_spec["base"]["simulator"]["control"]["rate_hz"], "studies/robustness_noise.json",
+          1e-3, "noise study's control rate, kHz")
+    check_true(m, noise_spec["base"]["controller"].get("gain_scale") == "auto",
+               "studies/robustness_noise.json", "gain_scale auto")
+m = find(rf"every controller lands between\s+{NUM} and {NUM} µm, so the gains, not the law, decide. With "
+         rf"the pose from the encoders through\s+forward kinematics, the cascade variants stay within "
+         rf"{NUM} % of their true-pose error up to\s+{NUM} µm of encoder noise; a workspace law alone "
+         rf"then triples or worse \(IDC \+{NUM} %, adaptive\s+\+{NUM} %\) and commands negative "
+         rf"tensions", "robustness: estimator")
+if m:
+    true = [float(r_["rms_position_m"]) for r_ in noise_r
+            if r_["simulator.control.estimator"] == "true_pose" and r_["status"] == "ok"]
+    check(m, 1, min(true), NOISE, 1e6, "lowest true-pose RMS, µm")
+    check(m, 2, max(true), NOISE, 1e6, "highest true-pose RMS, µm")
+    def nrms(ctrl, est, s_):
+        rs = [r_ for r_ in noise_r if r_["controller"] == ctrl and
+              r_["simulator.control.estimator"] == est and
+              float(r_["simulator.control.noise_length_m"]) == s_]
+        return float(rs[0]["rms_position_m"]) if len(rs) == 1 and rs[0]["status"] == "ok" else None
+    sigmas = sorted({float(r_["simulator.control.noise_length_m"]) for r_ in noise_r})
+    check(m, 4, max(sigmas), NOISE, 1e6, "largest encoder noise, µm")
+    sig = max(sigmas)
+    cascade = ["integrated"] + [c for c in {r_["controller"] for r_ in noise_r} if c.endswith("+joint_loop")]
+    extra = [nrms(c, "forward_kinematics", s_) / nrms(c, "true_pose", s_) - 1 for c in cascade
+             for s_ in sigmas]
+    check(m, 3, max(extra), NOISE, 100.0, "largest extra error of a cascade variant, %")
+    alone = [c for c in {r_["controller"] for r_ in noise_r} if c not in cascade]
+    x_alone = {c: nrms(c, "forward_kinematics", sig) / nrms(c, "true_pose", sig) - 1 for c in alone}
+    check_true(m, min(x_alone.values()) >= 1.0, NOISE, "every workspace law alone at least triples")
+    check(m, 5, x_alone.get("idc"), NOISE, 100.0, "IDC's extra error, %")
+    check(m, 6, x_alone.get("adaptive"), NOISE, 100.0, "adaptive's extra error, %")
+    neg = [float(r_["min_tension_N"]) < 0 for r_ in noise_r if r_["controller"] in alone and
+           r_["simulator.control.estimator"] == "forward_kinematics" and
+           float(r_["simulator.control.noise_length_m"]) == sig]
+    check_true(m, bool(neg) and all(neg), NOISE, "the laws alone command negative tensions")
+
 # ---------------------------------------------------------------- identification
 ident, IDENT = read_norms(os.path.join("identification", "study"))
 true_g = "controller.model = {}"

@@ -791,6 +791,24 @@ m = find(rf"steadier than the medians on this shared machine: the\s+whole paper 
          rf"times as long as before the speed work\)", "paired paper-run ratio")
 check(m, 1, source_number(prof, rf"\| after / before, pair by pair \| (?P<v>{NUM}) \(", PROF,
                           "paired ratio"), PROF, what="paper run, after / before")
+# Issue 17: the estimator, the new controllers against IDC, the maximum-margin distribution.
+m = row(r"pose estimator, one warm FK per 1 kHz sample along the helix \(exact / 1 µm encoders\)",
+        rf"{NUM} / {NUM} us", "met")
+check(m, 1, b("BM_EstimatorAlongHelix/quantised:0"), BENCH, 1e6, "estimator, exact lengths, us")
+check(m, 2, b("BM_EstimatorAlongHelix/quantised:1"), BENCH, 1e6, "estimator, 1 um encoders, us")
+met(m, b("BM_EstimatorAlongHelix/quantised:1"), 3 * US, BENCH, "met")
+m = row(r"control step of `idc_integral` / `idc_eso` / `adaptive`, times IDC's", rf"{NUM} / {NUM} / {NUM}",
+        "met")
+if m:
+    idc_step = b("BM_ControlStep/idc")
+    ratios = [b("BM_ControlStep/" + c) / idc_step for c in ("idc_integral", "idc_eso", "adaptive")]
+    for g, v in enumerate(ratios, 1):
+        check(m, g, v, BENCH, what="control step / IDC's")
+    check_true(m, m.group(0).split("|")[2].strip() == "<= 1.3" and
+               all(rounded(v, 3) <= 1.3 for v in ratios), BENCH, "<= 1.3 x IDC: met")
+m = row("maximum-margin distribution", rf"{NUM} us", r"\*\*missed\*\*")
+check(m, 1, b("BM_Method/max_margin"), BENCH, 1e6, "max_margin, us")
+met(m, b("BM_Method/max_margin"), 0.6 * US, BENCH, "missed")
 # The identification benchmarks are timed in real time (".../real_time").
 m = row(r"dynamic identification, 1k / 10k / 100k samples, 1 thread, wall time",
         rf"{NUM} / {NUM} / {NUM} s", "")

@@ -141,7 +141,15 @@ TEST(Allocation, EveryControllerComputeIsAllocationFree) {
         cfg.guard = guard;
         cfg.coriolis_feedforward = true;
         const auto ctrl = make_controller(fx.robot, cfg);
-        EXPECT_EQ(allocations([&] { ctrl->compute(fx.y, fx.ref); }), 0)
+        // A first call, then one at a later time: a stateful law (integrator, observer,
+        // adaptation) updates its states only when the reference time advances.
+        Reference later = fx.ref;
+        later.t_s = fx.ref.t_s + 1e-3;
+        EXPECT_EQ(allocations([&] {
+                    ctrl->compute(fx.y, fx.ref);
+                    ctrl->compute(fx.y, later);
+                  }),
+                  0)
             << type << " / " << td->name << " / " << to_string(guard);
       }
     }

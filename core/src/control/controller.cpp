@@ -159,9 +159,7 @@ Vec6 Controller::gravity_wrench(const Measurement& y, const Reference& ref, bool
 }
 
 void Controller::add_workspace_pd(const Measurement& y, const Reference& ref, Vec6& F) const {
-  const Vec6 e = pose_error(ref.pose, y.pose);
-  const Vec6 edot = ref.twist - y.twist;
-  F += config_.Kpw.cwiseProduct(e) + config_.Kvw.cwiseProduct(edot);
+  add_workspace_pd(pose_error(ref.pose, y.pose), ref.twist - y.twist, F);
 }
 
 void Controller::add_idc_feedforward(const Measurement& y, const Reference& ref, Vec6& F) const {

@@ -143,6 +143,10 @@ class Controller {
   Vec6 gravity_wrench(const Measurement& y, const Reference& ref, bool uses_pose) const;
   /// F += K_pw e + K_vw edot (the workspace PD, F_w of paper eq. 12).
   void add_workspace_pd(const Measurement& y, const Reference& ref, Vec6& F) const;
+  /// The same with e = pose_error(x_d, x) and edot = xdot_d - xdot already at hand.
+  void add_workspace_pd(const Vec6& e, const Vec6& edot, Vec6& F) const {
+    F += config_.Kpw.cwiseProduct(e) + config_.Kvw.cwiseProduct(edot);
+  }
   /// F += M^ xddot_d (+ the Coriolis feedforward if configured): F_IDC - G^ of paper eq. 13.
   void add_idc_feedforward(const Measurement& y, const Reference& ref, Vec6& F) const;
   /// t = TD(F) with the configured method, at the W of begin_step.

@@ -35,12 +35,6 @@ using Vec7 = Eigen::Matrix<double, 7, 1>;
 using Mat67 = Eigen::Matrix<double, 6, 7>;
 using Mat36 = Eigen::Matrix<double, 3, 6>;
 
-Mat3 skew(const Vec3& v) {
-  Mat3 S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
 // I_B b = L(b) [Ixx, Iyy, Izz, Ixy, Ixz, Iyz].
 Mat36 inertia_regressor(const Vec3& b) {
   Mat36 L;

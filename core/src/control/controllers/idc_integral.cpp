@@ -57,7 +57,7 @@ class IdcIntegralController final : public Controller {
       }
     }
     Vec6 F = gravity_wrench(y, ref, true);
-    add_workspace_pd(y, ref, F);
+    add_workspace_pd(e, ref.twist - y.twist, F);
     add_idc_feedforward(y, ref, F);
     F += Kiw_.cwiseProduct(state_.head<6>());
     distribute(F);

@@ -2,7 +2,8 @@
 // (with every real-time tension method and with the tension guard), every real-time tension
 // method on feasible and infeasible wrenches, the plant derivative with inertial, heavy cables,
 // one rk4_step of the closed loop, the pose estimator's sample, and the disturbances and
-// trajectories evaluated per stage.
+// trajectories evaluated per stage, and Simulator::step() (continuous and sampled control, with
+// the estimator, a delay line, noise and the log).
 //
 // malloc, calloc, realloc, free and the aligned allocators are interposed in this executable
 // (forwarding to glibc's __libc_* entry points), so allocations through operator new, Eigen
@@ -20,6 +21,7 @@
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/sim/estimator.hpp"
+#include "cdpr/sim/simulator.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
 #include "test_util.hpp"
@@ -276,6 +278,46 @@ TEST(Allocation, DisturbancesAndTrajectoriesEvaluateWithoutAllocating) {
   for (const auto& tr : trajs) {
     Reference r;
     EXPECT_EQ(allocations([&] { tr->evaluate(0.4, r); }), 0) << tr->describe();
+  }
+}
+
+}  // namespace
+}  // namespace cdpr
+
+namespace cdpr {
+namespace {
+
+TEST(Allocation, SimulatorStepIsAllocationFree) {
+  // The whole loop as a host steps it: measurement, controller, RK4, metrics and log rows
+  // (reserved at reset), in both modes; and with the host's command (set_command).
+  for (const int mode : {0, 1, 2}) {
+    Scenario sc;
+    sc.plant_robot = std::make_shared<const RobotModel>(default_robot_params());
+    sc.controller_robot = sc.plant_robot;
+    sc.trajectory = make_helix(HelixParams{});
+    sc.controller.type = mode == 1 ? "idc_eso" : "integrated";
+    sc.sim.check_interference = true;
+    if (mode == 1) {
+      sc.sim.sampled = true;
+      sc.sim.rate_hz = 2000;
+      sc.sim.delay_samples = 1;
+      sc.sim.noise_length_m = 1e-6;
+      sc.sim.estimator = EstimatorKind::ForwardKinematics;
+      sc.controller.gain_scale = 0.05;
+    }
+    Simulator sim(sc);
+    for (int i = 0; i < 10; ++i) sim.step();
+    const VecM hold = sim.commanded_tensions();
+    EXPECT_EQ(allocations([&] {
+                for (int i = 0; i < 20; ++i) {
+                  if (mode == 2) sim.set_command(hold);
+                  sim.step();
+                  (void)sim.measurement();
+                }
+              }),
+              0)
+        << "mode " << mode;
+    EXPECT_EQ(sim.status(), StepStatus::Running);
   }
 }
 

@@ -11,7 +11,8 @@
 
 namespace cdpr {
 
-/// Runs one closed-loop simulation. Throws only on an invalid scenario (before the loop).
+/// Runs one closed-loop simulation: Simulator(scenario).run() (cdpr/sim/simulator.hpp), to the
+/// end. Throws only on an invalid scenario (before the loop).
 SimResult simulate(const Scenario& scenario);
 
 }  // namespace cdpr

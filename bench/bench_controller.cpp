@@ -8,6 +8,7 @@
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/simulation.hpp"
+#include "cdpr/sim/simulator.hpp"
 
 namespace {
 
@@ -118,5 +119,30 @@ void BM_PaperHelixRun(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_PaperHelixRun)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// One Simulator::step() of the paper scenario (a plant step of 5e-5 s in continuous control, a
+// control period of 1 ms in sampled control at 1 kHz with h = 5e-5 s: 20 plant steps), the
+// metrics included; what a host program pays per call from C++. Reset (untimed) at the end.
+void simulator_steps(benchmark::State& st, bool sampled) {
+  Scenario sc;
+  sc.plant_robot = std::make_shared<const RobotModel>(default_robot_params());
+  sc.controller_robot = sc.plant_robot;
+  sc.trajectory = make_helix(HelixParams{});
+  sc.sim.log_rate_hz = 0;
+  sc.sim.sampled = sampled;
+  if (sampled) sc.controller.gain_scale = 0.05;
+  Simulator sim(sc);
+  for (auto _ : st) {
+    if (sim.step() != StepStatus::Running) {
+      st.PauseTiming();
+      sim.reset();
+      st.ResumeTiming();
+    }
+  }
+}
+void BM_SimulatorStepContinuous(benchmark::State& st) { simulator_steps(st, false); }
+BENCHMARK(BM_SimulatorStepContinuous);
+void BM_SimulatorStepSampled1kHz(benchmark::State& st) { simulator_steps(st, true); }
+BENCHMARK(BM_SimulatorStepSampled1kHz);
 
 }  // namespace

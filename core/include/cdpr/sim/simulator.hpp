@@ -85,7 +85,8 @@ class Simulator {
   const Reference& reference();
   /// What a controller at time_s() is given: in sampled control the (noisy, delayed, estimated)
   /// sample that the next step() computes its command from; in continuous control the exact
-  /// measurement (or the estimator's) at the current state.
+  /// measurement (or the estimator's) at the current state; with the forward-kinematics
+  /// estimator that is one more solve (it moves the estimator's warm start).
   const Measurement& measurement();
   /// The command of the last step (before slack clipping), N; m entries. Zeros before the first.
   const VecM& commanded_tensions() const;

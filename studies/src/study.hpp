@@ -29,6 +29,8 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/io/input_files.hpp"
+
 namespace cdpr::study {
 
 struct Axis {
@@ -56,6 +58,10 @@ struct Spec {
   std::size_t log_max_runs = 8;
   std::string claims;
   bool force = false;  ///< runs may take more than 1e9 steps (`cdpr study --force`)
+  /// Every file the runs' scenarios read (robots, trajectory CSVs, estimates), by content, in
+  /// the order of their resolved paths; filled while load_spec checks the runs (validate).
+  /// The journal's header and manifest.json hold them, so an edited input is another study.
+  std::vector<InputFile> inputs;
 };
 
 /// Parses and expands a spec, and validates every run's scenario before anything runs.

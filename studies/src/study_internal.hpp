@@ -16,13 +16,18 @@
 
 namespace cdpr::study::detail {
 
+/// The journal's first line: the spec's hash and its input files by content (Spec::inputs), as
+/// {"spec_hash": ..., "inputs": [{"path", "resolved", "sha256"}, ...]}.
+nlohmann::json journal_header(const Spec& spec);
+
 /// Reads a journal without touching it: the records by run id (a later line for the same id
 /// wins) and how many bytes form whole lines. An unterminated last line (a write cut by a
-/// crash) is left out. Throws when the header names another spec hash, and on any complete line
+/// crash) is left out. Throws when the header names another spec hash or other input files
+/// than `header` (naming the files that changed), and on any complete line
 /// that is not a record (bad JSON, no run_id or hash, a second header), naming the file and the
 /// line. `duplicates` receives the ids seen more than once, if given.
 std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
-                                                   const std::string& spec_hash,
+                                                   const nlohmann::json& header,
                                                    std::size_t* good_bytes = nullptr,
                                                    bool* has_header = nullptr,
                                                    std::vector<std::size_t>* duplicates = nullptr);
@@ -36,15 +41,16 @@ struct JournalRepair {
 
 /// Rewrites the journal at `path` atomically with the spec's header and every valid record, in
 /// order, when it has lines to drop; leaves it untouched otherwise. Throws when the header
-/// names another spec hash (that is --fresh's job, not a repair).
-JournalRepair repair_journal(const std::string& path, const std::string& spec_hash);
+/// names another spec hash or other inputs (that is --fresh's job, not a repair).
+JournalRepair repair_journal(const std::string& path, const nlohmann::json& header);
 
 /// One journal line per finished run. The journal is append-only; each line is complete JSON
 /// followed by '\n' and fsync'd before the next run is reported, so a crash loses at most the
 /// runs in flight, never a finished one. Not thread-safe: callers serialise append().
 class Journal {
  public:
-  Journal(const std::string& path, const std::string& spec_hash, bool fresh);
+  /// `header`: journal_header(spec).
+  Journal(const std::string& path, const nlohmann::json& header, bool fresh);
   ~Journal();
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -42,7 +43,38 @@ std::string record_problem(const nlohmann::json& j) {
   return std::string();
 }
 
-Scan scan(const std::string& path, const std::string& spec_hash) {
+// The input files that differ between a journal's header and the spec's (empty: none), e.g.
+// "robots/my.json changed (sha256 0c1d2e3f... when the journal began, now 9a8b7c6d...)".
+std::string changed_inputs(const nlohmann::json& old_header, const nlohmann::json& now) {
+  if (!old_header.contains("inputs") || !old_header["inputs"].is_array())
+    return "the journal records no input files (written by an older cdpr)";
+  // By resolved path: the same file named from another working directory is the same input.
+  std::map<std::string, std::pair<std::string, std::string>> before, after;  // -> (path, sha)
+  auto fill = [](const nlohmann::json& list, auto& into) {
+    for (const auto& f : list)
+      if (f.is_object() && f.value("resolved", nlohmann::json()).is_string())
+        into[f["resolved"].get<std::string>()] = {f.value("path", std::string("?")),
+                                                  f.value("sha256", std::string("?"))};
+  };
+  fill(old_header["inputs"], before);
+  fill(now["inputs"], after);
+  std::string out;
+  auto add = [&out](const std::string& what) { out += (out.empty() ? "" : "; ") + what; };
+  for (const auto& [resolved, ps] : after) {
+    const auto it = before.find(resolved);
+    if (it == before.end())
+      add(ps.first + " is a new input");
+    else if (it->second.second != ps.second)
+      add(ps.first + " changed (sha256 " + it->second.second.substr(0, 12) +
+          "... when the journal began, now " + ps.second.substr(0, 12) + "...)");
+  }
+  for (const auto& [resolved, ps] : before)
+    if (!after.count(resolved)) add(ps.first + " is no longer an input");
+  return out;
+}
+
+Scan scan(const std::string& path, const nlohmann::json& header) {
+  const std::string spec_hash = header["spec_hash"].get<std::string>();
   Scan s;
   std::ifstream in(path, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -67,6 +99,11 @@ Scan scan(const std::string& path, const std::string& spec_hash) {
                                    "(hash " +
                                    s.header_hash + ", now " + spec_hash +
                                    "); rerun with --fresh to start over");
+        const std::string changed = changed_inputs(j, header);
+        if (!changed.empty())
+          throw std::runtime_error(path +
+                                   ": this journal belongs to other input files: " + changed +
+                                   ". Its runs are not resumed; rerun with --fresh to start over");
         s.header_ok = true;
       } else {
         s.bad.emplace_back(1, "not the journal's header");
@@ -86,11 +123,18 @@ Scan scan(const std::string& path, const std::string& spec_hash) {
 
 }  // namespace
 
+nlohmann::json journal_header(const Spec& spec) {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const InputFile& f : spec.inputs)
+    inputs.push_back({{"path", f.path}, {"resolved", f.resolved}, {"sha256", f.sha256}});
+  return {{"spec_hash", spec.hash}, {"inputs", inputs}};
+}
+
 std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
-                                                   const std::string& spec_hash,
+                                                   const nlohmann::json& header,
                                                    std::size_t* good_bytes, bool* has_header,
                                                    std::vector<std::size_t>* duplicates) {
-  const Scan s = scan(path, spec_hash);
+  const Scan s = scan(path, header);
   if (!s.bad.empty()) {
     const auto& [line, why] = s.bad.front();
     std::string more;
@@ -112,10 +156,10 @@ std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
   return records;
 }
 
-JournalRepair repair_journal(const std::string& path, const std::string& spec_hash) {
+JournalRepair repair_journal(const std::string& path, const nlohmann::json& header) {
   JournalRepair r;
   if (!fs::exists(path)) return r;
-  const Scan s = scan(path, spec_hash);
+  const Scan s = scan(path, header);
   r.kept = s.kept.size();
   r.dropped = s.bad.size() + (s.torn ? 1 : 0);
   for (const auto& b : s.bad) r.dropped_lines.push_back(b.first);
@@ -123,24 +167,24 @@ JournalRepair repair_journal(const std::string& path, const std::string& spec_ha
   // The header is rewritten from the spec: a lost header line is the spec's hash anyway (a
   // header of another spec was refused by scan), and each record's scenario hash is checked
   // against the spec on resume.
-  std::string text = nlohmann::json{{"spec_hash", spec_hash}}.dump() + "\n";
+  std::string text = header.dump() + "\n";
   for (const std::string& line : s.kept) text += line + "\n";
   write_file_atomic(path, text);
   return r;
 }
 
-Journal::Journal(const std::string& path, const std::string& spec_hash, bool fresh) : path_(path) {
+Journal::Journal(const std::string& path, const nlohmann::json& header, bool fresh) : path_(path) {
   if (fresh) std::remove(path.c_str());
   std::size_t good_end = 0;
   bool header_ok = false;
-  records_ = read_journal(path, spec_hash, &good_end, &header_ok);
+  records_ = read_journal(path, header, &good_end, &header_ok);
   if (fs::exists(path) && good_end < fs::file_size(path))
     fs::resize_file(path, good_end);  // drop a torn last line
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0)
     throw WriteError(path + ": cannot open the journal for writing: " + std::strerror(errno));
   size_ = static_cast<std::size_t>(::lseek(fd_, 0, SEEK_END));
-  if (!header_ok) append(nlohmann::json{{"spec_hash", spec_hash}});
+  if (!header_ok) append(header);
 }
 
 void Journal::sync() {

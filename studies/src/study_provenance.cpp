@@ -15,6 +15,8 @@ nlohmann::json provenance(const Spec& spec) {
   manifest["spec_file"] = spec.file;
   manifest["spec_hash"] = spec.hash;
   manifest["spec"] = spec.raw;
+  // Every file the runs read, by content (README.md §Studies): what the tables belong to.
+  manifest["inputs"] = journal_header(spec)["inputs"];
   manifest["git_commit"] = build_git_commit();
   manifest["libraries"] = {
       {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +

@@ -98,7 +98,8 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
   // lines. Taken before the journal is read; the orphans are safe to remove only under it.
   const detail::FolderLock lock(out);
   if (opt.repair) {
-    const detail::JournalRepair r = detail::repair_journal(out + "/journal.jsonl", spec.hash);
+    const detail::JournalRepair r =
+        detail::repair_journal(out + "/journal.jsonl", detail::journal_header(spec));
     std::string lines;
     for (std::size_t k = 0; k < r.dropped_lines.size(); ++k)
       lines += (k ? ", " : " (line ") + std::to_string(r.dropped_lines[k]);
@@ -134,7 +135,7 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
     shard_manifest["runs_done"] = 0;
     shard_manifest["complete"] = false;
   }
-  detail::Journal journal(out + "/journal.jsonl", spec.hash, opt.fresh);
+  detail::Journal journal(out + "/journal.jsonl", detail::journal_header(spec), opt.fresh);
   if (sharded) write_file_atomic(out + "/shard.json", shard_manifest.dump(2) + "\n");
 
   std::vector<std::size_t> pending;

@@ -84,7 +84,8 @@ int merge_shards(const Spec& spec, const std::vector<std::string>& dirs_in,
                                std::to_string(n) + ", also in " + by_index[k]);
     by_index[k] = d;
     std::vector<std::size_t> dup;
-    const auto recs = detail::read_journal(d + "/journal.jsonl", spec.hash, nullptr, nullptr, &dup);
+    const auto recs = detail::read_journal(d + "/journal.jsonl", detail::journal_header(spec),
+                                           nullptr, nullptr, &dup);
     if (!dup.empty())
       throw std::runtime_error(d + "/journal.jsonl: duplicate run " + std::to_string(dup[0]) +
                                " (the journal holds it twice)");
@@ -144,7 +145,7 @@ int merge_shards(const Spec& spec, const std::vector<std::string>& dirs_in,
   fs::create_directories(out);
   const detail::FolderLock lock(out);
   detail::note_orphans(spec.name, out);
-  std::string journal = nlohmann::json{{"spec_hash", spec.hash}}.dump() + "\n";
+  std::string journal = detail::journal_header(spec).dump() + "\n";
   for (const auto& [id, rec] : records) journal += rec.dump() + "\n";
   write_file_atomic(out + "/journal.jsonl", journal);
   for (const auto& [k, d] : by_index)

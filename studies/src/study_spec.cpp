@@ -214,25 +214,34 @@ Spec load_spec(const std::string& path, bool validate, std::size_t max_runs) {
     const long n = static_cast<long>(spec.runs.size());
     std::vector<std::string> errors(spec.runs.size());
     std::vector<char> config_error(spec.runs.size(), 0);
-#pragma omp parallel for schedule(dynamic, 16)
-    for (long r = 0; r < n; ++r) {
-      const Run& run = spec.runs[static_cast<std::size_t>(r)];
-      try {
-        const Scenario sc =
-            scenario_from_json(run.scenario, path + " (base + axes)", spec.base_dir);
-        // A run that starts at rest at home needs a robot that can hold the platform there.
-        require_feasible_home(sc, run.scenario, spec.base_dir, path);
-      } catch (const ConfigError& e) {
-        std::string ps;
-        for (const auto& [k, v] : run.params) ps += (ps.empty() ? "" : ", ") + k + " = " + v.dump();
-        errors[static_cast<std::size_t>(r)] =
-            std::string(e.what()) +
-            (ps.empty() ? std::string() : " [in run " + std::to_string(r) + ": " + ps + "]");
-        config_error[static_cast<std::size_t>(r)] = 1;
-      } catch (const std::exception& e) {
-        errors[static_cast<std::size_t>(r)] = e.what();
+    InputLog inputs;  // every file the scenarios read, each thread's log merged into it
+#pragma omp parallel
+    {
+      InputLog mine;
+#pragma omp for schedule(dynamic, 16)
+      for (long r = 0; r < n; ++r) {
+        const Run& run = spec.runs[static_cast<std::size_t>(r)];
+        try {
+          const Scenario sc =
+              scenario_from_json(run.scenario, path + " (base + axes)", spec.base_dir);
+          // A run that starts at rest at home needs a robot that can hold the platform there.
+          require_feasible_home(sc, run.scenario, spec.base_dir, path);
+        } catch (const ConfigError& e) {
+          std::string ps;
+          for (const auto& [k, v] : run.params)
+            ps += (ps.empty() ? "" : ", ") + k + " = " + v.dump();
+          errors[static_cast<std::size_t>(r)] =
+              std::string(e.what()) +
+              (ps.empty() ? std::string() : " [in run " + std::to_string(r) + ": " + ps + "]");
+          config_error[static_cast<std::size_t>(r)] = 1;
+        } catch (const std::exception& e) {
+          errors[static_cast<std::size_t>(r)] = e.what();
+        }
       }
+#pragma omp critical(cdpr_spec_inputs)
+      inputs.merge(mine);
     }
+    for (const auto& [resolved, f] : inputs.files()) spec.inputs.push_back(f);
     for (std::size_t r = 0; r < errors.size(); ++r)
       if (!errors[r].empty()) {
         if (config_error[r]) throw ConfigError(errors[r]);

@@ -84,8 +84,8 @@ std::string controller_of(const Run& r) {
   if (r.scenario.contains("controller")) {
     const nlohmann::json& c = r.scenario["controller"];
     if (c.contains("type")) type = c["type"].get<std::string>();
-    joint_loop = c.contains("joint_loop") && c["joint_loop"].is_boolean() &&
-                 c["joint_loop"].get<bool>();
+    joint_loop =
+        c.contains("joint_loop") && c["joint_loop"].is_boolean() && c["joint_loop"].get<bool>();
   }
   return joint_loop && type != "joint" && type != "integrated" ? type + "+joint_loop" : type;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "cdpr/io/input_files.hpp"
 #include "cdpr/model/errors.hpp"
 
 namespace cdpr {
@@ -22,6 +23,7 @@ void check_input_file(const std::string& path, std::uintmax_t max_bytes) {
   if (size > max_bytes)
     throw ConfigError(path + ": file size " + std::to_string(size) + " bytes is more than the " +
                       std::to_string(max_bytes) + "-byte limit for this kind of input");
+  note_input_file(path);  // a study's identity holds its inputs by content
 }
 
 bool parse_finite_number(const std::string& text, double& value) {

@@ -13,6 +13,8 @@
 
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/ident_csv.hpp"
+#include "cdpr/io/ident_json.hpp"
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/scenario_json.hpp"
@@ -528,6 +530,32 @@ TEST(IdentifiedModel, ScenarioSubstitutesEstimates) {
     ADD_FAILURE();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("nope.json"), std::string::npos);
+  }
+}
+
+// The scenario reader takes the step through its hook (scenario_json.hpp), not through the
+// identification code: a replaced reader is what it calls, and an empty one restores the
+// built-in.
+TEST(IdentifiedModel, ScenarioCallsTheReaderHook) {
+  std::string seen;
+  set_identified_params_reader([&seen](const RobotParams& base, const std::string& path) {
+    seen = path;
+    RobotParams p = base;
+    p.mass_kg = 6.5;
+    return p;
+  });
+  const nlohmann::json j = {{"robot", robot_to_json(RobotModel(default_robot_params()))},
+                            {"controller", {{"model", {{"identified", "any.json"}}}}}};
+  const Scenario sc = scenario_from_json(j, "test", "/nowhere");
+  set_identified_params_reader(nullptr);
+  EXPECT_EQ(seen, "/nowhere/any.json");
+  EXPECT_EQ(sc.controller_robot->mass_kg(), 6.5);
+  EXPECT_EQ(sc.plant_robot->mass_kg(), 5.0);
+  try {  // the built-in reader again: the file does not exist
+    scenario_from_json(j, "test", "/nowhere");
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nowhere/any.json"), std::string::npos);
   }
 }
 

@@ -13,6 +13,8 @@
 #include <sstream>
 
 #include "cdpr/ident/identification.hpp"
+#include "cdpr/io/ident_csv.hpp"
+#include "cdpr/io/ident_json.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/io/sim_output.hpp"

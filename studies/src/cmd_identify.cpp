@@ -11,6 +11,8 @@
 
 #include "cdpr/ident/identification.hpp"
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/ident_csv.hpp"
+#include "cdpr/io/ident_json.hpp"
 #include "cdpr/io/input_limits.hpp"
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/io/robot_json.hpp"

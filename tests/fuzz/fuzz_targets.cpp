@@ -13,6 +13,7 @@
 #include <typeinfo>
 
 #include "cdpr/ident/identification.hpp"
+#include "cdpr/io/ident_csv.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/trajectory/trajectory.hpp"

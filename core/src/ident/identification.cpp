@@ -13,8 +13,8 @@
 #include <sstream>
 
 #include "cdpr/dynamics/rigid_body.hpp"
-#include "cdpr/io/json_view.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/model/errors.hpp"
 #include "identification_common.hpp"
 
 namespace cdpr {
@@ -447,57 +447,54 @@ IdResult identify_dynamics(const RobotModel& nominal, const std::vector<DynSampl
 }
 
 namespace {
-IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<DynSample>& samples,
-                                const DynIdOptions& opt, const RobotParams& start,
-                                const Vec6& bias0) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::string why;
-  if (!opt.validate(&why)) throw ConfigError("identify_dynamics: options: " + why);
-  detail::SolverLogCapture capture;
-  const int m = nominal.num_cables();
-  const bool use_rho = opt.fit_density && (opt.cables.inertia || opt.cables.weight);
-  const int p = 1 + (opt.fit_com ? 3 : 0) + (opt.fit_inertia ? 6 : 0) + (use_rho ? 1 : 0) +
-                (opt.fit_bias ? 6 : 0);
-  const auto n = static_cast<int>(samples.size());
-  if (6 * n < p + 1)
-    throw ConfigError("identify_dynamics: " + std::to_string(n) + " samples, expected at least " +
-                      std::to_string((p + 6) / 6 + 1) + " for " + std::to_string(p) +
-                      " parameters");
 
-  // Parameters, initialised at the nominal model.
-  double mass[1] = {start.mass_kg};
-  double com[3] = {start.com_platform_m.x(), start.com_platform_m.y(), start.com_platform_m.z()};
+// The parameter blocks of the fit, in internal coordinates (inertia by its Cholesky factor).
+// Ceres keeps pointers to them, so they stay in place for the whole fit.
+struct DynBlocks {
+  double mass[1];
+  double com[3];
   double chol[6];
-  {
-    Eigen::LLT<Mat3> llt(start.inertia_kg_m2);
-    Mat3 L = llt.matrixL();
-    if (llt.info() != Eigen::Success) L = 0.1 * Mat3::Identity();
-    chol[0] = std::log(L(0, 0));
-    chol[1] = L(1, 0);
-    chol[2] = std::log(L(1, 1));
-    chol[3] = L(2, 0);
-    chol[4] = L(2, 1);
-    chol[5] = std::log(L(2, 2));
-  }
-  double rho[1] = {start.cable_density_kg_per_m};
-  double bias[6] = {bias0[0], bias0[1], bias0[2], bias0[3], bias0[4], bias0[5]};
+  double rho[1];
+  double bias[6];
+};
 
+// Initialised at `start` (the nominal model, or the plain fit before a robust one).
+void init_blocks(const RobotParams& start, const Vec6& bias0, DynBlocks& b) {
+  b.mass[0] = start.mass_kg;
+  b.com[0] = start.com_platform_m.x();
+  b.com[1] = start.com_platform_m.y();
+  b.com[2] = start.com_platform_m.z();
+  Eigen::LLT<Mat3> llt(start.inertia_kg_m2);
+  Mat3 L = llt.matrixL();
+  if (llt.info() != Eigen::Success) L = 0.1 * Mat3::Identity();
+  b.chol[0] = std::log(L(0, 0));
+  b.chol[1] = L(1, 0);
+  b.chol[2] = std::log(L(1, 1));
+  b.chol[3] = L(2, 0);
+  b.chol[4] = L(2, 1);
+  b.chol[5] = std::log(L(2, 2));
+  b.rho[0] = start.cable_density_kg_per_m;
+  for (int k = 0; k < 6; ++k) b.bias[k] = bias0[k];
+}
+
+// What the residual blocks leave for the analysis after the solve.
+struct DynResiduals {
+  std::vector<DynCost*> costs;     // owned by the problem
+  std::vector<Mat6> Ps;            // each sample's whitening matrix
+  std::vector<double> measured_k;  // |P W t|^2 per sample: the scale of the residual check
+};
+
+// One residual block per sample. The cable terms come from compute_dynamics at rho = 1.
+DynResiduals add_dyn_residuals(ceres::Problem& problem, ceres::LossFunction* loss,
+                               const RobotModel& nominal, const std::vector<DynSample>& samples,
+                               const DynIdOptions& opt, DynBlocks& b) {
+  const int m = nominal.num_cables();
+  const auto n = static_cast<int>(samples.size());
   RobotParams unit = nominal.params();
   unit.cable_density_kg_per_m = 1.0;
   const RobotModel unit_robot(unit, "identification (rho = 1)");
   DynamicsData dd(unit_robot);
   const CableOptions massless{false, false};
-
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  std::unique_ptr<ceres::LossFunction> loss_owner = detail::make_loss(opt.loss, opt.loss_scale);
-  ceres::LossFunction* loss = loss_owner.get();
-  // Problem takes ownership of the loss once; reuse the raw pointer for every block.
-  std::vector<DynCost*> costs;
-  costs.reserve(static_cast<std::size_t>(n));
-  std::vector<Mat6> Ps;
-  std::vector<double> measured_k;  // |P W t|^2 per sample: the scale of the residual check
   for (int k = 0; k < n; ++k) {
     const DynSample& s = samples[static_cast<std::size_t>(k)];
     if (s.tensions_N.size() != m)
@@ -505,6 +502,8 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
                         std::to_string(m) + " tensions, got " +
                         std::to_string(s.tensions_N.size()));
   }
+  DynResiduals out;
+  out.costs.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
     const DynSample& s = samples[static_cast<std::size_t>(k)];
     auto* res = new DynResidual;
@@ -530,42 +529,31 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
       res->P.setIdentity();
       res->P.bottomRightCorner<3, 3>() /= opt.torque_arm_m;
     }
-    Ps.push_back(res->P);
-    measured_k.push_back((res->P * res->Wt).squaredNorm());
+    out.Ps.push_back(res->P);
+    out.measured_k.push_back((res->P * res->Wt).squaredNorm());
     auto* cost = new DynCost(res);
-    costs.push_back(cost);
-    problem.AddResidualBlock(cost, loss, mass, com, chol, rho, bias);
+    out.costs.push_back(cost);
+    problem.AddResidualBlock(cost, loss, b.mass, b.com, b.chol, b.rho, b.bias);
   }
-  loss_owner.release();
-  problem.SetParameterLowerBound(mass, 0, 0.0);
-  problem.SetParameterLowerBound(rho, 0, 0.0);
-  if (!opt.fit_com) problem.SetParameterBlockConstant(com);
-  if (!opt.fit_inertia) problem.SetParameterBlockConstant(chol);
-  if (!use_rho) problem.SetParameterBlockConstant(rho);
-  if (!opt.fit_bias) problem.SetParameterBlockConstant(bias);
+  return out;
+}
 
-  IdResult r = detail::solve_and_summarise(problem, ceres::DENSE_QR, opt.num_threads,
-                                           opt.max_iterations, n, 6L * n);
-
-  // Raw residuals and Jacobian (no loss) at the solution, in the free parameters.
-  std::vector<std::string> all = dyn_names();
-  std::vector<int> keep;  // indices into the 17 reported parameters
-  keep.push_back(0);
-  if (opt.fit_com) keep.insert(keep.end(), {1, 2, 3});
-  if (opt.fit_inertia) keep.insert(keep.end(), {4, 5, 6, 7, 8, 9});
-  if (use_rho) keep.push_back(10);
-  if (opt.fit_bias) keep.insert(keep.end(), {11, 12, 13, 14, 15, 16});
-  // Full 17-column Jacobian in the internal coordinates, then mapped and sub-selected.
-  Eigen::Matrix<double, 17, 17> T = Eigen::Matrix<double, 17, 17>::Identity();
-  Eigen::Matrix<double, 6, 6> dI;
-  const Mat3 I = chol_to_inertia(chol, &dI);
-  T.block<6, 6>(4, 4) = dI;
-  MatX Jint(6 * n, 17);
-  VecX raw(6 * n);
-  const double* params[5] = {mass, com, chol, rho, bias};
+// Raw residuals and Jacobian (no loss) at the solution, in the 17 internal coordinates, and the
+// sums the residual check and the per-component RMS need.
+struct DynEvaluation {
+  MatX Jint;
+  VecX raw;
   Vec6 sumsq = Vec6::Zero();
   double check_sq = 0.0, check_measured_sq = 0.0;
   int check_n = 0;
+};
+
+DynEvaluation evaluate_dyn_residuals(const DynResiduals& res, const DynBlocks& b,
+                                     const DynIdOptions& opt, int n, int& num_outliers) {
+  DynEvaluation ev;
+  ev.Jint.resize(6 * n, 17);
+  ev.raw.resize(6 * n);
+  const double* params[5] = {b.mass, b.com, b.chol, b.rho, b.bias};
   for (int k = 0; k < n; ++k) {
     double r6[6];
     Eigen::Matrix<double, 6, 1, Eigen::ColMajor> jm;
@@ -573,42 +561,39 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
     Eigen::Matrix<double, 6, 6, Eigen::RowMajor> jl;
     Eigen::Matrix<double, 6, 1, Eigen::ColMajor> jr;
     Eigen::Matrix<double, 6, 6, Eigen::RowMajor> jb;
+    // Evaluate fills them all; zeroed anyway, since GCC inlining it here cannot tell
+    // (-Wmaybe-uninitialized).
+    jm.setZero();
+    jc.setZero();
+    jl.setZero();
+    jr.setZero();
+    jb.setZero();
     double* jac[5] = {jm.data(), jc.data(), jl.data(), jr.data(), jb.data()};
-    costs[static_cast<std::size_t>(k)]->Evaluate(params, r6, jac);
+    res.costs[static_cast<std::size_t>(k)]->Evaluate(params, r6, jac);
     const Eigen::Map<const Vec6> rv(r6);
-    raw.segment<6>(6 * k) = rv;
-    Jint.block<6, 1>(6 * k, 0) = jm;
-    Jint.block<6, 3>(6 * k, 1) = jc;
-    Jint.block<6, 6>(6 * k, 4) = jl;
-    Jint.block<6, 1>(6 * k, 10) = jr;
-    Jint.block<6, 6>(6 * k, 11) = jb;
-    const Vec6 unwhitened = Ps[static_cast<std::size_t>(k)].inverse() * rv;
-    sumsq += unwhitened.cwiseAbs2();
+    ev.raw.segment<6>(6 * k) = rv;
+    ev.Jint.block<6, 1>(6 * k, 0) = jm;
+    ev.Jint.block<6, 3>(6 * k, 1) = jc;
+    ev.Jint.block<6, 6>(6 * k, 4) = jl;
+    ev.Jint.block<6, 1>(6 * k, 10) = jr;
+    ev.Jint.block<6, 6>(6 * k, 11) = jb;
+    const Vec6 unwhitened = res.Ps[static_cast<std::size_t>(k)].inverse() * rv;
+    ev.sumsq += unwhitened.cwiseAbs2();
     const bool outlier = rv.norm() > opt.outlier_threshold;
-    if (outlier) ++r.num_outliers;
+    if (outlier) ++num_outliers;
     // The residual check: a robust loss rejects its outliers by design, so it judges the rest.
     if (!outlier || opt.loss == RobustLoss::None) {
-      check_sq += rv.squaredNorm();
-      check_measured_sq += measured_k[static_cast<std::size_t>(k)];
-      ++check_n;
+      ev.check_sq += rv.squaredNorm();
+      ev.check_measured_sq += res.measured_k[static_cast<std::size_t>(k)];
+      ++ev.check_n;
     }
   }
-  for (int c = 0; c < 6; ++c) r.residual_rms.push_back(std::sqrt(sumsq[c] / n));
-  const MatX Tinv = T.inverse();
-  const MatX Jrep_full = Jint * Tinv;  // d r / d(reported)
-  MatX Jrep(6 * n, static_cast<Eigen::Index>(keep.size()));
-  std::vector<std::string> names;
-  for (std::size_t c = 0; c < keep.size(); ++c) {
-    Jrep.col(static_cast<Eigen::Index>(c)) = Jrep_full.col(keep[c]);
-    names.push_back(all[static_cast<std::size_t>(keep[c])]);
-  }
-  r.identifiability = detail::analyse_jacobian(Jrep, names, opt.rank_tolerance);
-  const int dof = 6 * n - p;
-  r.reduced_chi2 = dof > 0 ? raw.squaredNorm() / dof : 0.0;
-  r.sigma_from_residuals = !(opt.tension_sigma_N > 0.0);
-  const double scale = r.sigma_from_residuals ? r.reduced_chi2 : 1.0;
-  const bool finite = raw.allFinite() && Jint.allFinite();
-  r.relative_residual = check_measured_sq > 0.0 ? std::sqrt(check_sq / check_measured_sq) : 0.0;
+  return ev;
+}
+
+// Empty, or why the residuals are too large for the fit to be trusted ("Honest status").
+std::string dyn_residual_problem(const IdResult& r, const DynIdOptions& opt,
+                                 const DynEvaluation& ev, int p) {
   std::string residual_problem;
   if (r.sigma_from_residuals) {
     const double rel = r.relative_residual;
@@ -617,31 +602,39 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
                          " % of the measured wrench's, above " +
                          detail::format_g(100.0 * opt.max_relative_residual) +
                          " % (tensions not applied, e.g. commands to slack cables?)";
-  } else if (const double chi2 = 6 * check_n > p ? check_sq / (6 * check_n - p) : 0.0;
+  } else if (const double chi2 = 6 * ev.check_n > p ? ev.check_sq / (6 * ev.check_n - p) : 0.0;
              !(chi2 <= opt.max_reduced_chi2)) {
     residual_problem = "reduced chi-square " + detail::format_g(chi2) + ", above " +
                        detail::format_g(opt.max_reduced_chi2) +
                        ": the residuals are far above the given tension sigma";
   }
+  return residual_problem;
+}
 
-  // Covariance: ceres::Covariance in internal coordinates, mapped through T.
+// Covariance of the reported parameters `keep`: ceres::Covariance in internal coordinates,
+// mapped through T; the pseudo-inverse of Jrep when Ceres cannot (rank-deficient problem).
+// covariance_failed: Ceres failed on a full-rank problem.
+MatX dyn_covariance(ceres::Problem& problem, const DynBlocks& b, const DynIdOptions& opt,
+                    bool use_rho, const std::vector<int>& keep,
+                    const Eigen::Matrix<double, 17, 17>& T, const MatX& Jrep, double scale,
+                    bool finite, IdResult& r, bool& covariance_failed) {
   std::vector<const double*> blocks;
   std::vector<int> sizes;
   std::vector<int> internal_cols;
-  auto add_block = [&](const double* b, int size, int first) {
-    blocks.push_back(b);
+  auto add_block = [&](const double* block, int size, int first) {
+    blocks.push_back(block);
     sizes.push_back(size);
     for (int i = 0; i < size; ++i) internal_cols.push_back(first + i);
   };
-  add_block(mass, 1, 0);
-  if (opt.fit_com) add_block(com, 3, 1);
-  if (opt.fit_inertia) add_block(chol, 6, 4);
-  if (use_rho) add_block(rho, 1, 10);
-  if (opt.fit_bias) add_block(bias, 6, 11);
+  add_block(b.mass, 1, 0);
+  if (opt.fit_com) add_block(b.com, 3, 1);
+  if (opt.fit_inertia) add_block(b.chol, 6, 4);
+  if (use_rho) add_block(b.rho, 1, 10);
+  if (opt.fit_bias) add_block(b.bias, 6, 11);
   MatX cov_int;
   MatX cov_rep;
   const bool full_rank = r.identifiability.rank == r.identifiability.num_parameters;
-  bool covariance_failed = false;
+  covariance_failed = false;
   if (full_rank && finite &&
       detail::ceres_covariance(problem, blocks, sizes, opt.num_threads, true, cov_int)) {
     MatX Tk(static_cast<Eigen::Index>(keep.size()), static_cast<Eigen::Index>(keep.size()));
@@ -655,21 +648,96 @@ IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<Dyn
     covariance_failed = full_rank;
     if (finite) cov_rep = scale * detail::pseudo_inverse_covariance(Jrep, opt.rank_tolerance);
   }
+  return cov_rep;
+}
+
+IdResult identify_dynamics_from(const RobotModel& nominal, const std::vector<DynSample>& samples,
+                                const DynIdOptions& opt, const RobotParams& start,
+                                const Vec6& bias0) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string why;
+  if (!opt.validate(&why)) throw ConfigError("identify_dynamics: options: " + why);
+  detail::SolverLogCapture capture;
+  const bool use_rho = opt.fit_density && (opt.cables.inertia || opt.cables.weight);
+  const int p = 1 + (opt.fit_com ? 3 : 0) + (opt.fit_inertia ? 6 : 0) + (use_rho ? 1 : 0) +
+                (opt.fit_bias ? 6 : 0);
+  const auto n = static_cast<int>(samples.size());
+  if (6 * n < p + 1)
+    throw ConfigError("identify_dynamics: " + std::to_string(n) + " samples, expected at least " +
+                      std::to_string((p + 6) / 6 + 1) + " for " + std::to_string(p) +
+                      " parameters");
+
+  DynBlocks b;
+  init_blocks(start, bias0, b);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  std::unique_ptr<ceres::LossFunction> loss_owner = detail::make_loss(opt.loss, opt.loss_scale);
+  // Problem takes ownership of the loss once; the raw pointer serves every block.
+  const DynResiduals residuals =
+      add_dyn_residuals(problem, loss_owner.get(), nominal, samples, opt, b);
+  loss_owner.release();
+  problem.SetParameterLowerBound(b.mass, 0, 0.0);
+  problem.SetParameterLowerBound(b.rho, 0, 0.0);
+  if (!opt.fit_com) problem.SetParameterBlockConstant(b.com);
+  if (!opt.fit_inertia) problem.SetParameterBlockConstant(b.chol);
+  if (!use_rho) problem.SetParameterBlockConstant(b.rho);
+  if (!opt.fit_bias) problem.SetParameterBlockConstant(b.bias);
+
+  IdResult r = detail::solve_and_summarise(problem, ceres::DENSE_QR, opt.num_threads,
+                                           opt.max_iterations, n, 6L * n);
+
+  // The free parameters among the 17 reported ones.
+  std::vector<std::string> all = dyn_names();
+  std::vector<int> keep;  // indices into the 17 reported parameters
+  keep.push_back(0);
+  if (opt.fit_com) keep.insert(keep.end(), {1, 2, 3});
+  if (opt.fit_inertia) keep.insert(keep.end(), {4, 5, 6, 7, 8, 9});
+  if (use_rho) keep.push_back(10);
+  if (opt.fit_bias) keep.insert(keep.end(), {11, 12, 13, 14, 15, 16});
+  // Full 17-column Jacobian in the internal coordinates, then mapped and sub-selected.
+  Eigen::Matrix<double, 17, 17> T = Eigen::Matrix<double, 17, 17>::Identity();
+  Eigen::Matrix<double, 6, 6> dI;
+  const Mat3 I = chol_to_inertia(b.chol, &dI);
+  T.block<6, 6>(4, 4) = dI;
+  const DynEvaluation ev = evaluate_dyn_residuals(residuals, b, opt, n, r.num_outliers);
+  for (int c = 0; c < 6; ++c) r.residual_rms.push_back(std::sqrt(ev.sumsq[c] / n));
+  const MatX Tinv = T.inverse();
+  const MatX Jrep_full = ev.Jint * Tinv;  // d r / d(reported)
+  MatX Jrep(6 * n, static_cast<Eigen::Index>(keep.size()));
+  std::vector<std::string> names;
+  for (std::size_t c = 0; c < keep.size(); ++c) {
+    Jrep.col(static_cast<Eigen::Index>(c)) = Jrep_full.col(keep[c]);
+    names.push_back(all[static_cast<std::size_t>(keep[c])]);
+  }
+  r.identifiability = detail::analyse_jacobian(Jrep, names, opt.rank_tolerance);
+  const int dof = 6 * n - p;
+  r.reduced_chi2 = dof > 0 ? ev.raw.squaredNorm() / dof : 0.0;
+  r.sigma_from_residuals = !(opt.tension_sigma_N > 0.0);
+  const double scale = r.sigma_from_residuals ? r.reduced_chi2 : 1.0;
+  const bool finite = ev.raw.allFinite() && ev.Jint.allFinite();
+  r.relative_residual =
+      ev.check_measured_sq > 0.0 ? std::sqrt(ev.check_sq / ev.check_measured_sq) : 0.0;
+  const std::string residual_problem = dyn_residual_problem(r, opt, ev, p);
+
+  bool covariance_failed = false;
+  const MatX cov_rep =
+      dyn_covariance(problem, b, opt, use_rho, keep, T, Jrep, scale, finite, r, covariance_failed);
 
   VecX vals_full(17);
-  vals_full << mass[0], com[0], com[1], com[2], I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2),
-      I(1, 2), rho[0], bias[0], bias[1], bias[2], bias[3], bias[4], bias[5];
+  vals_full << b.mass[0], b.com[0], b.com[1], b.com[2], I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2),
+      I(1, 2), b.rho[0], b.bias[0], b.bias[1], b.bias[2], b.bias[3], b.bias[4], b.bias[5];
   VecX vals(static_cast<Eigen::Index>(keep.size()));
   for (std::size_t c = 0; c < keep.size(); ++c)
     vals[static_cast<Eigen::Index>(c)] = vals_full[keep[c]];
   detail::fill_estimates(r, names, vals, cov_rep);
 
   r.params = nominal.params();
-  r.params.mass_kg = mass[0];
-  r.params.com_platform_m = Vec3(com[0], com[1], com[2]);
+  r.params.mass_kg = b.mass[0];
+  r.params.com_platform_m = Vec3(b.com[0], b.com[1], b.com[2]);
   r.params.inertia_kg_m2 = I;
-  r.params.cable_density_kg_per_m = rho[0];
-  r.bias = Eigen::Map<const Vec6>(bias);
+  r.params.cable_density_kg_per_m = b.rho[0];
+  r.bias = Eigen::Map<const Vec6>(b.bias);
   r.solver_log = capture.take();
   detail::set_status(r, finite, covariance_failed, residual_problem);
   r.time_s = detail::seconds_since(t0);

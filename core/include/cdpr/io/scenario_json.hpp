@@ -12,8 +12,9 @@
 //                            "mass_scale": 1, "inertia_scale": 1, "cable_density_scale": 1,
 //                            "anchor_error_m": 0, "anchor_seed": 1,
 //                            "identified": "estimates.json"}},  // optional: the robot with the
-//                            // estimates of `cdpr identify` substituted (identification.hpp,
-//                            // apply_identified), path relative to the file; scales apply on top
+//                            // estimates of `cdpr identify` substituted (ident_json.hpp,
+//                            // apply_identified, through identified_params_reader() below),
+//                            // path relative to the file; scales apply on top
 //   "trajectory": {"type": "helix", ...},                  // see trajectory.hpp
 //   "plant": {"cable_model": "massless" | "inertial" | "inertial_with_weight",
 //             "slack_cables": true,
@@ -37,12 +38,32 @@
 // }
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cdpr/model/robot_model.hpp"
 #include "cdpr/sim/scenario.hpp"
 
 namespace cdpr {
+
+/// The "identified" step of controller.model: `base` with the estimates in the file at `path`
+/// substituted; throws ConfigError naming `path`. The reader calls it through this function
+/// object, not the identification code, so that scenario reading does not depend on cdpr/ident/;
+/// the built-in one (io/ident_json.cpp) reads the estimates `cdpr identify` writes.
+using IdentifiedParamsReader =
+    std::function<RobotParams(const RobotParams& base, const std::string& path)>;
+/// The reader scenario_from_json calls: the built-in one unless replaced.
+const IdentifiedParamsReader& identified_params_reader();
+/// Replaces it (another estimates format, a test double); an empty one restores the built-in.
+/// Like a registry entry, set it before any thread reads a scenario.
+void set_identified_params_reader(IdentifiedParamsReader reader);
+
+namespace detail {
+/// The built-in reader, defined in io/ident_json.cpp. The reader's reference to it also keeps
+/// that file in a program linked from the static library.
+IdentifiedParamsReader builtin_identified_params_reader();
+}  // namespace detail
 
 /// `source` names the document in errors; relative paths resolve against `base_dir`.
 Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,

@@ -23,10 +23,8 @@ std::string num(double v) {
 
 bool finite3(const Vec3& v) { return v.allFinite(); }
 
-}  // namespace
-
-RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(std::move(params)) {
-  const auto& p = params_;
+// The cable count: frame and platform anchors agree, and 7 <= m <= kMaxCables.
+int checked_cable_count(const RobotParams& p, const std::string& source) {
   const std::size_t m = p.frame_anchors_m.size();
   if (p.platform_anchors_m.size() != m)
     bad(source, "cables", "frame and platform anchor counts differ");
@@ -36,8 +34,11 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
   if (m > static_cast<std::size_t>(kMaxCables))
     bad(source, "cables",
         "expected at most " + std::to_string(kMaxCables) + " cables, got " + std::to_string(m));
-  m_ = static_cast<int>(m);
+  return static_cast<int>(m);
+}
 
+// Mass, inertia (a rigid body's), centre of mass and the frame and platform sizes.
+void check_platform(const RobotParams& p, const std::string& source) {
   if (!std::isfinite(p.mass_kg)) bad(source, "platform.mass_kg", "expected a finite number");
   if (!(p.mass_kg > 0.0))
     bad(source, "platform.mass_kg", "expected a positive mass, got " + num(p.mass_kg));
@@ -63,6 +64,11 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
     bad(source, "frame", "expected positive finite half sizes");
   if (!std::isfinite(p.platform_half_size_m) || !(p.platform_half_size_m > 0.0))
     bad(source, "platform.half_size_m", "expected a positive number");
+}
+
+// The robot-wide cable properties (density, tension and length limits, diameter), gravity, the
+// drive's parameters and the per-cable limits' count.
+void check_cables_and_gravity(const RobotParams& p, const std::string& source) {
   if (!std::isfinite(p.cable_density_kg_per_m) || p.cable_density_kg_per_m < 0.0)
     bad(source, "cable_density_kg_per_m",
         "expected a finite number >= 0, got " + num(p.cable_density_kg_per_m));
@@ -91,10 +97,127 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
     bad(source, "platform.mass_kg",
         "the weight mass x gravity is not finite (mass " + num(p.mass_kg) + " kg)");
 
+  const std::size_t m = p.frame_anchors_m.size();
   if (!p.cable_limits.empty() && p.cable_limits.size() != m)
     bad(source, "cables",
         "expected per-cable limits for none or all " + std::to_string(m) + " cables, got " +
             std::to_string(p.cable_limits.size()));
+}
+
+// Cable i's own limits over the robot's: its tension bounds, length range and diameter.
+void apply_cable_limits(const CableLimits& c, const std::string& source, const std::string& where,
+                        int i, TensionBounds& bounds, VecM& len_min, VecM& len_max,
+                        VecM& diameter) {
+  if (c.t_min_N) {
+    if (!std::isfinite(*c.t_min_N) || *c.t_min_N < 0.0)
+      bad(source, where + ".tension_N.min",
+          "expected a finite tension >= 0 N, got " + num(*c.t_min_N));
+    bounds.lo[i] = *c.t_min_N;
+  }
+  if (c.t_max_N) {
+    if (!std::isfinite(*c.t_max_N))
+      bad(source, where + ".tension_N.max", "expected a finite tension, got " + num(*c.t_max_N));
+    bounds.hi[i] = *c.t_max_N;
+  }
+  if (!(bounds.lo[i] < bounds.hi[i]))
+    bad(source, where + ".tension_N",
+        "expected min < max (a missing one is the robot's tension_N), got min " +
+            num(bounds.lo[i]) + " and max " + num(bounds.hi[i]));
+  if (c.length_min_m) {
+    if (!std::isfinite(*c.length_min_m) || *c.length_min_m < 0.0)
+      bad(source, where + ".length_m.min",
+          "expected a finite length >= 0 m, got " + num(*c.length_min_m));
+    len_min[i] = *c.length_min_m;
+  }
+  if (c.length_max_m) {
+    if (std::isnan(*c.length_max_m) || !(*c.length_max_m > 0.0))
+      bad(source, where + ".length_m.max", "expected a length > 0 m, got " + num(*c.length_max_m));
+    len_max[i] = *c.length_max_m;
+  }
+  if (!(len_min[i] < len_max[i]))
+    bad(source, where + ".length_m",
+        "expected min < max (a missing one is the robot's length_m), got min " + num(len_min[i]) +
+            " and max " + num(len_max[i]));
+  if (c.diameter_m) {
+    if (!std::isfinite(*c.diameter_m) || !(*c.diameter_m > 0.0))
+      bad(source, where + ".diameter_m",
+          "expected a finite diameter > 0 m, got " + num(*c.diameter_m));
+    diameter[i] = *c.diameter_m;
+  }
+}
+
+// A pulley's radius and axis, and that the platform anchor b lies outside the pulley circle at
+// home (frame anchor a), or no tangent exists.
+void check_pulley(const PulleyParams& q, const Vec3& a, const Vec3& b, const std::string& source,
+                  const std::string& where) {
+  if (!std::isfinite(q.radius_m) || q.radius_m < 0.0)
+    bad(source, where + ".radius_m", "expected a finite radius >= 0 m, got " + num(q.radius_m));
+  if (!finite3(q.axis) || !(q.axis.norm() > 1e-12))
+    bad(source, where + ".axis",
+        "expected a finite non-zero direction, got [" + num(q.axis.x()) + ", " + num(q.axis.y()) +
+            ", " + num(q.axis.z()) + "]");
+  const Vec3 d = b - a;
+  const Vec3 z = q.axis.normalized();
+  const double h = z.dot(d), rho = (d - h * z).norm();
+  if (std::hypot(rho - q.radius_m, h) <= q.radius_m)
+    bad(source, where + ".radius_m",
+        "the platform anchor lies within the pulley at the home pose (radius " + num(q.radius_m) +
+            " m)");
+}
+
+// Shared anchors are allowed (IPAnema 1 pairs two cables on each platform anchor; a frame
+// anchor may feed two cables). Two cables with both anchors equal are one cable listed twice,
+// far more likely a typing error than a doubled cable: refused.
+void check_distinct_cables(const RobotModel& r, const std::string& source) {
+  constexpr double kCoincident_m = 1e-9;
+  const Mat3M& a = r.frame_anchors();
+  const Mat3M& b = r.platform_anchors();
+  for (int i = 0; i < r.num_cables(); ++i) {
+    for (int j = 0; j < i; ++j) {
+      if ((a.col(i) - a.col(j)).norm() < kCoincident_m &&
+          (b.col(i) - b.col(j)).norm() < kCoincident_m)
+        bad(source, "cables[" + std::to_string(i) + "]",
+            "duplicates cables[" + std::to_string(j) +
+                "]: the same frame_anchor_m and platform_anchor_m");
+    }
+    if ((b.col(i) - a.col(i)).norm() < kCoincident_m)
+      bad(source, "cables[" + std::to_string(i) + "]",
+          "frame and platform anchors coincide at the home pose (zero cable length)");
+  }
+}
+
+// The Jacobian at the home pose (p = 0, R = I), paper eq. 5, must have rank 6, or the cables
+// cannot produce an arbitrary wrench anywhere near home.
+void check_home_rank(const RobotModel& r, const std::string& source) {
+  const int m = r.num_cables();
+  const Mat3M& a = r.frame_anchors();
+  const Mat3M& b = r.platform_anchors();
+  MatM6 J(m, 6);
+  for (int i = 0; i < m; ++i) {
+    const Vec3 l = b.col(i) - a.col(i);
+    Vec3 s = l.normalized();
+    if (r.has_pulley(i))  // the free segment's direction (docs/MODEL.md §Pulleys)
+      s = pulley_geometry<double>(b.col(i), a.col(i), r.pulley_axes().col(i), r.pulley_radii()[i])
+              .u;
+    J.row(i).head<3>() = s.transpose();
+    J.row(i).tail<3>() = b.col(i).cross(s).transpose();
+  }
+  Eigen::JacobiSVD<MatM6> svd(J);
+  const auto sv = svd.singularValues();
+  if (!(sv[5] > 1e-9 * sv[0]))
+    bad(source, "cables",
+        "the layout's Jacobian is rank-deficient at the home pose (smallest singular value " +
+            num(sv[5]) + ", largest " + num(sv[0]) + ")");
+}
+
+}  // namespace
+
+RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(std::move(params)) {
+  const auto& p = params_;
+  m_ = checked_cable_count(p, source);
+  const auto m = static_cast<std::size_t>(m_);
+  check_platform(p, source);
+  check_cables_and_gravity(p, source);
 
   a_.resize(3, m_);
   b_.resize(3, m_);
@@ -111,44 +234,8 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
     a_.col(i) = p.frame_anchors_m[i];
     b_.col(i) = p.platform_anchors_m[i];
     if (p.cable_limits.empty()) continue;
-    const CableLimits& c = p.cable_limits[static_cast<std::size_t>(i)];
-    if (c.t_min_N) {
-      if (!std::isfinite(*c.t_min_N) || *c.t_min_N < 0.0)
-        bad(source, where + ".tension_N.min",
-            "expected a finite tension >= 0 N, got " + num(*c.t_min_N));
-      bounds_.lo[i] = *c.t_min_N;
-    }
-    if (c.t_max_N) {
-      if (!std::isfinite(*c.t_max_N))
-        bad(source, where + ".tension_N.max", "expected a finite tension, got " + num(*c.t_max_N));
-      bounds_.hi[i] = *c.t_max_N;
-    }
-    if (!(bounds_.lo[i] < bounds_.hi[i]))
-      bad(source, where + ".tension_N",
-          "expected min < max (a missing one is the robot's tension_N), got min " +
-              num(bounds_.lo[i]) + " and max " + num(bounds_.hi[i]));
-    if (c.length_min_m) {
-      if (!std::isfinite(*c.length_min_m) || *c.length_min_m < 0.0)
-        bad(source, where + ".length_m.min",
-            "expected a finite length >= 0 m, got " + num(*c.length_min_m));
-      len_min_[i] = *c.length_min_m;
-    }
-    if (c.length_max_m) {
-      if (std::isnan(*c.length_max_m) || !(*c.length_max_m > 0.0))
-        bad(source, where + ".length_m.max",
-            "expected a length > 0 m, got " + num(*c.length_max_m));
-      len_max_[i] = *c.length_max_m;
-    }
-    if (!(len_min_[i] < len_max_[i]))
-      bad(source, where + ".length_m",
-          "expected min < max (a missing one is the robot's length_m), got min " +
-              num(len_min_[i]) + " and max " + num(len_max_[i]));
-    if (c.diameter_m) {
-      if (!std::isfinite(*c.diameter_m) || !(*c.diameter_m > 0.0))
-        bad(source, where + ".diameter_m",
-            "expected a finite diameter > 0 m, got " + num(*c.diameter_m));
-      diameter_[i] = *c.diameter_m;
-    }
+    apply_cable_limits(p.cable_limits[static_cast<std::size_t>(i)], source, where, i, bounds_,
+                       len_min_, len_max_, diameter_);
   }
   pulley_r_.setZero(m_);
   pulley_axis_.setZero(3, m_);
@@ -158,63 +245,16 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
             " for " + std::to_string(m));
   for (std::size_t i = 0; i < p.pulleys.size(); ++i) {
     if (!p.pulleys[i]) continue;
-    const std::string where = "cables[" + std::to_string(i) + "].pulley";
     const PulleyParams& q = *p.pulleys[i];
-    if (!std::isfinite(q.radius_m) || q.radius_m < 0.0)
-      bad(source, where + ".radius_m", "expected a finite radius >= 0 m, got " + num(q.radius_m));
-    if (!finite3(q.axis) || !(q.axis.norm() > 1e-12))
-      bad(source, where + ".axis",
-          "expected a finite non-zero direction, got [" + num(q.axis.x()) + ", " + num(q.axis.y()) +
-              ", " + num(q.axis.z()) + "]");
     const int k = static_cast<int>(i);
+    check_pulley(q, a_.col(k), b_.col(k), source, "cables[" + std::to_string(i) + "].pulley");
     pulley_mask_[i] = true;
     has_pulleys_ = true;
     pulley_r_[k] = q.radius_m;
     pulley_axis_.col(k) = q.axis.normalized();
-    // The platform anchor must be outside the pulley circle at home, or no tangent exists.
-    const Vec3 d = b_.col(k) - a_.col(k);
-    const Vec3 z = pulley_axis_.col(k);
-    const double h = z.dot(d), rho = (d - h * z).norm();
-    if (std::hypot(rho - q.radius_m, h) <= q.radius_m)
-      bad(source, where + ".radius_m",
-          "the platform anchor lies within the pulley at the home pose (radius " + num(q.radius_m) +
-              " m)");
   }
-
-  // Shared anchors are allowed (IPAnema 1 pairs two cables on each platform anchor; a frame
-  // anchor may feed two cables). Two cables with both anchors equal are one cable listed twice,
-  // far more likely a typing error than a doubled cable: refused.
-  constexpr double kCoincident_m = 1e-9;
-  for (int i = 0; i < m_; ++i) {
-    for (int j = 0; j < i; ++j) {
-      if ((a_.col(i) - a_.col(j)).norm() < kCoincident_m &&
-          (b_.col(i) - b_.col(j)).norm() < kCoincident_m)
-        bad(source, "cables[" + std::to_string(i) + "]",
-            "duplicates cables[" + std::to_string(j) +
-                "]: the same frame_anchor_m and platform_anchor_m");
-    }
-    if ((b_.col(i) - a_.col(i)).norm() < kCoincident_m)
-      bad(source, "cables[" + std::to_string(i) + "]",
-          "frame and platform anchors coincide at the home pose (zero cable length)");
-  }
-
-  // The Jacobian at the home pose (p = 0, R = I), paper eq. 5, must have rank 6, or the
-  // cables cannot produce an arbitrary wrench anywhere near home.
-  MatM6 J(m_, 6);
-  for (int i = 0; i < m_; ++i) {
-    const Vec3 l = b_.col(i) - a_.col(i);
-    Vec3 s = l.normalized();
-    if (has_pulley(i))  // the free segment's direction (docs/MODEL.md §Pulleys)
-      s = pulley_geometry<double>(b_.col(i), a_.col(i), pulley_axis_.col(i), pulley_r_[i]).u;
-    J.row(i).head<3>() = s.transpose();
-    J.row(i).tail<3>() = b_.col(i).cross(s).transpose();
-  }
-  Eigen::JacobiSVD<MatM6> svd(J);
-  const auto sv = svd.singularValues();
-  if (!(sv[5] > 1e-9 * sv[0]))
-    bad(source, "cables",
-        "the layout's Jacobian is rank-deficient at the home pose (smallest singular value " +
-            num(sv[5]) + ", largest " + num(sv[0]) + ")");
+  check_distinct_cables(*this, source);
+  check_home_rank(*this, source);
 }
 
 Vec6 RobotModel::gravity_wrench(const Mat3& R_world_platform) const {

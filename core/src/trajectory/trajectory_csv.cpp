@@ -265,37 +265,34 @@ class CsvTrajectory final : public Trajectory {
   throw ConfigError(path + ": " + msg);
 }
 
-}  // namespace
-
-std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double smoothing_s3) {
-  if (!(std::isfinite(smoothing_s3) && smoothing_s3 >= 0.0))
-    csv_fail(path, "smoothing_s3: expected a finite number >= 0, got " + fmt(smoothing_s3));
-  check_input_file(path, kMaxCsvFileBytes);  // a FIFO or /dev/zero would never end
-  std::ifstream in(path);
-  if (!in) csv_fail(path, "cannot open file");
-
-  // --- header -----------------------------------------------------------------------------
+// The header row: the file column of each known name, and which derivative groups are given.
+struct CsvHeader {
   std::array<int, kNumNames> col;  // file column of each known name, or -1
-  col.fill(-1);
   std::size_t num_cols = 0;
+  bool has_vel = false, has_acc = false;
+};
+
+// Reads up to and including the header row (row counts every line read).
+CsvHeader read_header(std::istream& in, const std::string& path, double smoothing_s3, long& row) {
+  CsvHeader h;
+  h.col.fill(-1);
   std::string line;
-  long row = 0;
   bool have_header = false;
   while (!have_header && std::getline(in, line)) {
     ++row;
     const std::string s = trim(line);
     if (s.empty() || s[0] == '#') continue;
     const std::vector<std::string> names = split_csv(s);
-    num_cols = names.size();
+    h.num_cols = names.size();
     for (std::size_t c = 0; c < names.size(); ++c) {
       const auto it = std::find(kNames.begin(), kNames.end(), names[c]);
       if (it == kNames.end())
         csv_fail(path, "row " + std::to_string(row) + ": unknown column \"" + names[c] +
                            "\" (known: " + name_list(0, kNumNames) + ")");
       const auto k = static_cast<std::size_t>(it - kNames.begin());
-      if (col[k] >= 0)
+      if (h.col[k] >= 0)
         csv_fail(path, "row " + std::to_string(row) + ": duplicate column \"" + names[c] + "\"");
-      col[k] = static_cast<int>(c);
+      h.col[k] = static_cast<int>(c);
     }
     have_header = true;
   }
@@ -303,7 +300,7 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
   {
     std::string missing;
     for (int k = 0; k < 8; ++k)
-      if (col[static_cast<std::size_t>(k)] < 0)
+      if (h.col[static_cast<std::size_t>(k)] < 0)
         missing += (missing.empty() ? "" : ", ") + std::string(kNames[static_cast<std::size_t>(k)]);
     if (!missing.empty())
       csv_fail(path, "missing columns: " + missing + " (required: " + name_list(0, 8) + ")");
@@ -312,7 +309,7 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
     std::string missing;
     int present = 0;
     for (int k = first; k < first + 6; ++k) {
-      if (col[static_cast<std::size_t>(k)] >= 0)
+      if (h.col[static_cast<std::size_t>(k)] >= 0)
         ++present;
       else
         missing += (missing.empty() ? "" : ", ") + std::string(kNames[static_cast<std::size_t>(k)]);
@@ -322,42 +319,55 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
                          " or none; missing: " + missing);
     return present == 6;
   };
-  const bool has_vel = group_present(kVelFirst, "velocity");
-  const bool has_acc = group_present(kAccFirst, "acceleration");
-  if (has_vel && has_acc && smoothing_s3 > 0.0)
+  h.has_vel = group_present(kVelFirst, "velocity");
+  h.has_acc = group_present(kAccFirst, "acceleration");
+  if (h.has_vel && h.has_acc && smoothing_s3 > 0.0)
     csv_fail(path, "smoothing_s3 = " + fmt(smoothing_s3) +
                        " has no effect: the file gives all derivative columns, which are "
                        "interpolated exactly");
+  return h;
+}
 
-  // --- data rows ----------------------------------------------------------------------------
+// The data rows, one column per known name (empty if absent), and each sample's file row.
+struct CsvSamples {
   std::array<std::vector<double>, kNumNames> data;
   std::vector<long> row_of;  // file row of each sample, for errors found later
+};
+
+// One field: a finite number (from_chars, with one optional leading '+').
+double parse_field(const std::string& path, const std::string& where, std::size_t k,
+                   const std::string& f) {
+  const char* b = f.data();
+  const char* e = f.data() + f.size();
+  // from_chars takes no leading '+'; skip one, but "+-0.05" is no number.
+  const bool plus = b != e && *b == '+';
+  if (plus) ++b;
+  double v = 0.0;
+  const auto r = std::from_chars(b, e, v);
+  if (f.empty() || (plus && b != e && *b == '-') || r.ec != std::errc() || r.ptr != e)
+    csv_fail(path, where + kNames[k] + ": expected a number, got \"" + f + "\"");
+  if (!std::isfinite(v)) csv_fail(path, where + kNames[k] + ": expected a finite number, got " + f);
+  return v;
+}
+
+CsvSamples read_rows(std::istream& in, const std::string& path, const CsvHeader& h, long row) {
+  CsvSamples out;
+  std::array<std::vector<double>, kNumNames>& data = out.data;
+  std::string line;
   while (std::getline(in, line)) {
     ++row;
     const std::string s = trim(line);
     if (s.empty() || s[0] == '#') continue;
     const std::string where = "row " + std::to_string(row) + ": ";
     const std::vector<std::string> fields = split_csv(s);
-    if (fields.size() != num_cols)
-      csv_fail(path, where + "expected " + std::to_string(num_cols) + " values, got " +
+    if (fields.size() != h.num_cols)
+      csv_fail(path, where + "expected " + std::to_string(h.num_cols) + " values, got " +
                          std::to_string(fields.size()));
     for (std::size_t k = 0; k < kNumNames; ++k) {
-      if (col[k] < 0) continue;
-      const std::string& f = fields[static_cast<std::size_t>(col[k])];
-      const char* b = f.data();
-      const char* e = f.data() + f.size();
-      // from_chars takes no leading '+'; skip one, but "+-0.05" is no number.
-      const bool plus = b != e && *b == '+';
-      if (plus) ++b;
-      double v = 0.0;
-      const auto r = std::from_chars(b, e, v);
-      if (f.empty() || (plus && b != e && *b == '-') || r.ec != std::errc() || r.ptr != e)
-        csv_fail(path, where + kNames[k] + ": expected a number, got \"" + f + "\"");
-      if (!std::isfinite(v))
-        csv_fail(path, where + kNames[k] + ": expected a finite number, got " + f);
-      data[k].push_back(v);
+      if (h.col[k] < 0) continue;
+      data[k].push_back(parse_field(path, where, k, fields[static_cast<std::size_t>(h.col[k])]));
     }
-    row_of.push_back(row);
+    out.row_of.push_back(row);
     const std::vector<double>& t = data[0];
     const std::size_t i = t.size() - 1;
     if (i > 0 && !(t[i] > t[i - 1]))
@@ -376,32 +386,32 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
   }
   const std::size_t n = data[0].size();
   if (n < 2) csv_fail(path, "expected at least 2 data rows, got " + std::to_string(n));
+  return out;
+}
 
-  // --- quaternions: normalise, then make the sign continuous (q and -q are the same rotation,
-  // but a spline through a sign flip would pass near zero) -----------------------------------
-  std::vector<Eigen::Vector4d> q(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    q[i] = Eigen::Vector4d(data[4][i], data[5][i], data[6][i], data[7][i]).normalized();
-    if (i > 0 && q[i].dot(q[i - 1]) < 0.0) q[i] = -q[i];
-  }
-  const std::vector<double>& t = data[0];
-
+// The knot values of the 7 channels, and their derivatives from the smoothing spline where the
+// file gives no derivative group at all, or for the group it lacks.
+std::array<KnotData, kChannels> spline_knots(const std::string& path, const CsvSamples& cs,
+                                             const std::vector<Eigen::Vector4d>& q,
+                                             const CsvHeader& h, double smoothing_s3) {
+  const std::vector<double>& t = cs.data[0];
+  const std::size_t n = t.size();
   std::array<KnotData, kChannels> knots;
   for (int ch = 0; ch < kChannels; ++ch) {
     auto& k = knots[static_cast<std::size_t>(ch)];
     k.value.resize(n);
     for (std::size_t i = 0; i < n; ++i)
-      k.value[i] = ch < 3 ? data[static_cast<std::size_t>(ch) + 1][i] : q[i][ch - 3];
+      k.value[i] = ch < 3 ? cs.data[static_cast<std::size_t>(ch) + 1][i] : q[i][ch - 3];
     k.d1.assign(n, 0.0);
     k.d2.assign(n, 0.0);
   }
-  if (!(has_vel && has_acc)) {
+  if (!(h.has_vel && h.has_acc)) {
     const SmoothingSpline spline(t, smoothing_s3);
     if (!spline.ok()) csv_fail(path, "smoothing spline: the linear system could not be factorised");
     for (int ch = 0; ch < kChannels; ++ch) {
       auto& k = knots[static_cast<std::size_t>(ch)];
       KnotData fitted = spline.fit(k.value);
-      if (!has_vel && !has_acc) {
+      if (!h.has_vel && !h.has_acc) {
         k = std::move(fitted);  // the spline itself (smoothed values)
       } else {
         // Samples and the given group are kept exactly; only the missing group comes from the
@@ -411,54 +421,90 @@ std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double 
       }
     }
   }
-  if (has_vel || has_acc) {
-    for (std::size_t i = 0; i < n; ++i) {
-      // World-frame twist to quaternion rates: qdot = 1/2 (0, omega) q, and
-      // qddot = 1/2 (0, alpha) q + 1/2 (0, omega) qdot.
-      Eigen::Vector4d qd(knots[3].d1[i], knots[4].d1[i], knots[5].d1[i], knots[6].d1[i]);
-      Vec3 omega = Vec3::Zero();
-      if (has_vel) {
-        for (int a = 0; a < 3; ++a)
-          knots[static_cast<std::size_t>(a)].d1[i] =
-              data[static_cast<std::size_t>(kVelFirst + a)][i];
-        omega = Vec3(data[kVelFirst + 3][i], data[kVelFirst + 4][i], data[kVelFirst + 5][i]);
+  return knots;
+}
+
+// The given derivative groups into the knots: the translation's as they are, the rotation's as
+// quaternion rates.
+void apply_given_derivatives(const CsvSamples& cs, const std::vector<Eigen::Vector4d>& q,
+                             const CsvHeader& h, std::array<KnotData, kChannels>& knots) {
+  const std::array<std::vector<double>, kNumNames>& data = cs.data;
+  const bool has_vel = h.has_vel, has_acc = h.has_acc;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    // World-frame twist to quaternion rates: qdot = 1/2 (0, omega) q, and
+    // qddot = 1/2 (0, alpha) q + 1/2 (0, omega) qdot.
+    Eigen::Vector4d qd(knots[3].d1[i], knots[4].d1[i], knots[5].d1[i], knots[6].d1[i]);
+    Vec3 omega = Vec3::Zero();
+    if (has_vel) {
+      for (int a = 0; a < 3; ++a)
+        knots[static_cast<std::size_t>(a)].d1[i] = data[static_cast<std::size_t>(kVelFirst + a)][i];
+      omega = Vec3(data[kVelFirst + 3][i], data[kVelFirst + 4][i], data[kVelFirst + 5][i]);
+      qd = 0.5 * qmul(pure(omega), q[i]);
+      for (int a = 0; a < 4; ++a) knots[static_cast<std::size_t>(3 + a)].d1[i] = qd[a];
+    }
+    if (has_acc) {
+      for (int a = 0; a < 3; ++a)
+        knots[static_cast<std::size_t>(a)].d2[i] = data[static_cast<std::size_t>(kAccFirst + a)][i];
+      if (!has_vel) {
+        // omega from the spline's qdot, then qdot made tangent to |q| = 1 (qdot = 1/2 omega q)
+        // so that evaluate() returns the given alpha exactly at the samples.
+        omega = 2.0 * vec_mul_conj(qd, q[i]);
         qd = 0.5 * qmul(pure(omega), q[i]);
         for (int a = 0; a < 4; ++a) knots[static_cast<std::size_t>(3 + a)].d1[i] = qd[a];
       }
-      if (has_acc) {
-        for (int a = 0; a < 3; ++a)
-          knots[static_cast<std::size_t>(a)].d2[i] =
-              data[static_cast<std::size_t>(kAccFirst + a)][i];
-        if (!has_vel) {
-          // omega from the spline's qdot, then qdot made tangent to |q| = 1 (qdot = 1/2 omega q)
-          // so that evaluate() returns the given alpha exactly at the samples.
-          omega = 2.0 * vec_mul_conj(qd, q[i]);
-          qd = 0.5 * qmul(pure(omega), q[i]);
-          for (int a = 0; a < 4; ++a) knots[static_cast<std::size_t>(3 + a)].d1[i] = qd[a];
-        }
-        const Vec3 alpha(data[kAccFirst + 3][i], data[kAccFirst + 4][i], data[kAccFirst + 5][i]);
-        const Eigen::Vector4d qdd = 0.5 * qmul(pure(alpha), q[i]) + 0.5 * qmul(pure(omega), qd);
-        for (int a = 0; a < 4; ++a) knots[static_cast<std::size_t>(3 + a)].d2[i] = qdd[a];
-      }
+      const Vec3 alpha(data[kAccFirst + 3][i], data[kAccFirst + 4][i], data[kAccFirst + 5][i]);
+      const Eigen::Vector4d qdd = 0.5 * qmul(pure(alpha), q[i]) + 0.5 * qmul(pure(omega), qd);
+      for (int a = 0; a < 4; ++a) knots[static_cast<std::size_t>(3 + a)].d2[i] = qdd[a];
     }
   }
+}
 
-  std::string desc = "csv(" + path + ": " + std::to_string(n) + " samples, t in [" +
+std::string describe_csv(const std::string& path, const std::vector<double>& t, const CsvHeader& h,
+                         double smoothing_s3) {
+  std::string desc = "csv(" + path + ": " + std::to_string(t.size()) + " samples, t in [" +
                      fmt(t.front()) + ", " + fmt(t.back()) + "] s, ";
-  if (has_vel && has_acc)
+  if (h.has_vel && h.has_acc)
     desc += "velocity and acceleration given)";
   else
-    desc += std::string(has_vel ? "velocity given, " : "") +
-            (has_acc ? "acceleration given, " : "") +
+    desc += std::string(h.has_vel ? "velocity given, " : "") +
+            (h.has_acc ? "acceleration given, " : "") +
             "smoothing spline lambda = " + fmt(smoothing_s3) + " s^3)";
-  auto traj = std::make_unique<CsvTrajectory>(t, knots, desc);
+  return desc;
+}
+
+}  // namespace
+
+std::unique_ptr<Trajectory> load_csv_trajectory(const std::string& path, double smoothing_s3) {
+  if (!(std::isfinite(smoothing_s3) && smoothing_s3 >= 0.0))
+    csv_fail(path, "smoothing_s3: expected a finite number >= 0, got " + fmt(smoothing_s3));
+  check_input_file(path, kMaxCsvFileBytes);  // a FIFO or /dev/zero would never end
+  std::ifstream in(path);
+  if (!in) csv_fail(path, "cannot open file");
+  long row = 0;
+  const CsvHeader h = read_header(in, path, smoothing_s3, row);
+  const CsvSamples cs = read_rows(in, path, h, row);
+  const std::vector<double>& t = cs.data[0];
+  const std::size_t n = t.size();
+
+  // Quaternions: normalise, then make the sign continuous (q and -q are the same rotation, but
+  // a spline through a sign flip would pass near zero).
+  std::vector<Eigen::Vector4d> q(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    q[i] = Eigen::Vector4d(cs.data[4][i], cs.data[5][i], cs.data[6][i], cs.data[7][i]).normalized();
+    if (i > 0 && q[i].dot(q[i - 1]) < 0.0) q[i] = -q[i];
+  }
+  std::array<KnotData, kChannels> knots = spline_knots(path, cs, q, h, smoothing_s3);
+  if (h.has_vel || h.has_acc) apply_given_derivatives(cs, q, h, knots);
+
+  auto traj = std::make_unique<CsvTrajectory>(t, knots, describe_csv(path, t, h, smoothing_s3));
   if (traj->bad_piece() >= 0) {
     // Finite samples so large that the interpolant overflows: name the rows it came from.
     const auto i = static_cast<std::size_t>(traj->bad_piece());
     static constexpr std::array<const char*, kChannels> kChannelNames = {"x",  "y",  "z", "qw",
                                                                          "qx", "qy", "qz"};
-    csv_fail(path, "rows " + std::to_string(row_of[i]) + " and " + std::to_string(row_of[i + 1]) +
-                       ": " + kChannelNames[static_cast<std::size_t>(traj->bad_channel())] +
+    csv_fail(path, "rows " + std::to_string(cs.row_of[i]) + " and " +
+                       std::to_string(cs.row_of[i + 1]) + ": " +
+                       kChannelNames[static_cast<std::size_t>(traj->bad_channel())] +
                        ": the interpolating polynomial between t = " + fmt(t[i]) + " and " +
                        fmt(t[i + 1]) + " s is not finite (values or rates too large)");
   }

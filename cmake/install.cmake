@@ -1,14 +1,13 @@
 # Install rules and the relocatable package config: `find_package(cdpr)` then gives cdpr::core
 # (the library, core/include/cdpr/**) and cdpr::studies (the study runner,
-# include/cdpr/studies/study.hpp). Every path in the exported targets is relative to the
+# studies/include/cdpr/studies/study.hpp). Every path in the exported targets is relative to the
 # install prefix, so the installed tree can be moved.
 include(CMakePackageConfigHelpers)
 set(CDPR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cdpr)
 
-install(DIRECTORY ${CMAKE_SOURCE_DIR}/core/include/cdpr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.hpp")
-install(FILES ${CMAKE_SOURCE_DIR}/studies/src/study.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cdpr/studies)
+# The include trees as they are in the source: core/include/cdpr/** and studies/include/cdpr/**.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/core/include/cdpr ${CMAKE_SOURCE_DIR}/studies/include/cdpr
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(TARGETS cdpr_core cdpr_studies EXPORT cdprTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

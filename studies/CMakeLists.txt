@@ -4,10 +4,12 @@ add_library(
   src/study_spec.cpp src/study_journal.cpp src/study_runner.cpp src/study_mpi.cpp src/study_shards.cpp
   src/study_provenance.cpp src/study_interrupt.cpp src/study_folder.cpp src/progress.cpp src/study_tables.cpp
   src/study_feasibility.cpp)
-# Installed as cdpr::studies with its public header at include/cdpr/studies/study.hpp
-# (cmake/install.cmake); the other headers of src/ are internal.
-target_include_directories(cdpr_studies PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
-                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Installed as cdpr::studies. Its public headers are in include/cdpr/studies/, the layout they
+# are installed in (cmake/install.cmake), so a program includes <cdpr/studies/study.hpp> the
+# same way against the source tree or an install; the headers of src/ are internal.
+target_include_directories(cdpr_studies PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set_target_properties(cdpr_studies PROPERTIES EXPORT_NAME studies)
 target_link_libraries(cdpr_studies PUBLIC cdpr_core)
 target_compile_options(cdpr_studies PRIVATE ${CDPR_WARNINGS})

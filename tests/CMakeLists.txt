@@ -30,6 +30,8 @@ foreach(src ${CDPR_TEST_SOURCES})
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE cdpr_studies GTest::gtest GTest::gtest_main)
+  # The study runner's internal headers (studies/src/, not installed), which some tests check.
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/studies/src)
   add_dependencies(${name} cdpr)
   target_compile_options(${name} PRIVATE ${CDPR_WARNINGS})
   target_compile_definitions(${name} PRIVATE CDPR_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CDPR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

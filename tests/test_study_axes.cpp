@@ -16,8 +16,8 @@
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
+#include "cdpr/studies/study.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
-#include "study.hpp"
 
 namespace cdpr::study {
 namespace {

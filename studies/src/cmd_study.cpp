@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/studies/study.hpp"
 #include "cli.hpp"
-#include "study.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -179,7 +179,8 @@ const CommandRegistrar reg(
      "       cdpr study SPEC.json [--out DIR] [--shard K/N] --repair\n"
      "       mpirun -np R cdpr study SPEC.json [--threads N] [options]\n"
      "       cdpr study merge SPEC.json [SHARD_DIR...] [--out DIR]",
-     "The spec schema is documented in studies/src/study.hpp. Outputs go to results/<name>/:\n"
+     "The spec schema is documented in studies/include/cdpr/studies/study.hpp. "
+     "Outputs go to results/<name>/:\n"
      "runs.csv, norms.{csv,json,md}, ratio_integrated_to_idc.*, claims.* (paper study),\n"
      "REPORT.md, manifest.json, logs/ and journal.jsonl (the resume record).\n"
      "An interrupted study (Ctrl-C) resumes where it stopped when run again.\n\n"

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "study.hpp"
+#include "cdpr/studies/study.hpp"
 
 namespace cdpr::study::detail {
 

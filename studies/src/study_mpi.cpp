@@ -14,7 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "study.hpp"
+#include "cdpr/studies/study.hpp"
 #include "study_internal.hpp"
 
 #ifdef CDPR_WITH_MPI

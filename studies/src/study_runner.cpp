@@ -14,8 +14,8 @@
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
+#include "cdpr/studies/study.hpp"
 #include "progress.hpp"
-#include "study.hpp"
 #include "study_internal.hpp"
 #include "study_tables.hpp"
 

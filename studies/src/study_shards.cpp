@@ -12,7 +12,7 @@
 #include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
-#include "study.hpp"
+#include "cdpr/studies/study.hpp"
 #include "study_internal.hpp"
 #include "study_tables.hpp"
 

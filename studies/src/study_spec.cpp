@@ -10,7 +10,7 @@
 
 #include "cdpr/io/json_view.hpp"
 #include "cdpr/io/scenario_json.hpp"
-#include "study.hpp"
+#include "cdpr/studies/study.hpp"
 #include "study_feasibility.hpp"
 #include "study_internal.hpp"
 #include "study_tables.hpp"

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "cdpr/io/json_view.hpp"
-#include "study.hpp"
+#include "cdpr/studies/study.hpp"
 
 namespace cdpr::study {
 

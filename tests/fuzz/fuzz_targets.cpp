@@ -16,8 +16,8 @@
 #include "cdpr/io/ident_csv.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/scenario_json.hpp"
+#include "cdpr/studies/study.hpp"
 #include "cdpr/trajectory/trajectory.hpp"
-#include "study.hpp"
 
 #ifndef CDPR_SOURCE_DIR
 #error "CDPR_SOURCE_DIR must name the repository (the fixtures are copied from it)"

@@ -1,10 +1,15 @@
 // An external program on top of the installed library: registers its own controller ("pid",
-// pid_controller.cpp), runs a study that compares it with the built-in workspace PD, and checks
-// the outcome against the analytic answer.
+// pid_controller.cpp), checks that it keeps the cdpr::Controller contract, runs a study that
+// compares it with the built-in workspace PD, and checks the outcome against the analytic answer.
+// It includes only the installed public headers (<cdpr/...>) and links cdpr::core and
+// cdpr::studies from find_package(cdpr) (README.md).
 //
 //   cdpr_custom_controller <study.json> <out_dir>
 //
 // Checks (exit status 1 if one fails):
+//  - contract: a bad option is refused by the entry's check_options through
+//    ControllerConfig::validate; internal_state() is the integral; after reset() a run repeats
+//    the first one exactly (the integral and advance_clock()'s clock both restart);
 //  - every run of the spec finished, status "ok" (the journal, out_dir/journal.jsonl);
 //  - workspace PD: the final error is the steady state of K_pw e = -d, |e| = |d| / K_pw per axis
 //    (the disturbance d and K_pw are read from the spec), within 2 %;
@@ -12,11 +17,13 @@
 //    removes the steady-state error of a constant disturbance);
 //  - PID with integral_limit 0: the integral term is exactly zero, so the run equals the PD's.
 #include <cdpr/control/controller.hpp>
+#include <cdpr/model/robot_model.hpp>
 #include <cdpr/studies/study.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -64,6 +71,43 @@ double norm3(const nlohmann::json& v, int first) {
   return std::hypot(v[first].get<double>(), v[first + 1].get<double>(), v[first + 2].get<double>());
 }
 
+// Two control calls 10 ms apart with the platform 1 cm off the reference: the integral's state.
+cdpr::Vec6 two_calls(cdpr::Controller& c) {
+  cdpr::Reference ref;
+  ref.pose.p_world = cdpr::Vec3(0.0, 0.0, -0.1);
+  cdpr::Measurement y;
+  y.pose.p_world = cdpr::Vec3(0.01, 0.0, -0.1);
+  for (const double t : {0.0, 0.01}) {
+    ref.t_s = t;
+    c.compute(y, ref);
+  }
+  return c.internal_state().head<6>();
+}
+
+// The controller contract, on the controller itself rather than through a study.
+void check_contract() {
+  cdpr::ControllerConfig bad;
+  bad.type = "pid";
+  bad.options.set("Kiw", cdpr::OptionValue::of_vec6(cdpr::Vec6::Constant(-1.0)));
+  std::string why;
+  const bool refused = !bad.validate(&why);
+  check(refused && why.rfind("Kiw:", 0) == 0,
+        "a negative Kiw is refused by the entry's check_options (\"" + why + "\")");
+
+  const cdpr::RobotModel robot(cdpr::default_robot_params());
+  cdpr::ControllerConfig config;
+  config.type = "pid";
+  const std::unique_ptr<cdpr::Controller> pid = cdpr::make_controller(robot, config);
+  const cdpr::Vec6 first = two_calls(*pid);
+  // I = e(0) 0.01 s: only x is off, by -1 cm (e = x_d - x).
+  check(pid->internal_state().size() == 6 && std::abs(first[0] + 1e-4) < 1e-12 &&
+            first.tail<5>().isZero(),
+        "internal_state() is the integral of the error");
+  pid->reset();
+  check(pid->internal_state().isZero(), "reset() clears the integral");
+  check(two_calls(*pid) == first, "after reset() a run repeats the first (the clock restarts)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +118,7 @@ int main(int argc, char** argv) {
   try {
     // Register before anything reads the registry: load_spec validates every run's scenario.
     example::register_pid_controller();
+    check_contract();
 
     const cdpr::study::Spec spec = cdpr::study::load_spec(argv[1]);
     cdpr::study::RunnerOptions opt;

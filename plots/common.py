@@ -18,6 +18,7 @@
 """
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -339,6 +340,35 @@ def load_robot(path):
     """Robot JSON: frame half sizes, anchors (m x 3 arrays), tension limits."""
     robot = read_json(path)
     return parse_robot(robot, path)
+
+
+def study_robot(results):
+    """(robot, source) of a study folder, from the inputs the study copied into DIR/inputs/:
+    base.json's "robot" (inline, or the name of a copy) and inputs.json's sha256 of the copy.
+    A missing or altered input is an InputError naming it; there is no fallback."""
+    inputs = os.path.join(results, "inputs")
+    base_path = os.path.join(inputs, "base.json")
+    base = read_json(require_file(base_path))
+    robot = base.get("robot") if isinstance(base, dict) else None
+    if isinstance(robot, dict):
+        return parse_robot(robot, base_path + " robot"), base_path
+    if not isinstance(robot, str):
+        raise InputError(f"{display_path(base_path)}: robot: expected the name of a file in "
+                         f"{display_path(inputs)} or an inline robot object, got {robot!r}")
+    index_path = os.path.join(inputs, "inputs.json")
+    index = read_json(require_file(index_path))
+    entry = next((e for e in index if isinstance(e, dict) and e.get("copy") == robot), None)
+    if entry is None:
+        raise InputError(f"{display_path(index_path)}: no entry for the robot {robot!r} of "
+                         f"{display_path(base_path)}")
+    path = require_file(os.path.join(inputs, robot))
+    with open(path, "rb") as f:
+        digest = hashlib.sha256(f.read()).hexdigest()
+    if digest != entry.get("sha256"):
+        raise InputError(f"{display_path(path)}: sha256 {digest[:12]}... differs from "
+                         f"{display_path(index_path)}'s {str(entry.get('sha256'))[:12]}...: "
+                         "not the robot the study ran")
+    return load_robot(path), entry.get("path", path)
 
 
 def parse_robot(robot, path):

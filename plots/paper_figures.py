@@ -23,9 +23,9 @@ Reads:
                                 ery_deg, erz_deg, t1_N .. t<m>_N (m = number of cables)
     the robot JSON              frame.half_length_m/half_width_m/half_height_m,
                                 cables[i].frame_anchor_m/platform_anchor_m, tension_N.min/max;
-                                found from RESULTS_DIR/manifest.json (spec_file, spec.base.robot,
-                                relative to the spec file) unless --robot is given; falls back
-                                to studies/robots/kntu_cdrpm.json.
+                                the study's own copy, RESULTS_DIR/inputs/base.json's "robot"
+                                (a file in inputs/, checked against inputs.json's sha256, or
+                                inline) unless --robot is given; missing or altered: an error.
 A missing file or column: one line on stderr naming it, exit code 2, no image written.
 """
 
@@ -43,7 +43,6 @@ from matplotlib.ticker import LogLocator, MaxNLocator  # noqa: E402
 import common as C  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_ROBOT = os.path.join(REPO, "studies", "robots", "kntu_cdrpm.json")
 DOFS = ["x_m", "y_m", "z_m", "theta_x_deg", "theta_y_deg", "theta_z_deg"]
 DOF_LABELS = ["x", "y", "z", "θx", "θy", "θz"]
 LOG_ERR = ["ex_m", "ey_m", "ez_m", "erx_deg", "ery_deg", "erz_deg"]
@@ -51,28 +50,11 @@ LOG_ERR = ["ex_m", "ey_m", "ez_m", "erx_deg", "ery_deg", "erz_deg"]
 
 # ---------------------------------------------------------------------------------------------
 def find_robot(results, robot_arg):
-    """Robot JSON path (or parsed object) for the study in `results`."""
+    """The robot of the study in `results`: --robot, or the copy the study made in
+    RESULTS_DIR/inputs/ (never another file, so a figure cannot draw the wrong robot)."""
     if robot_arg:
         return C.load_robot(C.require_file(robot_arg)), robot_arg
-    manifest_path = os.path.join(results, "manifest.json")
-    if os.path.isfile(manifest_path):
-        m = C.read_json(manifest_path)
-        spec_file = m.get("spec_file")
-        robot = (m.get("spec") or {}).get("base", {}).get("robot")
-        if isinstance(robot, dict):
-            return C.parse_robot(robot, manifest_path + " spec.base.robot"), manifest_path
-        if spec_file and isinstance(robot, str):
-            candidates = []
-            for root in (os.getcwd(), REPO, os.path.dirname(os.path.dirname(os.path.abspath(results)))):
-                sf = spec_file if os.path.isabs(spec_file) else os.path.join(root, spec_file)
-                candidates.append(os.path.normpath(os.path.join(os.path.dirname(sf), robot)))
-            for c in candidates:
-                if os.path.isfile(c):
-                    return C.load_robot(c), c
-    if os.path.isfile(DEFAULT_ROBOT):
-        return C.load_robot(DEFAULT_ROBOT), DEFAULT_ROBOT
-    raise C.InputError(f"{C.display_path(manifest_path)}: cannot locate the robot JSON; "
-                       "pass --robot PATH")
+    return C.study_robot(results)
 
 
 def pick_run(results, run_id):

@@ -111,6 +111,10 @@ bool in_shard(std::size_t id, long k, long n);
 /// The manifest's record of what made the outputs: study name, spec file, hash and text, git
 /// commit, library and compiler versions.
 nlohmann::json provenance(const Spec& spec);
+/// DIR/inputs/: a copy of every input file of the spec, base.json (the spec's base scenario with
+/// its file names pointing at the copies) and inputs.json (path, resolved, sha256, copy), so that
+/// the folder plots without the files it was made from.
+void write_inputs(const Spec& spec, const std::string& out);
 
 /// While one lives, SIGINT (Ctrl-C) sets the interrupted() flag instead of ending the process;
 /// it clears the flag when made and restores the previous handler when destroyed. The flag

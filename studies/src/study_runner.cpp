@@ -136,6 +136,7 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
     shard_manifest["complete"] = false;
   }
   detail::Journal journal(out + "/journal.jsonl", detail::journal_header(spec), opt.fresh);
+  detail::write_inputs(spec, out);
   if (sharded) write_file_atomic(out + "/shard.json", shard_manifest.dump(2) + "\n");
 
   std::vector<std::size_t> pending;

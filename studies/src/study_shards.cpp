@@ -164,6 +164,7 @@ int merge_shards(const Spec& spec, const std::vector<std::string>& dirs_in,
       }
     }
   write_tables(spec, records, out);
+  detail::write_inputs(spec, out);
   nlohmann::json manifest = detail::provenance(spec);
   manifest["merged_from"] = nlohmann::json::array();
   double wall = 0;

@@ -20,6 +20,7 @@ Exits non-zero on failure; the closing line is unittest's ("OK" or "FAILED (...)
 """
 
 import csv
+import hashlib
 import json
 import math
 import os
@@ -80,6 +81,20 @@ def run_row(run_id, params, c, status, scale=1.0):
             + [f"{v:.6e}" for v in vals] + [""])
 
 
+def write_inputs(res, robot):
+    """DIR/inputs/ as cdpr study writes it: the robot's copy, base.json naming it, inputs.json."""
+    inputs = os.path.join(res, "inputs")
+    os.makedirs(inputs, exist_ok=True)
+    text = json.dumps(robot).encode()
+    with open(os.path.join(inputs, "robot.json"), "wb") as f:
+        f.write(text)
+    with open(os.path.join(inputs, "base.json"), "w") as f:
+        json.dump({"robot": "robot.json"}, f)
+    with open(os.path.join(inputs, "inputs.json"), "w") as f:
+        json.dump([{"path": "robots/robot.json", "resolved": "/x/robots/robot.json",
+                    "sha256": hashlib.sha256(text).hexdigest(), "copy": "robot.json"}], f)
+
+
 def make_paper_folder(root):
     """A fake results/paper: 4 controllers, logs for each, norms, manifest with the robot."""
     res = os.path.join(root, "results", "paper")
@@ -103,6 +118,7 @@ def make_paper_folder(root):
                 "spec": {"base": {"robot": "robots/robot.json"}}}
     with open(os.path.join(res, "manifest.json"), "w") as f:
         json.dump(manifest, f)
+    write_inputs(res, ROBOT)
     lh = (["t_s", "xd_m", "yd_m", "zd_m", "qwd", "qxd", "qyd", "qzd", "x_m", "y_m", "z_m", "qw",
            "qx", "qy", "qz", "ex_m", "ey_m", "ez_m", "erx_deg", "ery_deg", "erz_deg"]
           + [f"L{i}_m" for i in range(1, 9)] + [f"t{i}_N" for i in range(1, 9)] + ["flags"])
@@ -343,9 +359,27 @@ class PaperFiguresTest(PlotTestBase):
         self.assertEqual(images(res), sorted(s + e for s in self.STEMS for e in (".png", ".svg")))
         self.check_rerun("paper_figures.py", res)
 
+    def test_the_study_robot_or_an_error(self):
+        # The robot comes from the study's own inputs/, never from elsewhere: without the copy,
+        # or with a copy that is not the one the study ran (sha256), the script names the file.
+        res = make_paper_folder(self.tmp)
+        copy = os.path.join(res, "inputs", "robot.json")
+        with open(copy, "a") as f:
+            f.write(" ")
+        r = run_script("paper_figures.py", res)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("robot.json: sha256", r.stderr)
+        self.assertIn("not the robot the study ran", r.stderr)
+        os.remove(copy)
+        r = run_script("paper_figures.py", res)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("robot.json", r.stderr)
+        self.assertEqual(images(res), [])
+
     def test_robot_option(self):
         res = make_paper_folder(self.tmp)
         os.remove(os.path.join(res, "manifest.json"))
+        shutil.rmtree(os.path.join(res, "inputs"))
         robot = os.path.join(self.tmp, "studies", "robots", "robot.json")
         r = run_script("paper_figures.py", res, "--robot", robot)
         self.assertEqual(r.returncode, 0, r.stderr)

@@ -20,23 +20,23 @@ namespace cdpr::study::detail {
 /// {"spec_hash": ..., "inputs": [{"path", "resolved", "sha256"}, ...]}.
 nlohmann::json journal_header(const Spec& spec);
 
-/// Reads a journal without touching it: the records by run id (a later line for the same id
-/// wins) and how many bytes form whole lines. An unterminated last line (a write cut by a
-/// crash) is left out. Throws when the header names another spec hash or other input files
-/// than `header` (naming the files that changed), and on any complete line
-/// that is not a record (bad JSON, no run_id or hash, a second header), naming the file and the
-/// line. `duplicates` receives the ids seen more than once, if given.
+/// Reads a journal without touching it: the records by run id and how many bytes form whole
+/// lines. An unterminated last line (a write cut by a crash) is left out. Throws when the header
+/// names another spec hash or other input files than `header` (naming the files that changed),
+/// and on any complete line that is not a valid record of the spec (bad JSON, a field of the
+/// wrong type, a run id outside the spec or recorded twice, a second header), naming the file,
+/// the line and the field; a journal that is no regular file is refused too.
 std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
                                                    const nlohmann::json& header,
                                                    std::size_t* good_bytes = nullptr,
-                                                   bool* has_header = nullptr,
-                                                   std::vector<std::size_t>* duplicates = nullptr);
+                                                   bool* has_header = nullptr);
 
 /// What repair_journal did: records kept, lines dropped (corrupt ones and a torn last line) and
 /// the 1-based numbers of the corrupt ones.
 struct JournalRepair {
   std::size_t kept = 0, dropped = 0;
   std::vector<std::size_t> dropped_lines;
+  std::vector<std::string> dropped_why;  ///< per dropped line, why it was no valid record
 };
 
 /// Rewrites the journal at `path` atomically with the spec's header and every valid record, in

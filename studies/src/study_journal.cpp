@@ -32,15 +32,82 @@ struct Scan {
   bool torn = false;
 };
 
-// Why a record line is not a record, or empty when it is one.
-std::string record_problem(const nlohmann::json& j) {
+// The record schema (what execute_run writes, cdpr/io/sim_output.hpp's metrics_to_json). Each
+// check returns "field: expected ..., got ..." or empty; numbers may be null (JSON has no inf).
+std::string got(const nlohmann::json& v) {
+  std::string t = v.dump();
+  if (t.size() > 40) t = t.substr(0, 37) + "...";
+  return t;
+}
+std::string expect_number(const nlohmann::json& obj, const std::string& key,
+                          const std::string& where, bool required) {
+  if (!obj.contains(key)) return required ? where + key + ": missing (expected a number)" : "";
+  const nlohmann::json& v = obj[key];
+  if (v.is_number() || v.is_null()) return std::string();
+  return where + key + ": expected a number, got " + got(v);
+}
+std::string expect_numbers(const nlohmann::json& obj, const std::string& key,
+                           const std::string& where, bool required) {
+  if (!obj.contains(key)) return required ? where + key + ": missing (expected an object)" : "";
+  const nlohmann::json& v = obj[key];
+  if (!v.is_object()) return where + key + ": expected an object of numbers, got " + got(v);
+  for (const auto& [k, x] : v.items())
+    if (!x.is_number() && !x.is_null())
+      return where + key + "." + k + ": expected a number, got " + got(x);
+  return std::string();
+}
+std::string stability_problem(const nlohmann::json& m) {
+  if (!m.contains("stability")) return "metrics.stability: missing (expected an object)";
+  const nlohmann::json& st = m["stability"];
+  if (!st.is_object()) return "metrics.stability: expected an object, got " + got(st);
+  const nlohmann::json c = st.value("class", nlohmann::json());
+  if (!c.is_string() || (c != "stable" && c != "limit_cycle" && c != "diverged"))
+    return "metrics.stability.class: expected \"stable\", \"limit_cycle\" or \"diverged\", got " +
+           got(c);
+  if (st.contains("reason") && !st["reason"].is_string())
+    return "metrics.stability.reason: expected a string, got " + got(st["reason"]);
+  for (const auto& [k, x] : st.items())
+    if (k != "class" && k != "reason" && !x.is_number() && !x.is_null())
+      return "metrics.stability." + k + ": expected a number, got " + got(x);
+  return std::string();
+}
+std::string metrics_problem(const nlohmann::json& j) {
+  if (!j.contains("metrics")) return "metrics: missing (a finished run has its metrics)";
+  const nlohmann::json& m = j["metrics"];
+  if (!m.is_object()) return "metrics: expected an object, got " + got(m);
+  for (const char* g : {"rms", "max"})
+    if (std::string w = expect_numbers(m, g, "metrics.", true); !w.empty()) return w;
+  for (const char* g : {"interference", "estimator"})
+    if (std::string w = expect_numbers(m, g, "metrics.", false); !w.empty()) return w;
+  for (const char* k :
+       {"min_tension_N", "max_tension_N", "time_below_min_s", "max_internal_force_N",
+        "rms_internal_force_N", "simulated_s", "plant_step_s", "gain_scale", "spectral_radius",
+        "t_diverged_s", "steps", "td_infeasible_steps", "substeps_per_sample"})
+    if (std::string w = expect_number(m, k, "metrics.", false); !w.empty()) return w;
+  return stability_problem(m);
+}
+
+// Why a record line is not a record of this spec's `n_runs` runs, or empty when it is one.
+std::string record_problem(const nlohmann::json& j, std::size_t n_runs) {
   if (j.is_discarded()) return "not valid JSON";
   if (!j.is_object()) return "not a JSON object";
   if (j.contains("spec_hash") && !j.contains("run_id"))
     return "a second header (two processes wrote this journal?)";
   if (!j.contains("run_id") || !j["run_id"].is_number_unsigned()) return "no run_id";
+  const std::size_t id = j["run_id"].get<std::size_t>();
+  if (id >= n_runs)
+    return "run_id: " + std::to_string(id) + " is not a run of the spec (it has runs 0 to " +
+           std::to_string(n_runs) + " - 1)";
   if (!j.contains("hash") || !j["hash"].is_string()) return "no scenario hash";
-  return std::string();
+  const nlohmann::json st = j.value("status", nlohmann::json());
+  if (!st.is_string() || (st != "ok" && st != "diverged" && st != "failed"))
+    return "status: expected \"ok\", \"diverged\" or \"failed\", got " + got(st);
+  if (st == "failed") {
+    if (!j.contains("error") || !j["error"].is_string())
+      return "error: expected the failed run's message (a string)";
+    return std::string();
+  }
+  return metrics_problem(j);
 }
 
 // The input files that differ between a journal's header and the spec's (empty: none), e.g.
@@ -75,6 +142,13 @@ std::string changed_inputs(const nlohmann::json& old_header, const nlohmann::jso
 
 Scan scan(const std::string& path, const nlohmann::json& header) {
   const std::string spec_hash = header["spec_hash"].get<std::string>();
+  const std::size_t n_runs = header.value("runs", std::size_t{0});
+  std::map<std::size_t, std::size_t> line_of;  // run id -> the line that recorded it first
+  std::error_code ec;
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec))
+    throw std::runtime_error(path +
+                             ": not a regular file (a folder?); the journal must be a file: "
+                             "remove it, or choose another --out");
   Scan s;
   std::ifstream in(path, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -111,7 +185,14 @@ Scan scan(const std::string& path, const nlohmann::json& header) {
       s.good_end = pos;
       continue;
     }
-    const std::string why = record_problem(j);
+    std::string why = record_problem(j, n_runs);
+    if (why.empty()) {
+      const std::size_t id = j["run_id"].get<std::size_t>();
+      const auto [it, first] = line_of.emplace(id, s.lines);
+      if (!first)
+        why = "run " + std::to_string(id) + " is already recorded on line " +
+              std::to_string(it->second) + " (a duplicate)";
+    }
     if (why.empty())
       s.kept.push_back(line);
     else
@@ -127,13 +208,12 @@ nlohmann::json journal_header(const Spec& spec) {
   nlohmann::json inputs = nlohmann::json::array();
   for (const InputFile& f : spec.inputs)
     inputs.push_back({{"path", f.path}, {"resolved", f.resolved}, {"sha256", f.sha256}});
-  return {{"spec_hash", spec.hash}, {"inputs", inputs}};
+  return {{"spec_hash", spec.hash}, {"inputs", inputs}, {"runs", spec.runs.size()}};
 }
 
 std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
                                                    const nlohmann::json& header,
-                                                   std::size_t* good_bytes, bool* has_header,
-                                                   std::vector<std::size_t>* duplicates) {
+                                                   std::size_t* good_bytes, bool* has_header) {
   const Scan s = scan(path, header);
   if (!s.bad.empty()) {
     const auto& [line, why] = s.bad.front();
@@ -148,7 +228,6 @@ std::map<std::size_t, nlohmann::json> read_journal(const std::string& path,
   for (const std::string& line : s.kept) {
     nlohmann::json j = nlohmann::json::parse(line);
     const std::size_t id = j["run_id"].get<std::size_t>();
-    if (records.count(id) && duplicates) duplicates->push_back(id);
     records[id] = std::move(j);
   }
   if (good_bytes) *good_bytes = s.good_end;
@@ -162,7 +241,10 @@ JournalRepair repair_journal(const std::string& path, const nlohmann::json& head
   const Scan s = scan(path, header);
   r.kept = s.kept.size();
   r.dropped = s.bad.size() + (s.torn ? 1 : 0);
-  for (const auto& b : s.bad) r.dropped_lines.push_back(b.first);
+  for (const auto& b : s.bad) {
+    r.dropped_lines.push_back(b.first);
+    r.dropped_why.push_back(b.second);
+  }
   if (r.dropped == 0) return r;
   // The header is rewritten from the spec: a lost header line is the spec's hash anyway (a
   // header of another spec was refused by scan), and each record's scenario hash is checked

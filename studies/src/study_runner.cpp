@@ -107,6 +107,9 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
     std::fprintf(stderr, "study %s: %s/journal.jsonl: kept %zu records, dropped %zu line%s%s\n",
                  spec.name.c_str(), out.c_str(), r.kept, r.dropped, r.dropped == 1 ? "" : "s",
                  lines.c_str());
+    // Why each line went: its run (if it had one) is redone by the next invocation.
+    for (std::size_t k = 0; k < r.dropped_lines.size(); ++k)
+      std::fprintf(stderr, "  line %zu: %s\n", r.dropped_lines[k], r.dropped_why[k].c_str());
     return 0;
   }
   detail::note_orphans(spec.name, out);

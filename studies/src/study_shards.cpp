@@ -83,12 +83,8 @@ int merge_shards(const Spec& spec, const std::vector<std::string>& dirs_in,
       throw std::runtime_error(d + ": duplicate shard " + std::to_string(k) + "/" +
                                std::to_string(n) + ", also in " + by_index[k]);
     by_index[k] = d;
-    std::vector<std::size_t> dup;
-    const auto recs = detail::read_journal(d + "/journal.jsonl", detail::journal_header(spec),
-                                           nullptr, nullptr, &dup);
-    if (!dup.empty())
-      throw std::runtime_error(d + "/journal.jsonl: duplicate run " + std::to_string(dup[0]) +
-                               " (the journal holds it twice)");
+    // A record of a run outside the spec, or twice, is a corrupt line there (read_journal).
+    const auto recs = detail::read_journal(d + "/journal.jsonl", detail::journal_header(spec));
     for (const auto& [id, rec] : recs) {
       if (id >= spec.runs.size())
         throw std::runtime_error(d + "/journal.jsonl: run " + std::to_string(id) +

@@ -62,9 +62,11 @@ const char* kDofNames[6] = {"x", "y", "z", "θx", "θy", "θz"};
 double metric(const nlohmann::json& rec, const std::string& group, const std::string& key) {
   if (!rec.contains("metrics")) return NAN;
   const auto& m = rec["metrics"];
-  if (group.empty()) return m.contains(key) ? m[key].get<double>() : NAN;
+  // JSON has no inf or NaN: the journal holds them as null.
+  const auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
+  if (group.empty()) return m.contains(key) ? num(m[key]) : NAN;
   if (!m.contains(group) || !m[group].contains(key)) return NAN;
-  return m[group][key].get<double>();
+  return num(m[group][key]);
 }
 
 // The stability class of a finished run (docs/MODEL.md §Stability); a record without one (a

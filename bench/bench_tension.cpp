@@ -36,6 +36,7 @@ const std::vector<Case>& cases() {
     std::mt19937_64 rng(424242);
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     std::vector<Case> out;
+    const TdSolveFn reference = tension_method("reference").solve;
     while (out.size() < 1000) {
       inverse_kinematics(robot, test::random_pose(rng), kd);
       Case k{structure_matrix(kd), Vec6::Zero()};
@@ -45,25 +46,23 @@ const std::vector<Case>& cases() {
       d.tail<3>() *= 10.0 * amp;
       k.F = robot.gravity_wrench(Mat3::Identity()) + d;
       VecM t;
-      if (distribute_tensions(TdMethod::Reference, k.W, k.F, kBounds, t).status ==
-          TdStatus::Optimal)
-        out.push_back(k);
+      if (reference(k.W, k.F, kBounds, t).status == TdStatus::Optimal) out.push_back(k);
     }
     return out;
   }();
   return c;
 }
 
-void BM_Distribute(benchmark::State& state, TdMethod method) {
+void BM_Distribute(benchmark::State& state, const char* name) {
   const auto& cs = cases();
+  const TdSolveFn solve = tension_method(name).solve;
   VecM t;
   int found = 0;
-  for (const Case& c : cs)
-    found += td_success(distribute_tensions(method, c.W, c.F, kBounds, t).status) ? 1 : 0;
+  for (const Case& c : cs) found += td_success(solve(c.W, c.F, kBounds, t).status) ? 1 : 0;
   std::size_t k = 0;
   for (auto _ : state) {
     const Case& c = cs[k];
-    TdResult r = distribute_tensions(method, c.W, c.F, kBounds, t);
+    TdResult r = solve(c.W, c.F, kBounds, t);
     benchmark::DoNotOptimize(r);
     benchmark::DoNotOptimize(t.data());
     k = k + 1 == cs.size() ? 0 : k + 1;
@@ -75,10 +74,12 @@ void BM_Distribute(benchmark::State& state, TdMethod method) {
 // at the unconstrained minimum-norm solution W^+ F (the most polygon lines to examine).
 void BM_DistributeExactWorst(benchmark::State& state) {
   const auto& cs = cases();
+  const TdSolveFn pseudo_inverse = tension_method("pseudo_inverse").solve;
+  const TdSolveFn exact = tension_method("exact").solve;
   std::vector<std::pair<int, std::size_t>> rank;
   for (std::size_t k = 0; k < cs.size(); ++k) {
     VecM t0;
-    distribute_tensions(TdMethod::PseudoInverse, cs[k].W, cs[k].F, kBounds, t0);
+    pseudo_inverse(cs[k].W, cs[k].F, kBounds, t0);
     int out = 0;
     for (int i = 0; i < t0.size(); ++i) out += (t0[i] < kTmin || t0[i] > kTmax) ? 1 : 0;
     rank.emplace_back(-out, k);
@@ -90,7 +91,7 @@ void BM_DistributeExactWorst(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const Case& c = worst[k];
-    TdResult r = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kBounds, t);
+    TdResult r = exact(c.W, c.F, kBounds, t);
     benchmark::DoNotOptimize(r);
     benchmark::DoNotOptimize(t.data());
     k = k + 1 == worst.size() ? 0 : k + 1;
@@ -141,9 +142,10 @@ void BM_Guard(benchmark::State& state) {
   const auto& cs = cases();
   std::mt19937_64 rng(5);
   std::vector<VecM> perturbed;
+  const TdSolveFn exact = tension_method("exact").solve;
   for (const Case& c : cs) {
     VecM t;
-    distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, kBounds, t);
+    exact(c.W, c.F, kBounds, t);
     for (int i = 0; i < t.size(); ++i) t[i] += 40.0 * test::random_vec6(rng, 1.0)[0];
     perturbed.push_back(t);
   }
@@ -168,7 +170,7 @@ void BM_Guard(benchmark::State& state) {
 // (50 N) is often dropped: counter `limited` = fraction of calls that kept it (status Optimal).
 void BM_Method(benchmark::State& state, const char* name) {
   const auto& cs = cases();
-  const TensionMethodEntry& e = tension_method_registry().at(name);
+  const TensionMethodEntry& e = tension_method(name);
   VecM t;
   int found = 0, optimal = 0;
   {
@@ -193,12 +195,12 @@ void BM_Method(benchmark::State& state, const char* name) {
     state.counters["limited"] = static_cast<double>(optimal) / static_cast<double>(cs.size());
 }
 
-BENCHMARK_CAPTURE(BM_Distribute, pseudo_inverse, TdMethod::PseudoInverse);
-BENCHMARK_CAPTURE(BM_Distribute, closed_form, TdMethod::ClosedForm);
-BENCHMARK_CAPTURE(BM_Distribute, improved_closed_form, TdMethod::ImprovedClosedForm);
-BENCHMARK_CAPTURE(BM_Distribute, exact, TdMethod::ExactPolygon);
-BENCHMARK_CAPTURE(BM_Distribute, active_set, TdMethod::ActiveSetQP);
-BENCHMARK_CAPTURE(BM_Distribute, reference, TdMethod::Reference);
+BENCHMARK_CAPTURE(BM_Distribute, pseudo_inverse, "pseudo_inverse");
+BENCHMARK_CAPTURE(BM_Distribute, closed_form, "closed_form");
+BENCHMARK_CAPTURE(BM_Distribute, improved_closed_form, "improved_closed_form");
+BENCHMARK_CAPTURE(BM_Distribute, exact, "exact");
+BENCHMARK_CAPTURE(BM_Distribute, active_set, "active_set");
+BENCHMARK_CAPTURE(BM_Distribute, reference, "reference");
 BENCHMARK(BM_DistributeExactWorst);
 BENCHMARK_CAPTURE(BM_NullSpace, householder_qr, false);
 BENCHMARK_CAPTURE(BM_NullSpace, gauss_jordan, true);

@@ -174,12 +174,11 @@ TEST(Allocation, EveryRealtimeTensionMethodIsAllocationFree) {
   EXPECT_FALSE(ref.realtime);
   VecM tr;
   EXPECT_GT(allocations([&] { ref.solve(W, G, test::bounds(W, 10.0, 500.0), tr); }), 0);
-  for (const TdMethod m :
-       {TdMethod::PseudoInverse, TdMethod::ClosedForm, TdMethod::ImprovedClosedForm,
-        TdMethod::ExactPolygon, TdMethod::ActiveSetQP}) {
+  for (const char* name :
+       {"pseudo_inverse", "closed_form", "improved_closed_form", "exact", "active_set"}) {
+    const TdSolveFn solve = tension_method(name).solve;  // the lookup may allocate, the call not
     VecM t;
-    EXPECT_EQ(allocations([&] { distribute_tensions(m, W, G, test::bounds(W, 10.0, 500.0), t); }),
-              0);
+    EXPECT_EQ(allocations([&] { solve(W, G, test::bounds(W, 10.0, 500.0), t); }), 0) << name;
     VecM tg = VecM::Constant(fx.robot.num_cables(), 5.0);
     EXPECT_EQ(allocations([&] { guard_tensions(W, test::bounds(W, 10.0, 500.0), tg); }), 0);
     EXPECT_EQ(allocations([&] { tension_slack(W, G, test::bounds(W, 10.0, 500.0)); }), 0);

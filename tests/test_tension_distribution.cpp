@@ -98,15 +98,15 @@ TEST(TensionDistribution, ExactAndActiveSetAgreeAndDominateBaselines) {
   for (const Case& c : cases10k()) {
     VecM te, ta, tp, tc, ti;
     const TdResult re =
-        distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, test::bounds(c.W, kTmin, kTmax), te);
+        tension_method("exact").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), te);
     const TdResult ra =
-        distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, test::bounds(c.W, kTmin, kTmax), ta);
+        tension_method("active_set").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), ta);
     const TdResult rp =
-        distribute_tensions(TdMethod::PseudoInverse, c.W, c.F, test::bounds(c.W, kTmin, kTmax), tp);
+        tension_method("pseudo_inverse").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), tp);
     const TdResult rc =
-        distribute_tensions(TdMethod::ClosedForm, c.W, c.F, test::bounds(c.W, kTmin, kTmax), tc);
-    const TdResult ri = distribute_tensions(TdMethod::ImprovedClosedForm, c.W, c.F,
-                                            test::bounds(c.W, kTmin, kTmax), ti);
+        tension_method("closed_form").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), tc);
+    const TdResult ri =
+        tension_method("improved_closed_form").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), ti);
     ASSERT_EQ(re.status == TdStatus::Optimal, ra.status == TdStatus::Optimal);
     if (re.status == TdStatus::Optimal) {
       ++feasible;
@@ -148,9 +148,9 @@ TEST(TensionDistribution, ExactMatchesCeresReference) {
     const Case& c = cases10k()[k];
     VecM te, tr;
     const TdResult re =
-        distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, test::bounds(c.W, kTmin, kTmax), te);
+        tension_method("exact").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), te);
     const TdResult rr =
-        distribute_tensions(TdMethod::Reference, c.W, c.F, test::bounds(c.W, kTmin, kTmax), tr);
+        tension_method("reference").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), tr);
     ASSERT_TRUE(finite(tr));
     EXPECT_LT(violation(tr), kBoundTol);
     ASSERT_EQ(re.status == TdStatus::Optimal, rr.status == TdStatus::Optimal)
@@ -187,9 +187,9 @@ TEST(TensionDistribution, ActiveSetMatchesReferenceForOtherCableCounts) {
       }
       VecM ta, tr;
       const TdResult ra =
-          distribute_tensions(TdMethod::ActiveSetQP, W, c.F, test::bounds(W, kTmin, kTmax), ta);
+          tension_method("active_set").solve(W, c.F, test::bounds(W, kTmin, kTmax), ta);
       const TdResult rr =
-          distribute_tensions(TdMethod::Reference, W, c.F, test::bounds(W, kTmin, kTmax), tr);
+          tension_method("reference").solve(W, c.F, test::bounds(W, kTmin, kTmax), tr);
       ASSERT_EQ(ta.size(), m);
       ASSERT_EQ(ra.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << "m " << m;
       if (ra.status == TdStatus::Optimal) {
@@ -207,9 +207,8 @@ TEST(TensionDistribution, ActiveSetMatchesReferenceForOtherCableCounts) {
 
 TEST(TensionDistribution, DegenerateAndNonFiniteInputsGiveStatus) {
   const Case& c = cases10k()[0];
-  const TdMethod methods[] = {TdMethod::PseudoInverse,      TdMethod::ClosedForm,
-                              TdMethod::ImprovedClosedForm, TdMethod::ExactPolygon,
-                              TdMethod::ActiveSetQP,        TdMethod::Reference};
+  const char* const methods[] = {"pseudo_inverse", "closed_form", "improved_closed_form",
+                                 "exact",          "active_set",  "reference"};
   Mat6M rank5 = c.W;
   rank5.row(5) = 2.0 * rank5.row(4);  // dependent rows: rank 5
   Mat6M planar = c.W;
@@ -220,29 +219,23 @@ TEST(TensionDistribution, DegenerateAndNonFiniteInputsGiveStatus) {
   Vec6 infF = c.F;
   infF[1] = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (TdMethod mth : methods) {
+  for (const char* name : methods) {
+    const TdSolveFn mth = tension_method(name).solve;
     VecM t;
-    EXPECT_EQ(distribute_tensions(mth, rank5, c.F, test::bounds(rank5, kTmin, kTmax), t).status,
-              TdStatus::Degenerate);
+    EXPECT_EQ(mth(rank5, c.F, test::bounds(rank5, kTmin, kTmax), t).status, TdStatus::Degenerate);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, planar, c.F, test::bounds(planar, kTmin, kTmax), t).status,
-              TdStatus::Degenerate);
+    EXPECT_EQ(mth(planar, c.F, test::bounds(planar, kTmin, kTmax), t).status, TdStatus::Degenerate);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, five, c.F, test::bounds(five, kTmin, kTmax), t).status,
-              TdStatus::Degenerate);
+    EXPECT_EQ(mth(five, c.F, test::bounds(five, kTmin, kTmax), t).status, TdStatus::Degenerate);
     EXPECT_EQ(t.size(), 5);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, nanW, c.F, test::bounds(nanW, kTmin, kTmax), t).status,
-              TdStatus::InvalidInput);
+    EXPECT_EQ(mth(nanW, c.F, test::bounds(nanW, kTmin, kTmax), t).status, TdStatus::InvalidInput);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, c.W, infF, test::bounds(c.W, kTmin, kTmax), t).status,
-              TdStatus::InvalidInput);
+    EXPECT_EQ(mth(c.W, infF, test::bounds(c.W, kTmin, kTmax), t).status, TdStatus::InvalidInput);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, c.W, c.F, test::bounds(c.W, nan, kTmax), t).status,
-              TdStatus::InvalidInput);
+    EXPECT_EQ(mth(c.W, c.F, test::bounds(c.W, nan, kTmax), t).status, TdStatus::InvalidInput);
     EXPECT_TRUE(finite(t));
-    EXPECT_EQ(distribute_tensions(mth, c.W, c.F, test::bounds(c.W, kTmax, kTmin), t).status,
-              TdStatus::InvalidInput);
+    EXPECT_EQ(mth(c.W, c.F, test::bounds(c.W, kTmax, kTmin), t).status, TdStatus::InvalidInput);
     EXPECT_TRUE(finite(t));
   }
   VecM t = VecM::Constant(8, 20.0);
@@ -265,8 +258,8 @@ TEST(TensionGuard, KeepsWrenchAndRestoresBounds) {
   for (std::size_t k = 0; k < 10000; ++k) {
     const Case& c = cases10k()[k];
     VecM t0;
-    if (distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, test::bounds(c.W, kTmin, kTmax), t0)
-            .status != TdStatus::Optimal)
+    if (tension_method("exact").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), t0).status !=
+        TdStatus::Optimal)
       continue;
     VecM t = t0;
     for (int i = 0; i < t.size(); ++i) t[i] += 40.0 * test::random_vec6(rng, 1.0)[0];
@@ -279,7 +272,7 @@ TEST(TensionGuard, KeepsWrenchAndRestoresBounds) {
     // Same verdict as distributing the wrench of t_in from scratch.
     VecM tf;
     const TdResult rf =
-        distribute_tensions(TdMethod::ActiveSetQP, c.W, w_in, test::bounds(c.W, kTmin, kTmax), tf);
+        tension_method("active_set").solve(c.W, w_in, test::bounds(c.W, kTmin, kTmax), tf);
     ASSERT_EQ(r.status == TdStatus::Optimal, rf.status == TdStatus::Optimal);
     if (r.status == TdStatus::Optimal) {
       EXPECT_LT(violation(t), kBoundTol);
@@ -310,17 +303,16 @@ TEST(TensionSlack, IsTheLargestFeasibleShrinkOfTheBounds) {
     const double s = tension_slack(c.W, c.F, test::bounds(c.W, kTmin, kTmax));
     ASSERT_TRUE(std::isfinite(s));
     VecM t;
-    const TdResult r =
-        distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, test::bounds(c.W, kTmin, kTmax), t);
+    const TdResult r = tension_method("exact").solve(c.W, c.F, test::bounds(c.W, kTmin, kTmax), t);
     if (s > 1e-6) {
       ++pos;
       EXPECT_EQ(r.status, TdStatus::Optimal);
-      EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, c.W, c.F,
-                                    test::bounds(c.W, kTmin + s - 1e-7, kTmax - s + 1e-7), t)
+      EXPECT_EQ(tension_method("exact")
+                    .solve(c.W, c.F, test::bounds(c.W, kTmin + s - 1e-7, kTmax - s + 1e-7), t)
                     .status,
                 TdStatus::Optimal);
-      EXPECT_EQ(distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F,
-                                    test::bounds(c.W, kTmin + s + 1e-5, kTmax - s - 1e-5), t)
+      EXPECT_EQ(tension_method("active_set")
+                    .solve(c.W, c.F, test::bounds(c.W, kTmin + s + 1e-5, kTmax - s - 1e-5), t)
                     .status,
                 TdStatus::Infeasible);
     } else if (s < -1e-6) {
@@ -333,15 +325,13 @@ TEST(TensionSlack, IsTheLargestFeasibleShrinkOfTheBounds) {
   EXPECT_GT(neg, 200);
 }
 
-TEST(TensionDistribution, RegistryEntriesAreTheBuiltInMethods) {
-  // Each built-in name must dispatch to the method of the same name: same tensions, bit for bit.
-  const std::pair<const char*, TdMethod> kBuiltIns[] = {
-      {"pseudo_inverse", TdMethod::PseudoInverse},
-      {"closed_form", TdMethod::ClosedForm},
-      {"improved_closed_form", TdMethod::ImprovedClosedForm},
-      {"exact", TdMethod::ExactPolygon},
-      {"active_set", TdMethod::ActiveSetQP},
-      {"reference", TdMethod::Reference}};
+TEST(TensionDistribution, RegistryHasTheBuiltInMethods) {
+  // Every built-in under its name, only "reference" flagged non-real-time, and a method's
+  // workspace entry from a fresh workspace gives its plain entry's tensions, bit for bit.
+  const char* const kBuiltIns[] = {"pseudo_inverse", "closed_form", "improved_closed_form",
+                                   "exact",          "active_set",  "reference",
+                                   "min_inf_norm",   "mid_range",   "max_margin",
+                                   "rate_limited"};
   const RobotModel robot(default_robot_params());
   KinematicsData kin(robot);
   Pose pose;
@@ -349,15 +339,18 @@ TEST(TensionDistribution, RegistryEntriesAreTheBuiltInMethods) {
   inverse_kinematics(robot, pose, kin);
   const Mat6M W = structure_matrix(kin);
   const Vec6 F = robot.gravity_wrench(pose.R_world_platform) + Vec6::Constant(3.0);
-  for (const auto& [name, method] : kBuiltIns) {
+  for (const char* name : kBuiltIns) {
     const TensionMethodEntry* e = tension_method_registry().find(name);
     ASSERT_NE(e, nullptr) << name;
-    EXPECT_EQ(e->realtime, method != TdMethod::Reference) << name;
-    VecM t_reg, t_enum;
-    const TdResult r_reg = e->solve(W, F, robot.tension_bounds(), t_reg);
-    const TdResult r_enum = distribute_tensions(method, W, F, robot.tension_bounds(), t_enum);
-    EXPECT_EQ(r_reg.status, r_enum.status) << name;
-    EXPECT_EQ(t_reg, t_enum) << name;
+    EXPECT_EQ(e->realtime, std::string(name) != "reference") << name;
+    ASSERT_NE(e->solve, nullptr) << name;
+    VecM t, t_ws;
+    const TdResult r = e->solve(W, F, robot.tension_bounds(), t);
+    if (e->solve_ws == nullptr) continue;
+    TdWorkspace ws;
+    const TdResult r_ws = e->solve_ws(W, F, robot.tension_bounds(), t_ws, ws);
+    EXPECT_EQ(r.status, r_ws.status) << name;
+    EXPECT_EQ(t, t_ws) << name;
   }
   EXPECT_EQ(tension_method_registry().find("Exact"), nullptr);
   EXPECT_THROW(tension_method_registry().at("Exact"), ConfigError);
@@ -387,10 +380,8 @@ TEST(TensionDistribution, ExactMethodIsRobustAtSymmetricPoses) {
     Vec6 F = robot.gravity_wrench(Mat3::Identity());
     for (int j = 0; j < 6; ++j) F[j] += scale * n(rng);
     VecM te, ta;
-    const TdResult re =
-        distribute_tensions(TdMethod::ExactPolygon, W, F, test::bounds(W, 10.0, 500.0), te);
-    const TdResult ra =
-        distribute_tensions(TdMethod::ActiveSetQP, W, F, test::bounds(W, 10.0, 500.0), ta);
+    const TdResult re = tension_method("exact").solve(W, F, test::bounds(W, 10.0, 500.0), te);
+    const TdResult ra = tension_method("active_set").solve(W, F, test::bounds(W, 10.0, 500.0), ta);
     ASSERT_EQ(re.status, TdStatus::Optimal) << k;
     ASSERT_EQ(ra.status, TdStatus::Optimal) << k;
     ASSERT_LT((te - ta).cwiseAbs().maxCoeff(), 1e-6) << k;
@@ -486,9 +477,8 @@ TEST(TensionWorkspace, WarmStartAndReuseGiveTheStatelessAnswers) {
     F.tail<3>() += 12.0 * Vec3(std::cos(3 * s), std::sin(4 * s), std::cos(s));
     VecM tw, tc;
     const TdResult rw =
-        distribute_tensions(TdMethod::ExactPolygon, W, F, test::bounds(W, 10.0, 500.0), tw, ws);
-    const TdResult rc =
-        distribute_tensions(TdMethod::ExactPolygon, W, F, test::bounds(W, 10.0, 500.0), tc);
+        tension_method("exact").solve_ws(W, F, test::bounds(W, 10.0, 500.0), tw, ws);
+    const TdResult rc = tension_method("exact").solve(W, F, test::bounds(W, 10.0, 500.0), tc);
     ASSERT_EQ(rw.status, rc.status) << k;
     ASSERT_LT((tw - tc).cwiseAbs().maxCoeff(), 1e-9) << k;
     if (ws.active[1] >= 0) ++vertices;
@@ -536,9 +526,9 @@ TEST(TensionDistributionPerCable, ExactAndActiveSetMatchReference) {
     const Case& c = cases10k()[static_cast<std::size_t>(k)];
     const TensionBounds b = random_bounds(rng, 8);
     VecM te, ta, tr;
-    const TdResult re = distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, b, te);
-    const TdResult ra = distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, b, ta);
-    const TdResult rr = distribute_tensions(TdMethod::Reference, c.W, c.F, b, tr);
+    const TdResult re = tension_method("exact").solve(c.W, c.F, b, te);
+    const TdResult ra = tension_method("active_set").solve(c.W, c.F, b, ta);
+    const TdResult rr = tension_method("reference").solve(c.W, c.F, b, tr);
     ASSERT_EQ(re.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << k;
     ASSERT_EQ(ra.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << k;
     if (re.status != TdStatus::Optimal) {
@@ -573,8 +563,8 @@ TEST(TensionDistributionPerCable, OtherCableCountsMatchReference) {
       }
       const TensionBounds b = random_bounds(rng, m);
       VecM ta, tr;
-      const TdResult ra = distribute_tensions(TdMethod::ExactPolygon, W, c.F, b, ta);
-      const TdResult rr = distribute_tensions(TdMethod::Reference, W, c.F, b, tr);
+      const TdResult ra = tension_method("exact").solve(W, c.F, b, ta);
+      const TdResult rr = tension_method("reference").solve(W, c.F, b, tr);
       ASSERT_EQ(ra.status == TdStatus::Optimal, rr.status == TdStatus::Optimal) << m << " " << k;
       if (ra.status != TdStatus::Optimal) continue;
       ++feasible;
@@ -595,8 +585,7 @@ TEST(TensionDistributionPerCable, GuardAndSlackUseEachCablesBounds) {
     const Case& c = cases10k()[static_cast<std::size_t>(k)];
     const TensionBounds b = random_bounds(rng, 8);
     VecM t;
-    if (distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, b, t).status != TdStatus::Optimal)
-      continue;
+    if (tension_method("exact").solve(c.W, c.F, b, t).status != TdStatus::Optimal) continue;
     VecM tg = t;
     for (int i = 0; i < 8; ++i) tg[i] += 30.0 * test::random_vec6(rng, 1.0)[0];
     const Vec6 w_in = c.W * tg;
@@ -611,10 +600,10 @@ TEST(TensionDistributionPerCable, GuardAndSlackUseEachCablesBounds) {
     const double half_gap = 0.5 * (b.hi - b.lo).minCoeff();
     if (s + 1e-5 >= half_gap) continue;  // shrinking by more would invert a cable's bounds
     ++slack_checked;
-    EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, b.shrunk(s - 1e-7), t).status,
+    EXPECT_EQ(tension_method("exact").solve(c.W, c.F, b.shrunk(s - 1e-7), t).status,
               TdStatus::Optimal)
         << k;
-    EXPECT_NE(distribute_tensions(TdMethod::ActiveSetQP, c.W, c.F, b.shrunk(s + 1e-5), t).status,
+    EXPECT_NE(tension_method("active_set").solve(c.W, c.F, b.shrunk(s + 1e-5), t).status,
               TdStatus::Optimal)
         << k;
   }
@@ -636,12 +625,12 @@ TEST(TensionDistributionPerCable, RobotWithRaisedMinimumOnOneCable) {
   const Mat6M W = structure_matrix(kd);
   const Vec6 G = raised.gravity_wrench(Mat3::Identity());
   VecM tu, t, tr;
-  ASSERT_EQ(distribute_tensions(TdMethod::ExactPolygon, W, G, uniform.tension_bounds(), tu).status,
+  ASSERT_EQ(tension_method("exact").solve(W, G, uniform.tension_bounds(), tu).status,
             TdStatus::Optimal);
   ASSERT_LT(tu[3], 60.0);  // otherwise the raised bound would not bind
-  ASSERT_EQ(distribute_tensions(TdMethod::ExactPolygon, W, G, raised.tension_bounds(), t).status,
+  ASSERT_EQ(tension_method("exact").solve(W, G, raised.tension_bounds(), t).status,
             TdStatus::Optimal);
-  ASSERT_EQ(distribute_tensions(TdMethod::Reference, W, G, raised.tension_bounds(), tr).status,
+  ASSERT_EQ(tension_method("reference").solve(W, G, raised.tension_bounds(), tr).status,
             TdStatus::Optimal);
   EXPECT_GE(t[3], 60.0 - kBoundTol);
   for (int i = 0; i < 8; ++i) {
@@ -658,8 +647,7 @@ TEST(TensionDistributionPerCable, BoundsOfTheWrongSizeAreInvalid) {
   const Case& c = cases10k()[0];
   VecM t;
   const TensionBounds seven = TensionBounds::uniform(7, 10.0, 500.0);
-  EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, c.W, c.F, seven, t).status,
-            TdStatus::InvalidInput);
+  EXPECT_EQ(tension_method("exact").solve(c.W, c.F, seven, t).status, TdStatus::InvalidInput);
   EXPECT_EQ(t.size(), 8);
   EXPECT_TRUE(t.allFinite());
   EXPECT_EQ(tension_slack(c.W, c.F, seven), -std::numeric_limits<double>::infinity());

@@ -268,8 +268,7 @@ TEST(TensionMethods, MaxMarginTieTakesTheMinimumNormMaximiser) {
     TensionBounds shrunk(bd.lo.array() + 1.0, bd.hi.array() - 1.0);
     shrunk.lo[0] = shrunk.hi[0] = t_mm[0];
     VecM tr;
-    ASSERT_EQ(distribute_tensions(TdMethod::Reference, c.W, c.F, shrunk, tr).status,
-              TdStatus::Optimal);
+    ASSERT_EQ(tension_method("reference").solve(c.W, c.F, shrunk, tr).status, TdStatus::Optimal);
     EXPECT_LT((t - tr).cwiseAbs().maxCoeff(), 1e-5);
     ++ties;
   }
@@ -324,7 +323,7 @@ TEST(TensionMethods, MidRangeIsTheProjectionOfTheMidRange) {
       VecM t, tc;
       const TdResult res = e.solve(c.W, c.F, bd, t);
       EXPECT_LT((c.W * t - c.F).norm(), 1e-9) << m << " " << k;
-      const TdResult rc = distribute_tensions(TdMethod::ClosedForm, c.W, c.F, bd, tc);
+      const TdResult rc = tension_method("closed_form").solve(c.W, c.F, bd, tc);
       // The reference's verdict on feasibility is the same question (the set is not empty).
       if (res.status != TdStatus::Optimal) {
         EXPECT_EQ(res.status, TdStatus::Infeasible);
@@ -397,7 +396,7 @@ TEST(TensionMethods, RateLimitHoldsSampleToSample) {
         EXPECT_FALSE(empty) << k;
         EXPECT_LE((t - t_prev).cwiseAbs().maxCoeff(), ws.rate_limit_N + 1e-8) << k;
         VecM tu;
-        distribute_tensions(TdMethod::ExactPolygon, W, F, bd, tu);
+        tension_method("exact").solve(W, F, bd, tu);
         if ((tu - t).cwiseAbs().maxCoeff() > 1e-6) ++binding;
         if (k % 10 == 0) {
           EXPECT_LT(projection_defect(a, lim, VectorXd(t), VectorXd::Zero(t.size())), 1e-6) << k;

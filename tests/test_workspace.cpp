@@ -76,8 +76,7 @@ TEST(Workspace, VertexVerdictHoldsInsideTheBox) {
       EXPECT_GE(tension_slack(W, F, test::bounds(W, 10.0, 500.0)), c.margin_N - 1e-9);
       if (c.feasible) {
         VecM t;
-        EXPECT_EQ(distribute_tensions(TdMethod::ExactPolygon, W, F, test::bounds(W, 10.0, 500.0), t)
-                      .status,
+        EXPECT_EQ(tension_method("exact").solve(W, F, test::bounds(W, 10.0, 500.0), t).status,
                   TdStatus::Optimal);
       }
     }

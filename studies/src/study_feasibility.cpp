@@ -12,8 +12,8 @@ HomeHold hold_at_home(const RobotModel& robot) {
   inverse_kinematics(robot, Pose{}, kd);
   const Mat6M W = -kd.J.transpose();
   HomeHold h;
-  h.td = distribute_tensions(TdMethod::ExactPolygon, W, robot.gravity_wrench(Mat3::Identity()),
-                             robot.tension_bounds(), h.tensions_N);
+  h.td = tension_method("exact").solve(W, robot.gravity_wrench(Mat3::Identity()),
+                                       robot.tension_bounds(), h.tensions_N);
   h.feasible = td_success(h.td.status);
   return h;
 }

@@ -490,6 +490,7 @@ std::vector<nlohmann::json> workspace_sample_values(const JsonView& v, const std
   const Vec6 G = robot.gravity_wrench(R);
   const TensionBounds bounds = robot.tension_bounds().shrunk(margin);
   VecM t(robot.num_cables());
+  const TdSolveFn exact = tension_method("exact").solve;
   // Rejection sampling: a pose is feasible when gravity plus every vertex of the disturbance
   // box can be produced within [t_min + margin, t_max - margin] (by convexity of the feasible
   // wrench set, the vertices suffice).
@@ -507,7 +508,7 @@ std::vector<nlohmann::json> workspace_sample_values(const JsonView& v, const std
     for (int vtx = 0; vtx < 64 && ok; ++vtx) {
       Vec6 F = G;
       for (int k = 0; k < 6; ++k) F[k] += ((vtx >> k) & 1 ? 1.0 : -1.0) * box[k];
-      ok = td_success(distribute_tensions(TdMethod::ExactPolygon, W, F, bounds, t).status);
+      ok = td_success(exact(W, F, bounds, t).status);
       if (box.isZero()) break;
     }
     if (ok) {

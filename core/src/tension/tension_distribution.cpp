@@ -1,6 +1,7 @@
-// Redundancy resolution: input checks, the shared factorisation of W, the closed-form baselines
-// and the dispatcher. The exact polygon method is in tension_polygon.cpp, the active-set QP in
-// tension_active_set.cpp, the Ceres reference in tension_reference.cpp.
+// Redundancy resolution: input checks, the shared factorisation of W, the null-space solve and
+// the tension guard, of which the methods in core/src/tension/methods/ are made. The exact
+// polygon is in tension_polygon.cpp, the active-set QP in tension_active_set.cpp, the Ceres
+// reference in tension_reference.cpp.
 #include "cdpr/tension/tension_distribution.hpp"
 
 #include <algorithm>
@@ -9,12 +10,6 @@
 
 namespace cdpr {
 namespace {
-
-double max_violation(const VecM& t, const TensionBounds& b) {
-  double v = 0.0;
-  for (int i = 0; i < t.size(); ++i) v = std::max({v, b.lo[i] - t[i], t[i] - b.hi[i]});
-  return v;
-}
 
 bool all_finite(const VecM& v) {
   for (int i = 0; i < v.size(); ++i)
@@ -53,68 +48,19 @@ bool check_inputs(const Mat6M& W, const TensionBounds& b, VecM& t, TdResult& res
   return true;
 }
 
-// t_i + (F - W t) spread by W^+: the closed form of Pott 2009 on the cables in `free_idx`, with
-// the others fixed at t[i]. Returns false if W restricted to the free cables is rank-deficient.
-bool closed_form_on(const Mat6M& W, const Vec6& F, const VecM& t_mid, const int* free_idx,
-                    int nfree, VecM& t) {
-  Mat6M Wf(6, nfree);
-  VecM tf(nfree);
-  for (int k = 0; k < nfree; ++k) {
-    Wf.col(k) = W.col(free_idx[k]);
-    t[free_idx[k]] = t_mid[free_idx[k]];
-  }
-  const Vec6 rhs = F - W * t;  // t holds t_mid on the free cables, the fixed bounds elsewhere
-  detail::WFactor f;
-  if (!detail::factor_w(Wf, f, false)) return false;
-  detail::min_norm_solution(f, rhs, tf);
-  for (int k = 0; k < nfree; ++k) t[free_idx[k]] += tf[k];
-  return true;
-}
-
-TdStatus improved_closed_form(const Mat6M& W, const Vec6& F, const TensionBounds& b, double tol,
-                              VecM& t, int& iterations) {
-  const int m = static_cast<int>(W.cols());
-  const VecM t_mid = 0.5 * (b.lo + b.hi);
-  int free_idx[kMaxCables];
-  int nfree = m;
-  for (int i = 0; i < m; ++i) free_idx[i] = i;
-  t = t_mid;
-  iterations = 0;
-  while (true) {
-    ++iterations;
-    if (!closed_form_on(W, F, t_mid, free_idx, nfree, t)) return TdStatus::Infeasible;
-    // Pott 2013: the free cable that violates its bound most is fixed at that bound and the
-    // closed form is applied again to the others, as long as they still span the wrench space.
-    int worst = -1;
-    double worst_v = tol;
-    for (int k = 0; k < nfree; ++k) {
-      const int i = free_idx[k];
-      const double v = std::max(b.lo[i] - t[i], t[i] - b.hi[i]);
-      if (v > worst_v) {
-        worst_v = v;
-        worst = k;
-      }
-    }
-    if (worst < 0) return TdStatus::Feasible;
-    if (nfree <= 6) return TdStatus::Infeasible;  // no redundancy left to shift tension with
-    const int i = free_idx[worst];
-    t[i] = t[i] < b.lo[i] ? b.lo[i] : b.hi[i];
-    for (int k = worst; k + 1 < nfree; ++k) free_idx[k] = free_idx[k + 1];
-    --nfree;
-  }
-}
-
 // Solves the null-space problem min |lambda| s.t. lo <= base + N lambda <= hi. On success
 // `t` = base + N lambda. On failure `t` = the compromise (documented in the header).
 // compromise = false: an empty polygon returns Infeasible with t = base (no compromise search).
-TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, const TensionBounds& b,
+// polygon = false: the active set for every r.
+TdStatus solve_null_space(bool polygon, const detail::WFactor& f, const TensionBounds& b,
                           double tol_b, const VecM& base, VecM& t, int& iterations, int* active,
-                          bool compromise = true) {
+                          bool compromise) {
+  using detail::max_violation;
   const int r = f.r;
   t = base;
   iterations = 0;
   if (r == 0) return max_violation(base, b) <= tol_b ? TdStatus::Optimal : TdStatus::Infeasible;
-  if (method == TdMethod::ExactPolygon && r == 2) {
+  if (polygon && r == 2) {
     Eigen::Vector2d lam;
     if (detail::nearest_in_polygon(base, f.N, b, tol_b, lam, active)) {
       t.noalias() += f.N.leftCols<2>() * lam;
@@ -159,6 +105,7 @@ TdStatus solve_null_space(TdMethod method, const detail::WFactor& f, const Tensi
 }
 
 void finish(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdResult& res) {
+  using detail::max_violation;
   if (!all_finite(t)) {  // safety net: never hand NaN to a controller
     t = b.lo;
     res.status = TdStatus::Degenerate;
@@ -174,6 +121,12 @@ void finish(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdRe
 }  // namespace
 
 namespace detail {
+
+double max_violation(const VecM& t, const TensionBounds& b) {
+  double v = 0.0;
+  for (int i = 0; i < t.size(); ++i) v = std::max({v, b.lo[i] - t[i], t[i] - b.hi[i]});
+  return v;
+}
 
 bool bounds_valid(const TensionBounds& b, int m) {
   // Whole-vector (vectorised) tests; lo <= hi is false for NaN.
@@ -446,15 +399,33 @@ void min_norm_solution(const WFactor& f, const Vec6& F, VecM& t0) {
   }
 }
 
-bool td_prepare(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdResult& res,
-                double& tol, WFactor& f, VecM& t0, TdWorkspace* ws) {
-  res = TdResult{};
-  if (ws != nullptr) ws->valid = false;
+bool td_check_inputs(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdResult& res,
+                     double& tol) {
   if (!check_inputs(W, b, t, res, tol)) return false;
   if (!inputs_finite(W, F)) {
     res.status = TdStatus::InvalidInput;
     return false;
   }
+  return true;
+}
+
+bool td_prepare_min_norm(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t,
+                         TdResult& res, double& tol, WFactor& f) {
+  res = TdResult{};
+  if (!td_check_inputs(W, F, b, t, res, tol)) return false;
+  if (!factor_w(W, f, false, &F, nullptr)) {
+    res.status = TdStatus::Degenerate;
+    finish(W, F, b, t, res);
+    return false;
+  }
+  return true;
+}
+
+bool td_prepare(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, TdResult& res,
+                double& tol, WFactor& f, VecM& t0, TdWorkspace* ws) {
+  res = TdResult{};
+  if (ws != nullptr) ws->valid = false;
+  if (!td_check_inputs(W, F, b, t, res, tol)) return false;
   const bool ok = W.cols() == 8 ? null_space_m8(W, f, &F, &t0) : factor_w(W, f, true, &F, &t0);
   if (!ok) {
     res.status = TdStatus::Degenerate;
@@ -473,76 +444,13 @@ void td_finish(const Mat6M& W, const Vec6& F, const TensionBounds& b, VecM& t, T
 }
 
 TdStatus nearest_feasible(const WFactor& f, const TensionBounds& b, double tol, const VecM& base,
-                          VecM& t, int& iterations, int* active, bool compromise) {
-  return solve_null_space(TdMethod::ExactPolygon, f, b, tol, base, t, iterations, active,
-                          compromise);
+                          VecM& t, int& iterations, int* active, bool compromise, bool polygon) {
+  return solve_null_space(polygon, f, b, tol, base, t, iterations, active, compromise);
 }
 
 }  // namespace detail
 
 namespace {
-
-TdResult distribute_impl(TdMethod method, const Mat6M& W, const Vec6& F, const TensionBounds& b,
-                         VecM& t, TdWorkspace* ws) {
-  TdResult res;
-  if (ws != nullptr) ws->valid = false;
-  double tol = 0.0;
-  if (!check_inputs(W, b, t, res, tol)) return res;
-  if (!inputs_finite(W, F)) {
-    res.status = TdStatus::InvalidInput;
-    return res;
-  }
-  if (method == TdMethod::Reference) {
-    res = detail::reference_solve(W, F, b, t);
-    finish(W, F, b, t, res);
-    return res;
-  }
-  const bool need_null = method == TdMethod::ExactPolygon || method == TdMethod::ActiveSetQP;
-  detail::WFactor f_local;
-  detail::WFactor& f = need_null && ws != nullptr ? ws->f : f_local;
-  VecM t0;  // W^+ F, computed with N in one pass for the null-space methods
-  const bool ok = need_null && W.cols() == 8
-                      ? detail::null_space_m8(W, f, &F, &t0)
-                      : detail::factor_w(W, f, need_null, &F, need_null ? &t0 : nullptr);
-  if (!ok) {
-    res.status = TdStatus::Degenerate;
-    finish(W, F, b, t, res);
-    return res;
-  }
-  if (need_null && ws != nullptr) {
-    ws->W = W;
-    ws->valid = true;
-  }
-  switch (method) {
-    case TdMethod::PseudoInverse:
-      detail::min_norm_solution(f, F, t);
-      // The unconstrained minimum-norm solution is the constrained optimum when it is feasible.
-      res.status = max_violation(t, b) <= tol ? TdStatus::Optimal : TdStatus::Infeasible;
-      res.iterations = 1;
-      break;
-    case TdMethod::ClosedForm: {
-      const VecM t_mid = 0.5 * (b.lo + b.hi);
-      VecM tp;
-      detail::min_norm_solution(f, F - W * t_mid, tp);
-      t = t_mid + tp;
-      res.status = max_violation(t, b) <= tol ? TdStatus::Feasible : TdStatus::Infeasible;
-      res.iterations = 1;
-      break;
-    }
-    case TdMethod::ImprovedClosedForm:
-      res.status = improved_closed_form(W, F, b, tol, t, res.iterations);
-      break;
-    default: {  // ExactPolygon, ActiveSetQP
-      // t0 is orthogonal to null(W) and N orthonormal: |t0 + N lambda|^2 = |t0|^2 + |lambda|^2,
-      // so the minimum-norm tensions are the feasible lambda nearest the origin.
-      res.status = solve_null_space(method, f, b, tol, t0, t, res.iterations,
-                                    ws != nullptr ? ws->active : nullptr);
-      break;
-    }
-  }
-  finish(W, F, b, t, res);
-  return res;
-}
 
 TdResult guard_impl(const Mat6M& W, const TensionBounds& b, VecM& t, TdWorkspace* ws) {
   TdResult res;
@@ -563,7 +471,7 @@ TdResult guard_impl(const Mat6M& W, const TensionBounds& b, VecM& t, TdWorkspace
   if (!reuse && !(m == 8 ? detail::null_space_m8(W, f) : detail::factor_w(W, f, true))) {
     t = t_in;  // nothing can be shifted; leave the controller's tensions as they were
     res.status = TdStatus::Degenerate;
-    res.bound_violation_N = std::max(0.0, max_violation(t, b));
+    res.bound_violation_N = std::max(0.0, detail::max_violation(t, b));
     return res;
   }
   // Same geometry as the exact method with the base point t_in instead of W^+ F: the shift
@@ -572,28 +480,18 @@ TdResult guard_impl(const Mat6M& W, const TensionBounds& b, VecM& t, TdWorkspace
     ws->W = W;
     ws->valid = true;
   }
-  res.status = solve_null_space(TdMethod::ExactPolygon, f, b, tol, t_in, t, res.iterations,
-                                ws != nullptr ? ws->guard_active : nullptr);
+  res.status = solve_null_space(true, f, b, tol, t_in, t, res.iterations,
+                                ws != nullptr ? ws->guard_active : nullptr, true);
   if (!all_finite(t)) {
     t = t_in;
     res.status = TdStatus::Degenerate;
   }
   res.residual_N = (W * (t - t_in)).norm();
-  res.bound_violation_N = std::max(0.0, max_violation(t, b));
+  res.bound_violation_N = std::max(0.0, detail::max_violation(t, b));
   return res;
 }
 
 }  // namespace
-
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F,
-                             const TensionBounds& bounds, VecM& t) {
-  return distribute_impl(method, W, F, bounds, t, nullptr);
-}
-
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F,
-                             const TensionBounds& bounds, VecM& t, TdWorkspace& ws) {
-  return distribute_impl(method, W, F, bounds, t, &ws);
-}
 
 TdResult guard_tensions(const Mat6M& W, const TensionBounds& bounds, VecM& t) {
   return guard_impl(W, bounds, t, nullptr);

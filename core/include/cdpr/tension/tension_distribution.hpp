@@ -2,7 +2,9 @@
 // (m) within per-cable bounds [lo_i, hi_i] (a TensionBounds, cdpr/model/types.hpp) whose wrench
 // W t equals a requested wrench F, minimising |t|_2.
 //
-// Every method except Reference is allocation-free (fixed-capacity Eigen types, no std::vector)
+// Every method is an entry of the tension-method registry, chosen by its name ("exact",
+// "active_set", ...; one file each in core/src/tension/methods/). Every method except
+// "reference" is allocation-free (fixed-capacity Eigen types, no std::vector)
 // and never throws, so the controllers may call it inside the control loop. Bad input (rank-
 // deficient W, NaN/inf, lo_i > hi_i, bounds not of size m) is a status with defined tensions, never
 // NaN.
@@ -14,15 +16,6 @@
 #include "cdpr/registry/registry.hpp"
 
 namespace cdpr {
-
-enum class TdMethod {
-  PseudoInverse,       ///< t = W^+ F (paper eq. 15); may violate the bounds (then Infeasible)
-  ClosedForm,          ///< Pott 2009: t = t_m + W^+ (F - W t_m), t_m = (lo + hi) / 2 per cable
-  ImprovedClosedForm,  ///< Pott 2013: fix the worst violated cable at its bound, recompute
-  ExactPolygon,        ///< exact min |t|_2 on the 2-D null-space polygon (m = 8); else ActiveSetQP
-  ActiveSetQP,         ///< Goldfarb-Idnani dual active set in the null space, any m >= 7
-  Reference,           ///< Ceres (allocates, slow): the independent check of the exact methods
-};
 
 enum class TdStatus {
   Optimal,       ///< W t = F, bounds hold, |t|_2 minimal
@@ -43,14 +36,6 @@ struct TdResult {
 /// True for Optimal and Feasible: the returned t satisfies W t = F within the bounds.
 inline bool td_success(TdStatus s) { return s == TdStatus::Optimal || s == TdStatus::Feasible; }
 
-/// W: 6 x m structure matrix (W = -J^T), F: requested wrench, t resized to m.
-/// Infeasible: the exact and active-set methods return a t with W t = F that violates the bounds
-/// as little as possible (ExactPolygon: minimum max-violation; ActiveSetQP: its last dual
-/// iterate, see tension_active_set.cpp); the closed forms return their unclipped t; Reference
-/// returns tensions within the bounds with W t != F (residual_N says how far).
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F,
-                             const TensionBounds& bounds, VecM& t);
-
 /// Tension guard: replace t by t + dt with W dt = 0 and |dt|_2 minimal such that
 /// lo <= t + dt <= hi (m = 8: exact polygon; other m: active set). Infeasible: t + dt is
 /// the null-space shift of minimum max-violation (m <= 9) and bound_violation_N says by how much.
@@ -65,15 +50,20 @@ double tension_slack(const Mat6M& W, const Vec6& F, const TensionBounds& bounds)
 
 const char* to_string(TdStatus status);
 
-/// One tension-distribution method as the controllers call it: W (6 x m), F, bounds, t (m).
+/// One tension-distribution method as the controllers call it: W (6 x m) the structure matrix
+/// (W = -J^T), F the requested wrench, t resized to m. Infeasible: "exact" and "active_set"
+/// return a t with W t = F that violates the bounds as little as possible ("exact": minimum
+/// max-violation; "active_set": its last dual iterate, see tension_active_set.cpp); the closed
+/// forms return their unclipped t; "reference" returns tensions within the bounds with W t != F
+/// (residual_N says how far).
 using TdSolveFn = TdResult (*)(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t);
 struct TdWorkspace;  // below
 /// The same with the caller's TdWorkspace (same answers up to rounding, see TdWorkspace).
 using TdSolveWsFn = TdResult (*)(const Mat6M& W, const Vec6& F, const TensionBounds& bounds,
                                  VecM& t, TdWorkspace& ws);
 
-/// Tension-method registry entry. The built-ins (core/src/tension/methods/, one file each) wrap
-/// distribute_tensions(TdMethod, ...); a new method is a new file with its own solve function.
+/// Tension-method registry entry. Each built-in is one file in core/src/tension/methods/ with its
+/// own solve function, built from the shared pieces of namespace detail below.
 struct TensionMethodEntry : EntryInfo {
   TdSolveFn solve = nullptr;
   TdSolveWsFn solve_ws = nullptr;  ///< optional: `solve` with a workspace (reuse, warm start)
@@ -81,6 +71,11 @@ struct TensionMethodEntry : EntryInfo {
 };
 using TensionMethodRegistry = Registry<TensionMethodEntry>;
 TensionMethodRegistry& tension_method_registry();
+/// The method registered as `name`; throws ConfigError listing the choices for an unknown one.
+/// Look it up once and keep its solve pointer: the lookup is a string search, the call is not.
+inline const TensionMethodEntry& tension_method(const std::string& name) {
+  return tension_method_registry().at(name);
+}
 
 namespace detail {
 
@@ -164,20 +159,36 @@ LpOutcome small_lp_max(const SmallLp& lp, double* x, bool& unique, int& iteratio
 double max_margin_lp(const VecM& base, const MatMM& N, int r, const TensionBounds& bounds,
                      Vec6& lambda, bool& unique, int& iterations);
 
-/// Input checks and factorisation shared by the methods in core/src/tension/methods/ that are
-/// not in the dispatcher: false (with res and t final) for invalid or degenerate input, else
-/// t0 = W^+ F, f.N the orthonormal null-space basis and tol = bound_tolerance(bounds).
+// The pieces the methods in core/src/tension/methods/ are made of. Each returns false with res
+// and t final (res.status InvalidInput or Degenerate, t = lo or 0) for input it cannot solve.
+
+/// Input checks only (non-finite W or F, bounds not of size m, lo_i > hi_i); also gives
+/// tol = bound_tolerance(bounds).
+bool td_check_inputs(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t,
+                     TdResult& res, double& tol);
+/// td_check_inputs, then f = the factor of W without the null space (the closed forms'
+/// minimum-norm solutions, min_norm_solution).
+bool td_prepare_min_norm(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t,
+                         TdResult& res, double& tol, WFactor& f);
+/// td_check_inputs, then t0 = W^+ F and f.N the orthonormal null-space basis.
 /// With `ws`, f must be ws->f: ws->W and ws->valid then record the factor for the guard.
 bool td_prepare(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t, TdResult& res,
                 double& tol, WFactor& f, VecM& t0, TdWorkspace* ws = nullptr);
 /// Fills residual_N and bound_violation_N of the returned t (t = lo if it is not finite).
 void td_finish(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t, TdResult& res);
-/// The point t = base + N lambda within the bounds with |lambda| minimal, as the exact method
-/// solves it (polygon for r = 2, active set otherwise). Optimal, Infeasible (t = the compromise
-/// of least max violation; without `compromise`, t = base) or NotConverged.
+/// max_i of (lo_i - t_i, t_i - hi_i), the worst bound violation (negative: all strictly inside).
+double max_violation(const VecM& t, const TensionBounds& bounds);
+/// The point t = base + N lambda within the bounds with |lambda| minimal: with `polygon`, as the
+/// exact method solves it (polygon for r = 2, active set otherwise), else by the active set for
+/// every r. Optimal, Infeasible (t = the compromise of least max violation; without
+/// `compromise`, t = base) or NotConverged. `active`: the polygon's warm start (nullptr: none).
 TdStatus nearest_feasible(const WFactor& f, const TensionBounds& bounds, double tol,
                           const VecM& base, VecM& t, int& iterations, int* active,
-                          bool compromise = true);
+                          bool compromise = true, bool polygon = true);
+/// The minimum-|t|_2 tensions within the bounds, the "exact" method (core/src/tension/methods/
+/// exact.cpp); polygon = false: by the active set for every m, the "active_set" method.
+TdResult min_norm_tensions(const Mat6M& W, const Vec6& F, const TensionBounds& bounds, VecM& t,
+                           TdWorkspace* ws, bool polygon = true);
 
 /// True if `bounds` has m entries, all finite, with lo_i <= hi_i (the methods' input check).
 bool bounds_valid(const TensionBounds& bounds, int m);
@@ -211,9 +222,7 @@ struct TdWorkspace {
   }
 };
 
-/// distribute_tensions and guard_tensions with a workspace (see TdWorkspace).
-TdResult distribute_tensions(TdMethod method, const Mat6M& W, const Vec6& F,
-                             const TensionBounds& bounds, VecM& t, TdWorkspace& ws);
+/// guard_tensions with a workspace (see TdWorkspace).
 TdResult guard_tensions(const Mat6M& W, const TensionBounds& bounds, VecM& t, TdWorkspace& ws);
 
 }  // namespace cdpr

@@ -63,7 +63,7 @@ CDPR_REGISTER_BUILTIN(cdpr::TensionMethodRegistry, registry) {
   e.realtime = true;
   e.solve = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, const cdpr::TensionBounds& b,
                cdpr::VecM& t) {  // no previous tensions without a workspace
-    return cdpr::distribute_tensions(cdpr::TdMethod::ExactPolygon, W, F, b, t);
+    return cdpr::detail::min_norm_tensions(W, F, b, t, nullptr);
   };
   e.solve_ws = [](const cdpr::Mat6M& W, const cdpr::Vec6& F, const cdpr::TensionBounds& b,
                   cdpr::VecM& t,

@@ -7,7 +7,7 @@
 //     (central finite differences);
 //   disturbances: finite and a pure function of time.
 // And the registry mechanics: duplicates throw, unknown names list the choices, the help text
-// names every entry.
+// names every entry; the controllers' common options are their table (controller_options()).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -21,6 +21,7 @@
 
 #include "cdpr/control/controller.hpp"
 #include "cdpr/dynamics/disturbance.hpp"
+#include "cdpr/io/controller_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/simulation.hpp"
@@ -339,6 +340,86 @@ TEST(Registries, ListingOrderIsRankThenName) {
   }
   EXPECT_EQ(r.names(), (std::vector<std::string>{"zeta", "omega", "alpha", "beta"}));
   EXPECT_EQ(r.choices(), "\"zeta\", \"omega\", \"alpha\", \"beta\"");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The controllers' common options
+
+TEST(Registries, ControllerCommonOptionsAreTheTable) {
+  // The registry's common options are the table's, but "type", in order, with the defaults of
+  // a default ControllerConfig.
+  const OptionSchema& common = controller_registry().common_options();
+  std::size_t n = 0;
+  for (const ControllerOption& o : controller_options()) {
+    EXPECT_EQ(find_controller_option(o.name), &o) << o.name;
+    if (o.flags & ControllerOption::kSelectsEntry) continue;
+    ASSERT_LT(n, common.size()) << o.name;
+    EXPECT_EQ(common[n].name, o.name);
+    EXPECT_EQ(common[n].default_value.describe(), o.default_value().describe()) << o.name;
+    ++n;
+  }
+  EXPECT_EQ(n, common.size());
+  EXPECT_EQ(find_controller_option("no_such_option"), nullptr);
+  EXPECT_TRUE(ControllerConfig{}.validate(nullptr));
+}
+
+ControllerConfig controller_from(const nlohmann::json& j) {
+  return controller_config_from_json(JsonView(j, "s.json", "controller"));
+}
+
+TEST(Registries, ControllerOptionsReadCheckAndLabel) {
+  const ControllerConfig c = controller_from({{"type", "idc"},
+                                              {"Kpw", {1, 2, 3, 4, 5, 6}},
+                                              {"Kvw", 7},
+                                              {"Kpj", 3},
+                                              {"tension_distribution", "mid_range"},
+                                              {"tension_guard", "null_space_shift"},
+                                              {"joint_loop", true},
+                                              {"gain_scale", "auto"},
+                                              {"gain_margin", 3}});
+  EXPECT_EQ(c.type, "idc");
+  EXPECT_EQ(c.Kpw, (Vec6() << 1, 2, 3, 4, 5, 6).finished());
+  EXPECT_EQ(c.Kvw, Vec6::Constant(7.0));
+  EXPECT_EQ(c.Kpj, 3.0);
+  EXPECT_EQ(c.Kvj, ControllerConfig{}.Kvj);
+  EXPECT_EQ(c.tension_distribution, "mid_range");
+  EXPECT_EQ(c.guard, TensionGuard::NullSpaceShift);
+  EXPECT_TRUE(c.joint_loop);
+  EXPECT_TRUE(c.gain_scale_auto);
+  EXPECT_EQ(c.gain_margin, 3.0);
+  EXPECT_EQ(controller_label(c), "idc+joint_loop");
+  EXPECT_EQ(controller_label(controller_from({{"gain_scale", 0.5}})), "integrated");
+  EXPECT_EQ(controller_from({{"gain_scale", 0.5}}).gain_scale, 0.5);
+  EXPECT_EQ(controller_label(controller_from({{"type", "joint"}, {"joint_loop", true}})), "joint");
+  EXPECT_EQ(controller_label(controller_from({{"type", "integrated"}, {"joint_loop", true}})),
+            "integrated");
+  // Bad values: the file, the field, what was expected and what was got.
+  const std::pair<nlohmann::json, std::vector<std::string>> bad[] = {
+      {{{"Kpj", -1}}, {"s.json: controller.Kpj: expected a finite gain >= 0, got -1"}},
+      {{{"Kpw", {1, 1, 1, -2, 1, 1}}}, {"controller.Kpw: expected finite gains >= 0, got [1,"}},
+      {{{"tension_guard", "x"}}, {"controller.tension_guard", "\"null_space_shift\"", "\"x\""}},
+      {{{"tension_distribution", "reference"}}, {"controller.tension_distribution", "allocates"}},
+      {{{"tension_distribution", "nope"}},
+       {"controller.tension_distribution", "\"exact\"", "nope"}},
+      {{{"gain_scale", "fast"}}, {"controller.gain_scale", "\"auto\"", "got \"fast\""}},
+      {{{"gain_margin", 0.5}}, {"controller.gain_margin: expected a number >= 1, got 0.5"}},
+      {{{"joint_loop", 1}}, {"controller.joint_loop"}},
+      {{{"Kpj_typo", 1}}, {"Kpj_typo"}}};
+  for (const auto& [j, parts] : bad) {
+    try {
+      controller_from(j);
+      ADD_FAILURE() << j.dump() << " accepted";
+    } catch (const ConfigError& e) {
+      for (const std::string& p : parts)
+        EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    }
+  }
+  // The same checks for a config built in code.
+  ControllerConfig k;
+  k.Kvj = -1.0;
+  std::string why;
+  EXPECT_FALSE(k.validate(&why));
+  EXPECT_EQ(why, "Kvj: expected a finite gain >= 0, got -1");
 }
 
 }  // namespace

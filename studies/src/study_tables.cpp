@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/controller_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "study_claims.hpp"
@@ -75,27 +76,28 @@ std::string stability_of(const nlohmann::json& rec) {
   return rec.value("status", std::string("failed"));
 }
 
-// The controller's label: its type, with "+joint_loop" when a workspace law is the outer loop
-// of the cascade (docs/MODEL.md §Controllers beyond the paper); joint and integrated have it
-// built in.
-std::string controller_of(const Run& r) {
-  std::string type = "integrated";
-  bool joint_loop = false;
-  if (r.scenario.contains("controller")) {
-    const nlohmann::json& c = r.scenario["controller"];
-    if (c.contains("type")) type = c["type"].get<std::string>();
-    joint_loop = c.contains("joint_loop") && c["joint_loop"].is_boolean() &&
-                 c["joint_loop"].get<bool>();
-  }
-  return joint_loop && type != "joint" && type != "integrated" ? type + "+joint_loop" : type;
+// The controller's label (controller_label: the type, "+joint_loop" for a workspace law as the
+// cascade's outer loop, docs/MODEL.md §Controllers beyond the paper), from the run's controller
+// object as the scenario reader sees it (which also allows its "model").
+std::string controller_of(const Spec& spec, const Run& r) {
+  static const nlohmann::json kNone = nlohmann::json::object();
+  const nlohmann::json& c = r.scenario.contains("controller") ? r.scenario["controller"] : kNone;
+  return controller_label(
+      controller_config_from_json(JsonView(c, spec.file, "controller"), {"model"}));
 }
 
-// The other axes' values: the group a run belongs to in the summaries.
+// The other axes' values: the group a run belongs to in the summaries. The axes of the label's
+// options (controller.type, controller.joint_loop) are in the controller column instead.
 std::string group_of(const Run& r) {
+  const std::string prefix = "controller.";
   std::string g;
-  for (const auto& [k, v] : r.params)
-    if (k != "controller.type" && k != "controller.joint_loop")
+  for (const auto& [k, v] : r.params) {
+    const ControllerOption* o = k.compare(0, prefix.size(), prefix) == 0
+                                    ? find_controller_option(k.substr(prefix.size()))
+                                    : nullptr;
+    if (o == nullptr || !(o->flags & ControllerOption::kInLabel))
       g += (g.empty() ? "" : ", ") + k + " = " + param_text(v);
+  }
   return g.empty() ? "base" : g;
 }
 
@@ -200,7 +202,7 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
     csv << r.id;
     for (const auto& [k, v] : r.params) csv << "," << csv_field(param_text(v));
     const std::string status = rec.value("status", std::string("failed"));
-    csv << "," << controller_of(r) << "," << status << "," << stability_of(rec) << ","
+    csv << "," << controller_of(spec, r) << "," << status << "," << stability_of(rec) << ","
         << (status == "diverged" ? fmt(metric(rec, "", "t_diverged_s")) : std::string(""));
     for (const char* g : {"rms", "max"})
       for (const char* d : kDofs) csv << "," << fmt(metric(rec, g, d));
@@ -240,7 +242,7 @@ std::vector<Row> finished_rows(const Spec& spec,
     const auto& rec = it->second;
     Row row;
     row.group = group_of(r);
-    row.controller = controller_of(r);
+    row.controller = controller_of(spec, r);
     row.status = stability_of(rec);
     for (int k = 0; k < 6; ++k) {
       row.v2[k] = metric(rec, "rms", kDofs[k]);

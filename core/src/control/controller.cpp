@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "cdpr/dynamics/dynamics.hpp"
 #include "cdpr/model/so3.hpp"
@@ -16,35 +17,182 @@ const char* to_string(TensionGuard guard) {
   return guard == TensionGuard::None ? "none" : "null_space_shift";
 }
 
+namespace {
+
+// get / set of a plain field by its member pointer: the OptionValue kind follows the type.
+template <auto M>
+OptionValue get_field(const ControllerConfig& c) {
+  const auto& v = c.*M;
+  using T = std::decay_t<decltype(v)>;
+  if constexpr (std::is_same_v<T, bool>) {
+    return OptionValue::of_boolean(v);
+  } else if constexpr (std::is_same_v<T, double>) {
+    return OptionValue::of_number(v);
+  } else if constexpr (std::is_same_v<T, Vec6>) {
+    return OptionValue::of_vec6(v);
+  } else {
+    static_assert(std::is_same_v<T, std::string>);
+    return OptionValue::of_text(v);
+  }
+}
+template <auto M>
+void set_field(ControllerConfig& c, const OptionValue& v) {
+  auto& f = c.*M;
+  using T = std::decay_t<decltype(f)>;
+  if constexpr (std::is_same_v<T, bool>) {
+    f = v.boolean;
+  } else if constexpr (std::is_same_v<T, double>) {
+    f = v.number;
+  } else if constexpr (std::is_same_v<T, Vec6>) {
+    f = v.vector;
+  } else {
+    f = v.text;
+  }
+}
+template <auto M>
+ControllerOption field(const char* name, const char* doc, std::string (*check)(const OptionValue&),
+                       unsigned flags = 0) {
+  return {name, doc, &get_field<M>, &set_field<M>, check, flags};
+}
+
+// ", got <the value>" for the checks' messages.
+std::string got(const OptionValue& v) {
+  return ", got " + (v.kind == OptionKind::Number ? format_shortest(v.number) : v.describe());
+}
+template <class Entry>
+std::string check_name(const Registry<Entry>& r, const OptionValue& v) {
+  return r.find(v.text) ? std::string() : "expected one of " + r.choices() + got(v);
+}
+std::string check_type(const OptionValue& v) { return check_name(controller_registry(), v); }
+std::string check_tension_method(const OptionValue& v) {
+  const std::string bad = check_name(tension_method_registry(), v);
+  if (!bad.empty() || tension_method_registry().at(v.text).realtime) return bad;
+  return "expected a method for the control loop, got \"" + v.text +
+         "\", which allocates and is for checks only";
+}
+std::string check_gains6(const OptionValue& v) {
+  const bool ok = v.vector.allFinite() && (v.vector.array() >= 0.0).all();
+  return ok ? std::string() : "expected finite gains >= 0" + got(v);
+}
+std::string check_gain(const OptionValue& v) {
+  return std::isfinite(v.number) && v.number >= 0.0 ? std::string()
+                                                    : "expected a finite gain >= 0" + got(v);
+}
+std::string check_rate_limit(const OptionValue& v) {
+  return v.number > 0.0 && std::isfinite(v.number) ? std::string()
+                                                   : "expected a positive number of N" + got(v);
+}
+std::string check_stretch(const OptionValue& v) {
+  return v.number >= 0.0 && std::isfinite(v.number)
+             ? std::string()
+             : "expected 0 (none) or an axial stiffness > 0 N" + got(v);
+}
+std::string check_guard(const OptionValue& v) {
+  return v.text == to_string(TensionGuard::None) ||
+                 v.text == to_string(TensionGuard::NullSpaceShift)
+             ? std::string()
+             : "expected one of \"none\", \"null_space_shift\"" + got(v);
+}
+std::string check_gain_scale(const OptionValue& v) {
+  const bool ok =
+      v.kind == OptionKind::Number ? v.number > 0.0 && std::isfinite(v.number) : v.text == "auto";
+  return ok ? std::string() : "expected a positive number or \"auto\"" + got(v);
+}
+std::string check_gain_margin(const OptionValue& v) {
+  return v.number >= 1.0 && std::isfinite(v.number) ? std::string()
+                                                    : "expected a number >= 1" + got(v);
+}
+
+std::vector<ControllerOption> make_controller_options() {
+  using C = ControllerConfig;
+  using O = ControllerOption;
+  O guard{"tension_guard",
+          "\"none\" (as in the paper) or \"null_space_shift\": restore t >= t_min after t_j",
+          [](const C& c) { return OptionValue::of_text(to_string(c.guard)); },
+          [](C& c, const OptionValue& v) {
+            c.guard = v.text == to_string(TensionGuard::None) ? TensionGuard::None
+                                                              : TensionGuard::NullSpaceShift;
+          },
+          &check_guard,
+          0};
+  // "auto" is resolved by the simulator for the run's control rate (gain_scale_auto).
+  O gain_scale{"gain_scale",
+               "multiplies every gain; \"auto\": the largest scale <= 1 with a gain margin of "
+               "gain_margin at the run's control rate (docs/MODEL.md §Stability)",
+               [](const C& c) {
+                 return c.gain_scale_auto ? OptionValue::of_text("auto")
+                                          : OptionValue::of_number(c.gain_scale);
+               },
+               [](C& c, const OptionValue& v) {
+                 c.gain_scale_auto = v.kind != OptionKind::Number;
+                 if (!c.gain_scale_auto) c.gain_scale = v.number;
+               },
+               &check_gain_scale,
+               O::kOrAuto};
+  return {
+      field<&C::type>("type", "the controller (cdpr list controllers)", &check_type,
+                      O::kSelectsEntry | O::kInLabel),
+      field<&C::Kpw>("Kpw", "workspace stiffness K_pw (diagonal), N/m and N m/rad", &check_gains6),
+      field<&C::Kvw>("Kvw", "workspace damping K_vw (diagonal), N s/m and N m s/rad",
+                     &check_gains6),
+      field<&C::Kpj>("Kpj", "joint stiffness K_pj, N/m, every cable", &check_gain),
+      field<&C::Kvj>("Kvj", "joint damping K_vj, N s/m, every cable", &check_gain),
+      field<&C::tension_distribution>("tension_distribution",
+                                      "tension-distribution method (cdpr list tension_methods)",
+                                      &check_tension_method),
+      field<&C::tension_rate_limit_N>(
+          "tension_rate_limit_N",
+          "\"rate_limited\" distribution: largest change of a cable's tension per call, N (> 0)",
+          &check_rate_limit),
+      field<&C::stretch_compensation_EA_N>(
+          "stretch_compensation_EA_N",
+          "0: none; > 0: the joint loop reads an encoder length l as l (1 + t/EA), t the "
+          "distributed tension and EA this value (elastic cables)",
+          &check_stretch),
+      guard,
+      field<&C::coriolis_feedforward>("coriolis_feedforward",
+                                      "add w_d x I^ w_d to F_IDC (off in the paper)", nullptr),
+      field<&C::joint_loop>(
+          "joint_loop",
+          "add the joint PD t_j after the distribution: the law becomes the outer loop of the "
+          "integrated cascade (always on for joint and integrated)",
+          nullptr, O::kInLabel),
+      gain_scale,
+      field<&C::gain_margin>(
+          "gain_margin",
+          "gain_scale \"auto\": the factor by which the gains stay below the stability limit",
+          &check_gain_margin),
+  };
+}
+
+}  // namespace
+
+const std::vector<ControllerOption>& controller_options() {
+  static const std::vector<ControllerOption> options = make_controller_options();
+  return options;
+}
+
+const ControllerOption* find_controller_option(const std::string& name) {
+  for (const ControllerOption& o : controller_options())
+    if (name == o.name) return &o;
+  return nullptr;
+}
+
 ControllerRegistry& controller_registry() {
-  static ControllerRegistry r = make_builtin_registry<ControllerEntry>(
-      "controller", detail::register_builtin_controllers,
-      {{"Kpw", OptionValue::of_vec6(Vec6::Constant(1e4)),
-        "workspace stiffness K_pw (diagonal), N/m and N m/rad"},
-       {"Kvw", OptionValue::of_vec6(Vec6::Constant(1e3)),
-        "workspace damping K_vw (diagonal), N s/m and N m s/rad"},
-       {"Kpj", OptionValue::of_number(2e5), "joint stiffness K_pj, N/m, every cable"},
-       {"Kvj", OptionValue::of_number(2e4), "joint damping K_vj, N s/m, every cable"},
-       {"tension_distribution", OptionValue::of_text("exact"),
-        "tension-distribution method (cdpr list tension_methods)"},
-       {"tension_rate_limit_N", OptionValue::of_number(50.0),
-        "\"rate_limited\" distribution: largest change of a cable's tension per call, N (> 0)"},
-       {"stretch_compensation_EA_N", OptionValue::of_number(0.0),
-        "0: none; > 0: the joint loop reads an encoder length l as l (1 + t/EA), t the "
-        "distributed tension and EA this value (elastic cables)"},
-       {"tension_guard", OptionValue::of_text("none"),
-        "\"none\" (as in the paper) or \"null_space_shift\": restore t >= t_min after t_j"},
-       {"coriolis_feedforward", OptionValue::of_boolean(false),
-        "add w_d x I^ w_d to F_IDC (off in the paper)"},
-       {"joint_loop", OptionValue::of_boolean(false),
-        "add the joint PD t_j after the distribution: the law becomes the outer loop of the "
-        "integrated cascade (always on for joint and integrated)"},
-       {"gain_scale", OptionValue::of_text("1"),
-        "multiplies every gain; \"auto\": the largest scale <= 1 with a gain margin of "
-        "gain_margin at the run's control rate (docs/MODEL.md §Stability)"},
-       {"gain_margin", OptionValue::of_number(2.0),
-        "gain_scale \"auto\": the factor by which the gains stay below the stability limit"}});
+  static ControllerRegistry r = [] {
+    OptionSchema common;
+    for (const ControllerOption& o : controller_options())
+      if (!(o.flags & ControllerOption::kSelectsEntry))
+        common.push_back({o.name, o.default_value(), o.doc});
+    return make_builtin_registry<ControllerEntry>(
+        "controller", detail::register_builtin_controllers, std::move(common));
+  }();
   return r;
+}
+
+std::string controller_label(const ControllerConfig& c) {
+  const ControllerEntry* e = controller_registry().find(c.type);
+  return c.joint_loop && e != nullptr && !e->always_joint_loop ? c.type + "+joint_loop" : c.type;
 }
 
 bool ControllerConfig::validate(std::string* why) const {
@@ -52,29 +200,11 @@ bool ControllerConfig::validate(std::string* why) const {
     if (why) *why = msg;
     return false;
   };
+  for (const ControllerOption& o : controller_options()) {
+    const std::string bad = o.check ? o.check(o.get(*this)) : std::string();
+    if (!bad.empty()) return fail(std::string(o.name) + ": " + bad);
+  }
   const ControllerEntry* entry = controller_registry().find(type);
-  if (!entry)
-    return fail("type: expected one of " + controller_registry().choices() + ", got \"" + type +
-                "\"");
-  if (!Kpw.allFinite() || (Kpw.array() < 0.0).any()) return fail("Kpw: expected finite gains >= 0");
-  if (!Kvw.allFinite() || (Kvw.array() < 0.0).any()) return fail("Kvw: expected finite gains >= 0");
-  if (!std::isfinite(Kpj) || Kpj < 0.0) return fail("Kpj: expected a finite gain >= 0");
-  if (!std::isfinite(Kvj) || Kvj < 0.0) return fail("Kvj: expected a finite gain >= 0");
-  if (!(gain_scale > 0.0) || !std::isfinite(gain_scale))
-    return fail("gain_scale: expected a positive number or \"auto\"");
-  if (!(gain_margin >= 1.0) || !std::isfinite(gain_margin))
-    return fail("gain_margin: expected a number >= 1");
-  const TensionMethodEntry* td = tension_method_registry().find(tension_distribution);
-  if (!td)
-    return fail("tension_distribution: expected one of " + tension_method_registry().choices() +
-                ", got \"" + tension_distribution + "\"");
-  if (!(tension_rate_limit_N > 0.0) || !std::isfinite(tension_rate_limit_N))
-    return fail("tension_rate_limit_N: expected a positive number of N");
-  if (!(stretch_compensation_EA_N >= 0.0) || !std::isfinite(stretch_compensation_EA_N))
-    return fail("stretch_compensation_EA_N: expected 0 (none) or an axial stiffness > 0 N");
-  if (!td->realtime)
-    return fail("tension_distribution: \"" + tension_distribution +
-                "\" allocates and is for checks only");
   for (const auto& kv : options.all()) {
     bool known = false;
     for (const OptionSpec& s : entry->options) known = known || s.name == kv.first;

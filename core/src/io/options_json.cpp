@@ -16,9 +16,11 @@ std::string fmt(double v) {  // shortest text that reads back as v
   return std::string(buf, r.ptr);
 }
 
-OptionValue read_value(const JsonView& v, const OptionSpec& s, const std::string& base_dir) {
-  const std::string& key = s.name;
-  switch (s.default_value.kind) {
+}  // namespace
+
+OptionValue read_option(const JsonView& v, const std::string& key, OptionKind kind,
+                        const std::string& base_dir) {
+  switch (kind) {
     case OptionKind::Number:
       return OptionValue::of_number(v.number(key));
     case OptionKind::Integer:
@@ -54,8 +56,6 @@ OptionValue read_value(const JsonView& v, const OptionSpec& s, const std::string
   v.fail_field(key, "unsupported option kind");
 }
 
-}  // namespace
-
 OptionValues read_options(const JsonView& v, const OptionSchema& schema,
                           const std::vector<std::string>& also_allowed,
                           const std::string& base_dir) {
@@ -66,7 +66,7 @@ OptionValues read_options(const JsonView& v, const OptionSchema& schema,
   OptionValues out(schema);
   for (const OptionSpec& s : schema) {
     if (v.has(s.name))
-      out.set(s.name, read_value(v, s, base_dir));
+      out.set(s.name, read_option(v, s.name, s.default_value.kind, base_dir));
     else if (s.required)
       v.fail_field(s.name, "missing required field");
   }

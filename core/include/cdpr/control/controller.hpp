@@ -13,6 +13,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
@@ -28,7 +29,9 @@ const char* to_string(TensionGuard guard);
 
 /// What every controller is built from. The gains and the distribution are common to the
 /// family (each controller uses the ones its law needs); `options` holds the values of the
-/// controller's own options (its registry entry's schema).
+/// controller's own options (its registry entry's schema). Each field but `options` and
+/// `gain_scale_auto` is an option of controller_options(), which reads, checks and documents
+/// it; the defaults here are the options' defaults.
 struct ControllerConfig {
   std::string type = "integrated";             ///< a controller registry name
   Vec6 Kpw = Vec6::Constant(1e4);              ///< workspace stiffness (diagonal), N/m and N m/rad
@@ -57,10 +60,40 @@ struct ControllerConfig {
   bool gain_scale_auto = false;
   double gain_margin = 2.0;
 
-  /// True if usable; otherwise `why` says which field is wrong. Checks the names against the
-  /// registries and the options against the entry's schema.
+  /// True if usable; otherwise `why` says which field is wrong ("field: expected ..., got
+  /// ..."). Checks every field by controller_options() and the options against the entry's
+  /// schema.
   bool validate(std::string* why) const;
 };
+
+/// One common option of every controller, a field of ControllerConfig: the one place that names
+/// it, documents it, converts it and checks it. Its default is the field's value in a default
+/// ControllerConfig. The registry's common-option schema, the JSON reader and
+/// ControllerConfig::validate are all made from controller_options().
+struct ControllerOption {
+  enum Flag : unsigned {
+    kSelectsEntry = 1u << 0,  ///< "type": picks the registry entry, not one of its options
+    kInLabel = 1u << 1,       ///< part of controller_label() (a study's controller column)
+    kOrAuto = 1u << 2,        ///< a number, or the string "auto"
+  };
+  const char* name;  ///< the JSON field
+  const char* doc;   ///< one line, for `cdpr list controllers`
+  OptionValue (*get)(const ControllerConfig& c);
+  void (*set)(ControllerConfig& c, const OptionValue& v);  ///< `v` has passed check()
+  /// Empty if `v` is usable, else what was expected and what was got ("expected ..., got -1").
+  std::string (*check)(const OptionValue& v);
+  unsigned flags;
+
+  /// The value in a default ControllerConfig; its kind is the option's kind.
+  OptionValue default_value() const { return get(ControllerConfig{}); }
+};
+/// Every common option, in listing order ("type" first).
+const std::vector<ControllerOption>& controller_options();
+/// The option of that JSON name, or nullptr.
+const ControllerOption* find_controller_option(const std::string& name);
+/// How studies name a controller: its type, with "+joint_loop" for a law whose joint loop is
+/// switched on (not for an entry that has it always, joint and integrated).
+std::string controller_label(const ControllerConfig& c);
 
 /// What the controller measures. Joint-only uses only L and Ldot (and the reference).
 struct Measurement {
@@ -191,6 +224,9 @@ struct ControllerEntry : EntryInfo {
   /// false and `why` ("option: expected ...") if one is unusable. Run by
   /// ControllerConfig::validate, so a scenario file's error names the file.
   bool (*check_options)(const OptionValues& options, std::string* why) = nullptr;
+  /// The law always adds the joint PD t_j (joint, integrated): the joint_loop option changes
+  /// nothing, and controller_label() leaves it out.
+  bool always_joint_loop = false;
 };
 using ControllerRegistry = Registry<ControllerEntry>;
 
@@ -200,8 +236,8 @@ std::unique_ptr<Controller> make_controller_of(const RobotModel& model,
                                                const ControllerConfig& config) {
   return std::make_unique<T>(model, config);
 }
-/// The registry (built-ins registered on first use). Options common to every controller: the
-/// gains, tension_distribution, tension_guard, coriolis_feedforward.
+/// The registry (built-ins registered on first use). Its common options are
+/// controller_options() but "type".
 ControllerRegistry& controller_registry();
 
 /// Builds the controller config.type names. Throws ConfigError (unknown type, bad options).

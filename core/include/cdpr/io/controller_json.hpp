@@ -10,10 +10,10 @@
 
 namespace cdpr {
 
-/// From {"type": "integrated", "Kpw": 1e4 or [6], "Kvw": ..., "Kpj": 2e5, "Kvj": 2e4,
-///  "tension_distribution": "exact", "tension_guard": "none"|"null_space_shift",
-///  "coriolis_feedforward": false, <the type's own options>}. Fields not listed in
-/// `extra_keys` or above are errors.
+/// From {"type": "integrated", "Kpw": 1e4 or [6], "Kvw": ..., "tension_distribution": "exact",
+///  ..., <the type's own options>}: the common options of controller_options() (absent ones keep
+/// their defaults), then the type's own. Fields not listed in `extra_keys` or among these are
+/// errors; so is a value out of its option's range ("file: controller.Kpj: expected ...").
 ControllerConfig controller_config_from_json(const JsonView& v,
                                              const std::vector<std::string>& extra_keys = {});
 

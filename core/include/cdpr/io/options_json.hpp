@@ -17,6 +17,11 @@ OptionValues read_options(const JsonView& v, const OptionSchema& schema,
                           const std::vector<std::string>& also_allowed,
                           const std::string& base_dir = "");
 
+/// The value of the field `key` of the object `v` (present) as an option of that kind; throws
+/// ConfigError "file: path.key: expected ..., got ..." if it is not one.
+OptionValue read_option(const JsonView& v, const std::string& key, OptionKind kind,
+                        const std::string& base_dir = "");
+
 /// Runs `make()` and turns an OptionError it throws into "file: path.option: message".
 template <class F>
 auto with_option_errors(const JsonView& v, F&& make) -> decltype(make()) {

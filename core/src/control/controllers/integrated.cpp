@@ -27,5 +27,7 @@ CDPR_REGISTER_BUILTIN(cdpr::ControllerRegistry, registry) {
                  "the paper's cascade: t = TD(K_pw e + K_vw edot + M^ xddot_d + G^) + t_j",
                  {},
                  4},
-                &cdpr::make_controller_of<cdpr::IntegratedController>});
+                &cdpr::make_controller_of<cdpr::IntegratedController>,
+                /*check_options=*/nullptr,
+                /*always_joint_loop=*/true});
 }

@@ -22,5 +22,7 @@ class JointController final : public Controller {
 CDPR_REGISTER_BUILTIN(cdpr::ControllerRegistry, registry) {
   registry.add(
       {{"joint", "joint-space PD: t = TD(G^) + K_pj (L - L_d) + K_vj (Ldot - Ldot_d)", {}, 1},
-       &cdpr::make_controller_of<cdpr::JointController>});
+       &cdpr::make_controller_of<cdpr::JointController>,
+       /*check_options=*/nullptr,
+       /*always_joint_loop=*/true});
 }

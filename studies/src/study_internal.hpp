@@ -4,6 +4,7 @@
 // Not part of the public API.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <map>
@@ -94,6 +95,8 @@ std::set<std::size_t> logged_runs(const Spec& spec);
 /// The status of a run whose outputs could not be written (WriteError: disk full, ...). Such a
 /// record is never journaled: the run is redone by the next invocation.
 inline constexpr const char* kIoFailed = "io_failed";
+/// The status of a run stopped by the interrupt flag: never journaled, the resume redoes it.
+inline constexpr const char* kCancelled = "cancelled";
 
 /// Simulates one run and returns its journal record; never throws (a failure is a record with
 /// status "failed", a failed write one with status kIoFailed). Writes
@@ -116,9 +119,10 @@ nlohmann::json provenance(const Spec& spec);
 /// the folder plots without the files it was made from.
 void write_inputs(const Spec& spec, const std::string& out);
 
-/// While one lives, SIGINT (Ctrl-C) sets the interrupted() flag instead of ending the process;
-/// it clears the flag when made and restores the previous handler when destroyed. The flag
-/// stays readable afterwards (exit status 130).
+/// While one lives, SIGINT (Ctrl-C), SIGTERM and SIGHUP set the interrupted() flag instead of
+/// ending the process, and a second such signal exits at once (study_interrupt.cpp); it clears
+/// the flag when made and restores the previous handlers when destroyed. The flag stays
+/// readable afterwards (exit status 130).
 class SigintScope {
  public:
   SigintScope();
@@ -127,9 +131,11 @@ class SigintScope {
   SigintScope& operator=(const SigintScope&) = delete;
 
  private:
-  void (*old_)(int) = nullptr;
+  void (*old_[3])(int) = {nullptr, nullptr, nullptr};
 };
 bool interrupted();
+/// The flag itself, for Simulator::run's cancellation: a run in flight stops within a step.
+const std::atomic<bool>* interrupt_flag();
 /// Sets the flag, as Ctrl-C would: the runner stops handing out runs (after a journal error).
 void interrupt();
 

@@ -120,6 +120,8 @@ std::size_t mpi_master(const Spec& spec, const std::vector<std::size_t>& pending
       }
       fail(io_failure_message(rec));
     }
+    // A run cancelled by a signal on rank 0 is redone by the resume, never journaled.
+    if (rec.value("status", std::string()) == kCancelled) return;
     try {
       journal.append(rec, sync);
     } catch (const std::exception& e) {

@@ -14,6 +14,7 @@
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
+#include "cdpr/sim/simulator.hpp"
 #include "cdpr/studies/study.hpp"
 #include "progress.hpp"
 #include "study_internal.hpp"
@@ -33,7 +34,10 @@ nlohmann::json execute_run(const Spec& spec, const Run& run, bool log, const std
     Scenario sc = scenario_from_json(run.scenario, spec.file, spec.base_dir);
     if (!log) sc.sim.log_rate_hz = 0;
     if (spec.force) sc.sim.max_steps = kMaxStepsForced;
-    const SimResult res = simulate(sc);
+    Simulator sim(sc);
+    if (sim.run(interrupt_flag()) == StepStatus::Cancelled)
+      return {{"run_id", run.id}, {"status", kCancelled}};
+    const SimResult res = sim.take_result();
     rec["metrics"] = metrics_to_json(res);
     rec["status"] = to_string(res.status);
     if (log)
@@ -167,7 +171,8 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
   int threads_total = threads;
   std::string first_error;
   {
-    // Ctrl-C: the runs in flight finish and are journaled, the rest wait for the resume.
+    // Ctrl-C, SIGTERM, SIGHUP: the runs in flight are cancelled, the finished ones journaled
+    // and tabled; the rest wait for the resume.
     const detail::SigintScope sigint;
     report(0);
 
@@ -181,7 +186,10 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
         if (detail::interrupted()) continue;
         const Run& run = spec.runs[pending[static_cast<std::size_t>(k)]];
         const nlohmann::json rec = detail::execute_run(spec, run, logged.count(run.id) > 0, out);
-        if (detail::interrupted() && rec["status"] == "failed") continue;
+        // A cancelled run, or one that failed because of the interrupt, is redone on resume.
+        if (rec["status"] == detail::kCancelled ||
+            (detail::interrupted() && rec["status"] == "failed"))
+          continue;
 #pragma omp critical(journal)
         {
           try {

@@ -77,6 +77,7 @@ SimRun::SimRun(const Scenario& scenario, const SimPlan& p)
   for (VecM* v : {&held, &applied, &cable_tension, &motor_force, &lddot_ref, &tension_at_start,
                   &L_true, &Ldot_true})
     v->setZero(m);
+  first.tensions_N.setZero(m);  // commanded_tensions() before the first step
   external_out.tensions_N.setZero(m);
   external_out.td_tensions_N.setZero(m);
   // Continuous control measures with dyn.kin, which the plant derivative then reuses, and so

@@ -1,0 +1,63 @@
+// The extension module cdpr._cdpr; python/cdpr/__init__.py is the package users import.
+#include <stdexcept>
+
+#include "cdpr/build_info.hpp"
+#include "cdpr/io/atomic_file.hpp"
+#include "cdpr/model/errors.hpp"
+#include "common.hpp"
+
+namespace cdpr::python {
+
+nlohmann::json to_json(const py::handle& obj) {
+  const py::object dumps = py::module_::import("json").attr("dumps");
+  const std::string text = py::str(dumps(obj, py::arg("allow_nan") = false));
+  return nlohmann::json::parse(text);
+}
+
+py::object from_json(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+VecM to_vecm(const Eigen::VectorXd& v, const char* what) {
+  if (v.size() < 1 || v.size() > kMaxCables)
+    throw std::invalid_argument(std::string(what) + ": expected 1 to " +
+                                std::to_string(kMaxCables) + " numbers, got " +
+                                std::to_string(v.size()));
+  return v;
+}
+
+Mat6M to_mat6m(const Eigen::MatrixXd& W, const char* what) {
+  if (W.rows() != 6 || W.cols() < 1 || W.cols() > kMaxCables)
+    throw std::invalid_argument(std::string(what) + ": expected a 6 x m matrix with m in 1.." +
+                                std::to_string(kMaxCables) + ", got " + std::to_string(W.rows()) +
+                                " x " + std::to_string(W.cols()));
+  return W;
+}
+
+void bind_errors(py::module_& m) {
+  // ConfigError is a ValueError (bad input), with the library's message unchanged, as the CLI
+  // prints it. OptionError (a bad option of a registry entry) is a ConfigError, so it is
+  // registered after it: pybind11 tries the translators last-registered first.
+  const auto& config_error =
+      py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
+  py::register_exception<OptionError>(m, "OptionError", config_error.ptr());
+  py::register_exception<WriteError>(m, "WriteError", PyExc_OSError);
+}
+
+}  // namespace cdpr::python
+
+PYBIND11_MODULE(_cdpr, m) {
+  using namespace cdpr::python;
+  m.doc() = "Compiled core of the cdpr package (cable-driven parallel robots); import cdpr.";
+  m.attr("build_git_commit") = cdpr::build_git_commit();
+  bind_errors(m);
+  bind_model(m);
+  bind_kinematics(m);
+  bind_tension(m);
+  bind_workspace(m);
+  bind_control(m);
+  bind_sim(m);
+  bind_stability(m);
+  bind_ident(m);
+  bind_study(m);
+}

@@ -93,7 +93,7 @@ void bind_model(py::module_& m) {
   m.def(
       "_robot_from_json",
       [](const py::object& d, const std::string& source) {
-        return std::make_shared<RobotModel>(robot_from_json(to_json(d), source));
+        return std::make_shared<RobotModel>(robot_from_json(to_json(d, source), source));
       },
       py::arg("robot"), py::arg("source"));
 
@@ -141,7 +141,7 @@ void bind_model(py::module_& m) {
   m.def(
       "_trajectory_from_json",
       [](const py::object& d, const std::string& source, const std::string& base_dir) {
-        const nlohmann::json j = to_json(d);
+        const nlohmann::json j = to_json(d, source);
         return std::shared_ptr<Trajectory>(trajectory_from_json(JsonView(j, source), base_dir));
       },
       py::arg("trajectory"), py::arg("source"), py::arg("base_dir"));
@@ -168,7 +168,7 @@ void bind_model(py::module_& m) {
   m.def(
       "_scenario_from_json",
       [](const py::object& d, const std::string& source, const std::string& base_dir) {
-        return scenario_from_json(to_json(d), source, base_dir);
+        return scenario_from_json(to_json(d, source), source, base_dir);
       },
       py::arg("scenario"), py::arg("source"), py::arg("base_dir"));
 }

@@ -28,8 +28,9 @@ void bind_ident(py::module_& m);
 void bind_study(py::module_& m);
 
 /// A Python dict (or any JSON-able value) as JSON, through the json module, so that numbers are
-/// read back exactly and a non-finite number is the json module's ValueError.
-nlohmann::json to_json(const py::handle& obj);
+/// read back exactly. A non-finite number or an object json cannot write is a ConfigError naming
+/// `source`.
+nlohmann::json to_json(const py::handle& obj, const std::string& source);
 /// JSON as Python objects (dicts, lists, floats...), through the json module.
 py::object from_json(const nlohmann::json& j);
 

@@ -8,9 +8,17 @@
 
 namespace cdpr::python {
 
-nlohmann::json to_json(const py::handle& obj) {
+nlohmann::json to_json(const py::handle& obj, const std::string& source) {
   const py::object dumps = py::module_::import("json").attr("dumps");
-  const std::string text = py::str(dumps(obj, py::arg("allow_nan") = false));
+  std::string text;
+  try {
+    text = py::str(dumps(obj, py::arg("allow_nan") = false));
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
+    // NaN, infinity or an object json cannot write: name the document, as a file's error would.
+    throw ConfigError(source + ": expected a JSON object of finite numbers, strings, lists and "
+                               "dicts (" + std::string(py::str(e.value())) + ")");
+  }
   return nlohmann::json::parse(text);
 }
 

@@ -28,3 +28,11 @@ cmake -S "$ROOT/examples/custom_controller" -B "$EXAMPLE" -DCMAKE_PREFIX_PATH="$
 cmake --build "$EXAMPLE" -j"$(nproc)"
 "$EXAMPLE/cdpr_custom_controller" "$ROOT/examples/custom_controller/pid_study.json" \
   "$EXAMPLE/out"
+
+# The installed Python package (python/, when the build has it) imports from the prefix.
+if [ -d "$PREFIX/lib/python3/dist-packages/cdpr" ]; then
+  (cd / && PYTHONPATH="$PREFIX/lib/python3/dist-packages" /usr/bin/python3 -c \
+    "import cdpr; print('test.sh: installed cdpr imports,', len(cdpr.controllers()), 'controllers')")
+else
+  echo "test.sh: no Python package in $PREFIX (pybind11-dev / python3-dev missing?), SKIPPING its check" >&2
+fi

@@ -66,14 +66,40 @@ py::dict log_columns(const PyResult& res) {
 }
 
 // The Simulator and its cancellation flag (Simulator.cancel() from another Python thread).
+// Everything but cancel() goes through sim(): while run() steps with the GIL released, another
+// Python thread must not touch the simulator, which is not thread-safe. `running` changes only
+// with the GIL held, so the check is not racy.
 struct PySimulator {
-  explicit PySimulator(const Scenario& sc) : sim(sc) {}
-  Simulator sim;
+  explicit PySimulator(const Scenario& sc) : sim_(sc) {}
+  Simulator& sim() {
+    check_idle();
+    return sim_;
+  }
+  const Simulator& sim() const {
+    check_idle();
+    return sim_;
+  }
+  void check_idle() const {
+    if (running)
+      throw std::runtime_error(
+          "Simulator: run() is in progress in another thread; only cancel() may be called");
+  }
+  Simulator sim_;
   std::atomic<bool> cancel{false};
+  bool running = false;
+};
+
+// Marks a run; destroyed after the GIL is taken back.
+struct Running {
+  explicit Running(PySimulator& s) : s_(s) { s_.running = true; }
+  ~Running() { s_.running = false; }
+  Running(const Running&) = delete;
+  Running& operator=(const Running&) = delete;
+  PySimulator& s_;
 };
 
 PyResult result_of(PySimulator& s) {
-  return {s.sim.result(), s.sim.scenario().plant_robot->num_cables()};
+  return {s.sim().result(), s.sim().scenario().plant_robot->num_cables()};
 }
 
 }  // namespace
@@ -112,18 +138,20 @@ void bind_sim(py::module_& m) {
       .def("reset",
            [](PySimulator& s) {
              s.cancel = false;
-             s.sim.reset();
+             s.sim().reset();
            })
       .def(
-          "step", [](PySimulator& s) { return to_string(s.sim.step()); },
+          "step", [](PySimulator& s) { return to_string(s.sim().step()); },
           "one control period (sampled) or RK4 step (continuous): \"running\", \"finished\", "
           "\"diverged\"")
       .def(
           "run",
           [](PySimulator& s) {
+            Simulator& sim = s.sim();
             {
+              const Running running(s);
               py::gil_scoped_release nogil;
-              s.sim.run(&s.cancel);
+              sim.run(&s.cancel);
             }
             return result_of(s);
           },
@@ -132,45 +160,46 @@ void bind_sim(py::module_& m) {
           "cancel", [](PySimulator& s) { s.cancel = true; },
           "makes a run() in another thread stop within one step (status \"cancelled\")")
       .def_property_readonly("status",
-                             [](const PySimulator& s) { return to_string(s.sim.status()); })
-      .def_property_readonly("done", [](const PySimulator& s) { return s.sim.done(); })
+                             [](const PySimulator& s) { return to_string(s.sim().status()); })
+      .def_property_readonly("done", [](const PySimulator& s) { return s.sim().done(); })
       .def("result", &result_of, "the result so far (final once done)")
-      .def_property_readonly("time_s", [](const PySimulator& s) { return s.sim.time_s(); })
-      .def_property_readonly("end_time_s", [](const PySimulator& s) { return s.sim.end_time_s(); })
+      .def_property_readonly("time_s", [](const PySimulator& s) { return s.sim().time_s(); })
+      .def_property_readonly("end_time_s",
+                             [](const PySimulator& s) { return s.sim().end_time_s(); })
       .def_property_readonly("plant_step_s",
-                             [](const PySimulator& s) { return s.sim.plant_step_s(); })
+                             [](const PySimulator& s) { return s.sim().plant_step_s(); })
       .def_property_readonly("control_period_s",
-                             [](const PySimulator& s) { return s.sim.control_period_s(); })
+                             [](const PySimulator& s) { return s.sim().control_period_s(); })
       .def_property_readonly("plant_steps",
-                             [](const PySimulator& s) { return s.sim.plant_steps(); })
-      .def_property_readonly("state", [](const PySimulator& s) { return s.sim.state(); })
-      .def_property_readonly("reference", [](PySimulator& s) { return s.sim.reference(); })
+                             [](const PySimulator& s) { return s.sim().plant_steps(); })
+      .def_property_readonly("state", [](const PySimulator& s) { return s.sim().state(); })
+      .def_property_readonly("reference", [](PySimulator& s) { return s.sim().reference(); })
       .def_property_readonly("measurement",
                              [](PySimulator& s) {
-                               Measurement y = s.sim.measurement();
+                               Measurement y = s.sim().measurement();
                                y.kinematics = nullptr;  // points into the simulator
                                y.kinematics_model = nullptr;
                                return y;
                              })
       .def_property_readonly(
           "commanded_tensions",
-          [](const PySimulator& s) { return Eigen::VectorXd(s.sim.commanded_tensions()); })
+          [](const PySimulator& s) { return Eigen::VectorXd(s.sim().commanded_tensions()); })
       .def_property_readonly(
           "applied_tensions",
-          [](const PySimulator& s) { return Eigen::VectorXd(s.sim.applied_tensions()); })
+          [](const PySimulator& s) { return Eigen::VectorXd(s.sim().applied_tensions()); })
       .def(
           "set_command",
           [](PySimulator& s, const Eigen::VectorXd& t) {
-            s.sim.set_command(to_vecm(t, "tensions_N"));
+            s.sim().set_command(to_vecm(t, "tensions_N"));
           },
           py::arg("tensions_N"), "the host's command from the next step on (zero-order hold)")
-      .def("use_internal_controller", [](PySimulator& s) { s.sim.use_internal_controller(); })
+      .def("use_internal_controller", [](PySimulator& s) { s.sim().use_internal_controller(); })
       .def_property_readonly("external_control",
-                             [](const PySimulator& s) { return s.sim.external_control(); })
+                             [](const PySimulator& s) { return s.sim().external_control(); })
       .def_property_readonly(
           "num_cables",
-          [](const PySimulator& s) { return s.sim.scenario().plant_robot->num_cables(); })
-      .def_property_readonly("scenario", [](const PySimulator& s) { return s.sim.scenario(); });
+          [](const PySimulator& s) { return s.sim().scenario().plant_robot->num_cables(); })
+      .def_property_readonly("scenario", [](const PySimulator& s) { return s.sim().scenario(); });
 }
 
 }  // namespace cdpr::python

@@ -16,8 +16,10 @@ nlohmann::json to_json(const py::handle& obj, const std::string& source) {
   } catch (py::error_already_set& e) {
     if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
     // NaN, infinity or an object json cannot write: name the document, as a file's error would.
-    throw ConfigError(source + ": expected a JSON object of finite numbers, strings, lists and "
-                               "dicts (" + std::string(py::str(e.value())) + ")");
+    throw ConfigError(source +
+                      ": expected a JSON object of finite numbers, strings, lists and "
+                      "dicts (" +
+                      std::string(py::str(e.value())) + ")");
   }
   return nlohmann::json::parse(text);
 }

@@ -95,3 +95,16 @@ def test_python_exception_in_compute_propagates():
     cdpr.register_controller("py_broken", Broken)
     with pytest.raises(ZeroDivisionError, match="broken law"):
         cdpr.Simulator(cdpr.scenario(short_helix("py_broken"))).run()
+
+
+def test_check_period_refuses_a_slow_rate():
+    class SlowOnly(PythonIdc):
+        def check_period(self, period_s):
+            return None if period_s < 1e-3 else f"period {period_s} s: expected < 1 ms"
+
+    cdpr.register_controller("py_slow_only", SlowOnly)
+    cdpr.Simulator(cdpr.scenario(short_helix("py_slow_only")))  # continuous: fine
+    sampled = short_helix("py_slow_only")
+    sampled["simulator"]["control"] = {"mode": "sampled", "rate_hz": 100}
+    with pytest.raises(cdpr.ConfigError, match="expected < 1 ms"):
+        cdpr.Simulator(cdpr.scenario(sampled))

@@ -56,3 +56,23 @@ def test_cancel_from_another_thread():
     res = sim.run()
     assert sim.status == "cancelled"
     assert res.metrics["simulated_s"] < 4.5
+
+
+def test_other_calls_refused_while_running():
+    sc = cdpr.scenario(short_helix("integrated", t_end_s=4.5))
+    sim = cdpr.Simulator(sc)
+    errors = []
+
+    def poke():
+        time.sleep(0.05)
+        try:
+            sim.step()
+        except RuntimeError as e:
+            errors.append(str(e))
+        sim.cancel()
+
+    t = threading.Thread(target=poke)
+    t.start()
+    sim.run()
+    t.join()
+    assert errors and "in progress" in errors[0]

@@ -155,7 +155,8 @@ void bind_sim(py::module_& m) {
             }
             return result_of(s);
           },
-          "steps to the end with the GIL released; returns the Result")
+          "steps to the end with the GIL released; returns the Result. Ctrl-C is seen only after "
+          "it returns: stop a run from another thread with cancel()")
       .def(
           "cancel", [](PySimulator& s) { s.cancel = true; },
           "makes a run() in another thread stop within one step (status \"cancelled\")")

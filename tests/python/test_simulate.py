@@ -129,3 +129,19 @@ def test_stability_and_identification_run():
     r = cdpr.ident.identify_dynamics(robot, samples, fit_inertia=False)
     assert r.success, r.failure_reason
     assert r.estimates["mass_kg"][0] == pytest.approx(robot.mass_kg, rel=1e-6)
+
+
+def test_kinematic_calibration_from_python_samples():
+    robot = cdpr.default_robot()
+    rng = np.random.default_rng(1)
+    samples = []
+    for k in range(30):
+        s = cdpr.ident.KinSample()
+        s.t_s = float(k)
+        s.pose = cdpr.Pose(rng.uniform(-0.15, 0.15, 3) + [0, 0, -0.1])
+        s.L_m = cdpr.cable_lengths(robot, s.pose)
+        samples.append(s)
+    r = cdpr.ident.calibrate_kinematics(robot, samples)
+    assert r.success, r.failure_reason
+    assert r.estimates["a1_x_m"][0] == pytest.approx(robot.frame_anchors[0, 0], abs=1e-9)
+    assert r.to_dict("kinematics")["success"] is True

@@ -73,7 +73,18 @@ def main():
             rows.append(f"| {prog} | {b.get('run_name', b['name'])} | "
                         f"{b['real_time']:.3g} {b['time_unit']} | "
                         f"{b['cpu_time']:.3g} {b['time_unit']} | {counters} |")
-    write_atomic(table_path, "\n".join(rows) + "\n")
+    # Notes below the marker (paired before/after measurements, the Python package's overhead)
+    # are kept from the previous table: a new record replaces the figures, not the notes.
+    notes = ""
+    if os.path.exists(table_path):
+        old = open(table_path).read()
+        at = old.find(NOTES_MARKER)
+        if at >= 0:
+            notes = "\n" + old[at:]
+    write_atomic(table_path, "\n".join(rows) + "\n" + notes)
+
+
+NOTES_MARKER = "<!-- notes: kept by scripts/bench_record.py across runs of scripts/bench.sh -->"
 
 
 if __name__ == "__main__":

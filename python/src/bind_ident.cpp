@@ -1,6 +1,8 @@
 // Identification: the dynamic fit, the kinematic calibration, synthetic samples and the log
 // reader (the fitting functions of cdpr/ident/identification.hpp). The fits release the GIL.
 #include "cdpr/ident/identification.hpp"
+#include "cdpr/io/ident_csv.hpp"
+#include "cdpr/io/ident_json.hpp"
 #include "common.hpp"
 
 namespace cdpr::python {

@@ -1,13 +1,8 @@
 // Studies: load a spec and run it with the GIL released; python/cdpr/study.py reads the tables.
 #include <string>
 
-#if __has_include("cdpr/studies/study.hpp")
-#include "cdpr/studies/study.hpp"
-#else
-#include "study.hpp"  // studies/src/ before the header moved to studies/include/
-#endif
-
 #include "cdpr/model/errors.hpp"
+#include "cdpr/studies/study.hpp"
 #include "common.hpp"
 
 namespace cdpr::python {

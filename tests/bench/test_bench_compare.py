@@ -66,5 +66,35 @@ class BenchCompare(unittest.TestCase):
         self.assertIn("programs", out)
 
 
+class BenchRecordNotes(unittest.TestCase):
+    """scripts/bench_record.py rewrites the table of medians and keeps the notes below its
+    marker (paired measurements written by hand) from the previous table."""
+
+    def test_notes_survive_a_new_record(self):
+        record_script = os.path.join(os.path.dirname(SCRIPT), "bench_record.py")
+        sys.path.insert(0, os.path.dirname(SCRIPT))
+        import bench_record
+        with tempfile.TemporaryDirectory() as tmp:
+            runs = os.path.join(tmp, "runs")
+            os.makedirs(runs)
+            json.dump({"benchmarks": [dict(name="BM_A_median", run_name="BM_A",
+                                           run_type="aggregate", aggregate_name="median",
+                                           cpu_time=5.0, real_time=5.0, time_unit="ns")]},
+                      open(os.path.join(runs, "bench_x.json"), "w"))
+            table = os.path.join(tmp, "benchmarks.md")
+            with open(table, "w") as f:
+                f.write("# Benchmarks\n\n| old | table |\n\n" + bench_record.NOTES_MARKER +
+                        "\n\n## A note\n\nmeasured by hand\n")
+            p = subprocess.run([sys.executable, record_script, runs, "abc1234", "default",
+                                os.path.join(tmp, "rec.json"), table], capture_output=True,
+                               text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            text = open(table).read()
+            self.assertIn("BM_A", text)
+            self.assertNotIn("| old | table |", text)
+            self.assertTrue(text.rstrip().endswith("measured by hand"), text)
+            self.assertEqual(text.count(bench_record.NOTES_MARKER), 1)
+
+
 if __name__ == "__main__":
     unittest.main()

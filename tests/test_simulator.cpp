@@ -149,10 +149,18 @@ TEST(Simulator, CancellationStopsWithinAStep) {
 
 TEST(Simulator, ABadCommandIsRefused) {
   Simulator sim(scenario("integrated", false));
-  EXPECT_THROW(sim.set_command(VecM::Zero(3)), std::invalid_argument);
+  auto message = [&](const VecM& t) {
+    try {
+      sim.set_command(t);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(VecM::Zero(3)), "set_command: expected 8 tensions, got 3");
   VecM t = VecM::Constant(8, 20.0);
   t[2] = NAN;
-  EXPECT_THROW(sim.set_command(t), std::invalid_argument);
+  EXPECT_EQ(message(t), "set_command: every tension must be finite");
   EXPECT_FALSE(sim.external_control());
 }
 

@@ -39,6 +39,15 @@ foreach(src ${CDPR_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The hostile-input suite (tests/hostile/): one executable over every area's table of cases.
+file(GLOB CDPR_HOSTILE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hostile/*.cpp)
+add_executable(test_hostile ${CDPR_HOSTILE_SOURCES})
+target_link_libraries(test_hostile PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+add_dependencies(test_hostile cdpr)
+target_compile_options(test_hostile PRIVATE ${CDPR_WARNINGS})
+target_compile_definitions(test_hostile PRIVATE CDPR_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CDPR_CLI="$<TARGET_FILE:cdpr>")
+gtest_discover_tests(test_hostile DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
 # The plot scripts, on a small synthetic study (Debian's system Python has matplotlib).
 # One CTest test per test class, so that `ctest -j` runs them side by side.
 foreach(cls PaperFiguresTest StudyPlotsTest RateStabilityTest StabilityPlotsTest RealisticTest

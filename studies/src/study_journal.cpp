@@ -93,7 +93,10 @@ std::string record_problem(const nlohmann::json& j, std::size_t n_runs) {
   if (!j.is_object()) return "not a JSON object";
   if (j.contains("spec_hash") && !j.contains("run_id"))
     return "a second header (two processes wrote this journal?)";
-  if (!j.contains("run_id") || !j["run_id"].is_number_unsigned()) return "no run_id";
+  if (!j.contains("run_id")) return "no run_id";
+  if (!j["run_id"].is_number_unsigned())
+    return "run_id: expected an integer in 0.." + std::to_string(n_runs ? n_runs - 1 : 0) +
+           ", got " + got(j["run_id"]);
   const std::size_t id = j["run_id"].get<std::size_t>();
   if (id >= n_runs)
     return "run_id: " + std::to_string(id) + " is not a run of the spec (it has runs 0 to " +
@@ -140,6 +143,25 @@ std::string changed_inputs(const nlohmann::json& old_header, const nlohmann::jso
   return out;
 }
 
+// Why a first line with a spec hash is not a well-formed header of this spec's `n_runs` runs
+// (empty: it is one). Whether its hash and input files are this spec's is checked afterwards.
+std::string header_problem(const nlohmann::json& j, std::size_t n_runs) {
+  if (j.contains("runs") && j["runs"] != n_runs)
+    return "runs: " + got(j["runs"]) + ", but the spec has " + std::to_string(n_runs);
+  if (!j.contains("inputs")) return std::string();  // written by an older cdpr: see below
+  if (!j["inputs"].is_array()) return "inputs: expected an array, got " + got(j["inputs"]);
+  for (std::size_t k = 0; k < j["inputs"].size(); ++k) {
+    const nlohmann::json& f = j["inputs"][k];
+    if (!f.is_object())
+      return "inputs[" + std::to_string(k) + "]: expected an object, got " + got(f);
+    for (const char* key : {"path", "resolved", "sha256"})
+      if (!f.contains(key) || !f[key].is_string())
+        return "inputs[" + std::to_string(k) + "]." + key + ": expected a string, got " +
+               (f.contains(key) ? got(f[key]) : std::string("nothing"));
+  }
+  return std::string();
+}
+
 Scan scan(const std::string& path, const nlohmann::json& header) {
   const std::string spec_hash = header["spec_hash"].get<std::string>();
   const std::size_t n_runs = header.value("runs", std::size_t{0});
@@ -173,6 +195,11 @@ Scan scan(const std::string& path, const nlohmann::json& header) {
                                    "(hash " +
                                    s.header_hash + ", now " + spec_hash +
                                    "); rerun with --fresh to start over");
+        // A damaged header cannot vouch for the input files its runs read: not repairable.
+        if (const std::string why = header_problem(j, n_runs); !why.empty())
+          throw std::runtime_error(path + ":1: the journal's header is damaged: " + why +
+                                   "; its runs cannot be matched to their input files, so they "
+                                   "are not resumed; rerun with --fresh to start over");
         const std::string changed = changed_inputs(j, header);
         if (!changed.empty())
           throw std::runtime_error(path +

@@ -1,4 +1,7 @@
 // Hostile study specs and damaged journals (the tampered line is named by file and line).
+#include <regex>
+#include <sstream>
+
 #include "hostile.hpp"
 
 namespace cdpr::hostile {
@@ -24,9 +27,40 @@ std::function<void(const fs::path&)> journal(int line, const std::string& text) 
   };
 }
 
+// Runs the one-run study, then passes the journal's lines (header, record) to `edit`, which
+// returns the damaged lines written back.
+std::function<void(const fs::path&)> journal_lines(
+    std::function<std::vector<std::string>(std::vector<std::string>)> edit) {
+  return [edit](const fs::path& d) {
+    files({{"spec.json", study()}})(d);
+    const cdpr::test::CliResult r = cdpr::test::run_cdpr("study spec.json --out out --quiet", d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::vector<std::string> lines;
+    std::istringstream in(cdpr::test::read_file(d / "out/journal.jsonl"));
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    ASSERT_EQ(lines.size(), 2u);
+    std::string out;
+    for (const std::string& l : edit(lines)) out += l + "\n";
+    write(d / "out/journal.jsonl", out);
+  };
+}
+
+// The journal with `re` replaced by `by` (first match) on line `line` (1: the header).
+std::function<void(const fs::path&)> journal_edit(int line, const std::string& re,
+                                                  const std::string& by) {
+  return journal_lines([=](std::vector<std::string> l) {
+    std::string& s = l[static_cast<std::size_t>(line - 1)];
+    const std::string before = s;
+    s = std::regex_replace(s, std::regex(re), by, std::regex_constants::format_first_only);
+    EXPECT_NE(s, before) << "the damage " << re << " did not apply";
+    return l;
+  });
+}
+
 }  // namespace
 
 std::vector<Case> study_cases() {
+  const std::string kStudy = "study spec.json --out out --quiet";
   return {
       {"SpecNameDotDot",
        files({{"spec.json", study({{"name", ".."}})}}),
@@ -80,6 +114,110 @@ std::vector<Case> study_cases() {
                                                           {"values", {0.01, -5}}}})}})}}),
        "study spec.json --list",
        {"spec.json", "t_end_s", "-5", "run 1"}},
+      {"JournalNotJson", journal(0, "not json"), kStudy, {"journal.jsonl:3", "not valid JSON"}},
+      {"JournalArrayLine", journal(0, "[1, 2]"), kStudy, {"journal.jsonl:3", "not a JSON object"}},
+      {"JournalNullLine", journal(0, "null"), kStudy, {"journal.jsonl:3", "not a JSON object"}},
+      {"JournalRunIdFraction",
+       journal(0, R"({"run_id": 0.5})"),
+       kStudy,
+       {"journal.jsonl:3", "run_id: expected an integer in 0..0", "0.5"}},
+      {"JournalRunIdHuge",
+       journal(0, R"({"run_id": 1e20})"),
+       kStudy,
+       {"journal.jsonl:3", "run_id: expected an integer"}},
+      {"JournalRunIdOutsideSpec",
+       journal_lines([](std::vector<std::string> l) {
+         l.push_back(std::regex_replace(l[1], std::regex(R"("run_id":0)"), R"("run_id":7)"));
+         return l;
+       }),
+       kStudy,
+       {"journal.jsonl:3", "run_id: 7 is not a run of the spec"}},
+      {"JournalDuplicateRun",
+       journal_lines([](std::vector<std::string> l) {
+         l.push_back(l[1]);
+         return l;
+       }),
+       kStudy,
+       {"journal.jsonl:3", "already recorded on line 2"}},
+      {"JournalSecondHeader",
+       journal_lines([](std::vector<std::string> l) {
+         l.push_back(l[0]);
+         return l;
+       }),
+       kStudy,
+       {"journal.jsonl:3", "a second header"}},
+      {"JournalMetricsNull",
+       journal_edit(2, R"("metrics":\{.*\}\}?,"run_id")", R"("metrics":null,"run_id")"),
+       kStudy,
+       {"journal.jsonl:2", "metrics: expected an object, got null"}},
+      {"JournalMetricString",
+       journal_edit(2, R"("x_m":[-0-9.e]+)", R"("x_m":"abc")"),
+       kStudy,
+       {"journal.jsonl:2", "metrics.max.x_m", "\"abc\""}},
+      {"JournalStatusNumber",
+       journal_edit(2, R"(,"status":"ok"\}$)", R"(,"status":5})"),
+       kStudy,
+       {"journal.jsonl:2", "status", "got 5"}},
+      {"JournalStatusUnknown",
+       journal_edit(2, R"(,"status":"ok"\}$)", R"(,"status":"weird"})"),
+       kStudy,
+       {"journal.jsonl:2", "status", "\"weird\""}},
+      {"JournalStabilityString",
+       journal_edit(2, R"("stability":\{[^}]*\})", R"("stability":"stable")"),
+       kStudy,
+       {"journal.jsonl:2", "metrics.stability: expected an object"}},
+      {"JournalScenarioHashNumber",
+       journal_edit(2, R"("hash":"[^"]*")", R"("hash":7)"),
+       kStudy,
+       {"journal.jsonl:2", "no scenario hash"}},
+      {"JournalFailedWithoutError",
+       journal_edit(2, R"(,"status":"ok"\}$)", R"(,"status":"failed"})"),
+       kStudy,
+       {"journal.jsonl:2", "error: expected the failed run's message"}},
+      {"JournalHeaderRuns",
+       journal_edit(1, R"("runs":1)", R"("runs":2)"),
+       kStudy,
+       {"journal.jsonl:1", "header is damaged", "runs: 2, but the spec has 1", "--fresh"}},
+      {"JournalHeaderInputsObject",
+       journal_edit(1, R"("inputs":\[[^\]]*\])", R"("inputs":{})"),
+       kStudy,
+       {"journal.jsonl:1", "inputs: expected an array"}},
+      {"JournalHeaderInputNumber",
+       journal_edit(1, R"("inputs":\[)", R"("inputs":[5,)"),
+       kStudy,
+       {"journal.jsonl:1", "inputs[0]: expected an object, got 5"}},
+      {"JournalHeaderShaNumber",
+       journal_edit(1, R"("sha256":"[^"]*")", R"("sha256":7)"),
+       kStudy,
+       {"journal.jsonl:1", "inputs[0].sha256: expected a string, got 7"}},
+      {"JournalOtherSpec",
+       journal_edit(1, R"("spec_hash":"[^"]*")", R"("spec_hash":"0123")"),
+       kStudy,
+       {"journal.jsonl", "another version of the spec", "--fresh"}},
+      {"JournalInputEdited",
+       [](const fs::path& d) {
+         journal_lines([](std::vector<std::string> l) { return l; })(d);  // undamaged
+         const json r = robot();
+         json edited = r;
+         edited["platform"]["mass_kg"] = r["platform"]["mass_kg"].get<double>() * 1.01;
+         write(d / "robot.json", edited.dump(2));
+       },
+       kStudy,
+       {"journal.jsonl", "robot.json changed", "--fresh"}},
+      {"JournalIsFolder",
+       [](const fs::path& d) {
+         files({{"spec.json", study()}})(d);
+         fs::create_directories(d / "out" / "journal.jsonl");
+       },
+       kStudy,
+       {"journal.jsonl: not a regular file"}},
+      {"JournalIsFolderRepair",
+       [](const fs::path& d) {
+         files({{"spec.json", study()}})(d);
+         fs::create_directories(d / "out" / "journal.jsonl");
+       },
+       kStudy + " --repair",
+       {"journal.jsonl: not a regular file"}},
       {"JournalRunIdString",
        journal(0, R"({"run_id": "abc", "status": "ok"})"),
        "study spec.json --out out --quiet",

@@ -37,7 +37,9 @@ PulleyParams read_pulley(const JsonView& v) {
   if (q.radius_m < 0.0)
     v.fail_field("radius_m", "expected a radius >= 0 m, got " + v.at("radius_m").raw().dump());
   q.axis = v.vec3_or("axis", Vec3::UnitZ());
-  if (!(q.axis.norm() > 1e-12))
+  // The norm by stableNorm: [1e308, 1e308, 0] has a norm of 1.4e308, not inf (RobotModel checks
+  // the normalised direction).
+  if (!(q.axis.stableNorm() > 1e-12) || !q.axis.allFinite())
     v.fail_field("axis", "expected a non-zero direction, got " + v.at("axis").raw().dump());
   return q;
 }

@@ -146,18 +146,29 @@ void apply_cable_limits(const CableLimits& c, const std::string& source, const s
   }
 }
 
+// The unit vector along `v`, scaled first so that no square overflows or underflows (zero or
+// non-finite when `v` has no direction).
+Vec3 pulley_direction(const Vec3& v) {
+  const double big = v.cwiseAbs().maxCoeff();
+  if (!(big > 0.0) || !std::isfinite(big)) return Vec3::Zero();
+  const Vec3 s = v / big;
+  return s / s.norm();
+}
+
 // A pulley's radius and axis, and that the platform anchor b lies outside the pulley circle at
 // home (frame anchor a), or no tangent exists.
 void check_pulley(const PulleyParams& q, const Vec3& a, const Vec3& b, const std::string& source,
                   const std::string& where) {
   if (!std::isfinite(q.radius_m) || q.radius_m < 0.0)
     bad(source, where + ".radius_m", "expected a finite radius >= 0 m, got " + num(q.radius_m));
-  if (!finite3(q.axis) || !(q.axis.norm() > 1e-12))
+  // The direction is checked after normalising, with a norm that does not overflow: [1e308,
+  // 1e308, 0] has a norm of inf and normalized() would give [0, 0, 0].
+  const Vec3 z = pulley_direction(q.axis);
+  if (!finite3(q.axis) || !z.allFinite() || !(std::abs(z.norm() - 1.0) < 1e-9))
     bad(source, where + ".axis",
         "expected a finite non-zero direction, got [" + num(q.axis.x()) + ", " + num(q.axis.y()) +
             ", " + num(q.axis.z()) + "]");
   const Vec3 d = b - a;
-  const Vec3 z = q.axis.normalized();
   const double h = z.dot(d), rho = (d - h * z).norm();
   if (std::hypot(rho - q.radius_m, h) <= q.radius_m)
     bad(source, where + ".radius_m",
@@ -251,7 +262,7 @@ RobotModel::RobotModel(RobotParams params, const std::string& source) : params_(
     pulley_mask_[i] = true;
     has_pulleys_ = true;
     pulley_r_[k] = q.radius_m;
-    pulley_axis_.col(k) = q.axis.normalized();
+    pulley_axis_.col(k) = pulley_direction(q.axis);
   }
   check_distinct_cables(*this, source);
   check_home_rank(*this, source);

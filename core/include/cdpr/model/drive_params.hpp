@@ -12,6 +12,11 @@
 
 namespace cdpr {
 
+/// Limits of README.md §Input limits: the largest finite cable EA, winch n/r and reflected mass.
+inline constexpr double kMaxCableEA_N = 1e10;
+inline constexpr double kMaxWinchForcePerTorque_per_m = 1e6;
+inline constexpr double kMaxReflectedMass_kg = 1e6;
+
 struct WinchParams {
   double inertia_kg_m2 = 0.0;   ///< J >= 0, motor and drum, at the motor shaft
   double gear_ratio = 1.0;      ///< n > 0, motor turns per drum turn

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/io/json_view.hpp"
@@ -26,7 +27,7 @@ void check_scenario(const Scenario& sc) {
 
 // A winch adds the drum states, whose fastest mode can need a shorter RK4 step than dt_s
 // (docs/MODEL.md §Elastic cables and winches): the step is then chosen from it.
-double drive_limited_step(const Scenario& sc, const CableDrives& drives) {
+double drive_limited_step(const Scenario& sc, const DriveModel& drive, const CableDrives& drives) {
   const RobotModel& truth = *sc.plant_robot;
   const int m = truth.num_cables();
   double dt = sc.sim.dt_s;
@@ -42,9 +43,40 @@ double drive_limited_step(const Scenario& sc, const CableDrives& drives) {
     inv_mass[i] = Ji.dot(ldlt.solve(Ji));
   }
   const double gs = sc.controller.gain_scale_auto ? 1.0 : sc.controller.gain_scale;
-  const double rate =
-      drives.fastest_rate(d0.kin.L, inv_mass, gs * sc.controller.Kpj, gs * sc.controller.Kvj);
-  if (rate > 0.0) dt = std::min(dt, std::max(kMinControlPeriod_s, 1.0 / rate));
+  const double Kpj = gs * sc.controller.Kpj, Kvj = gs * sc.controller.Kvj;
+  const double rate = drives.fastest_rate(d0.kin.L, inv_mass, Kpj, Kvj);
+  // A step below the floor would be silently too long for the drive's fastest mode: refused,
+  // naming the term of CableDrives::fastest_rate that dominates it.
+  if (!(rate < 1.0 / kMinControlPeriod_s)) {
+    const WinchParams& w = drive.winch_params;
+    const double m_w = w.reflected_mass_kg();
+    const double L = d0.kin.L.minCoeff(), inv_mu = 1.0 / m_w + inv_mass.maxCoeff();
+    struct Term {
+      double rate;
+      std::string field, value;
+    };
+    const CableElasticity& e = drive.elasticity;
+    const Term terms[] = {
+        {std::sqrt(e.EA_N / L * inv_mu), "cable_EA_N", format_shortest(e.EA_N) + " N"},
+        {e.damping_N_s / L * inv_mu, "cable_damping_N_s", format_shortest(e.damping_N_s) + " N s"},
+        {w.reflected_viscous_N_s_per_m() / m_w, "winch.viscous_N_m_s",
+         format_shortest(w.viscous_N_m_s) + " N m s"},
+        {w.reflected_coulomb_N() / drive.coulomb_smoothing_m_s / m_w, "coulomb_smoothing_m_s",
+         format_shortest(drive.coulomb_smoothing_m_s) + " m/s (winch.coulomb_N_m " +
+             format_shortest(w.coulomb_N_m) + " N m)"},
+        {std::sqrt(Kpj / m_w) + Kvj / m_w, "winch.inertia_kg_m2",
+         format_shortest(w.inertia_kg_m2) + " kg m^2 (the joint gains on a reflected mass of " +
+             format_shortest(m_w) + " kg)"}};
+    const Term* big = &terms[0];
+    for (const Term& t : terms)
+      if (!(t.rate <= big->rate)) big = &t;
+    throw ConfigError("plant: " + big->field + ": the fastest drive mode (" +
+                      format_shortest(rate) + " 1/s, mostly from " + big->field + " = " +
+                      big->value + ") needs an RK4 step of " + format_shortest(1.0 / rate) +
+                      " s, below the floor of " + format_shortest(kMinControlPeriod_s) +
+                      " s (README.md §Input limits)");
+  }
+  if (rate > 0.0) dt = std::min(dt, 1.0 / rate);
   return dt;
 }
 
@@ -102,7 +134,7 @@ SimPlan plan_simulation(const Scenario& sc) {
   p.t_end_s = o.t_end_s >= 0.0 ? o.t_end_s : recommended_end_time_s(*sc.trajectory);
   p.drive = resolve_drive_model(*sc.plant_robot, sc.plant);
   const CableDrives drives(sc.plant_robot->num_cables(), p.drive);
-  plan_steps(sc, drive_limited_step(sc, drives), p);
+  plan_steps(sc, drive_limited_step(sc, p.drive, drives), p);
   // gain_scale "auto": the rule of docs/MODEL.md §Stability at this run's rate. Continuous
   // control has no rate limit, so it keeps the configured gains.
   p.cfg = sc.controller;

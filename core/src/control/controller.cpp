@@ -99,8 +99,9 @@ std::string check_gain_scale(const OptionValue& v) {
   return ok ? std::string() : "expected a positive number or \"auto\"" + got(v);
 }
 std::string check_gain_margin(const OptionValue& v) {
-  return v.number >= 1.0 && std::isfinite(v.number) ? std::string()
-                                                    : "expected a number >= 1" + got(v);
+  return v.number >= 1.0 && v.number <= kMaxGainMargin
+             ? std::string()
+             : "expected a number in [1, " + format_shortest(kMaxGainMargin) + "]" + got(v);
 }
 
 std::vector<ControllerOption> make_controller_options() {

@@ -22,6 +22,13 @@ ControllerConfig controller_config_from_json(const JsonView& v,
     }
     o.set(c, x);
   }
+  // A scale read from a file is bounded (README.md §Input limits): 1e300 overflows every gain.
+  // The "auto" rule and the stability scans compute scales outside it, so validate() does not.
+  if (v.has("gain_scale") && !c.gain_scale_auto &&
+      !(c.gain_scale >= kMinGainScale && c.gain_scale <= kMaxGainScale))
+    v.fail_field("gain_scale",
+                 "expected \"auto\" or a scale in [" + format_shortest(kMinGainScale) + ", " +
+                     format_shortest(kMaxGainScale) + "], got " + format_shortest(c.gain_scale));
   // Checks every key (common, extra and the type's own) and reads the type's own options.
   c.options = read_options(v, controller_registry().at(c.type).options, allowed);
   std::string why;

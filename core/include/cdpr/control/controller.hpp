@@ -24,6 +24,13 @@
 
 namespace cdpr {
 
+/// README.md §Input limits: a gain_scale read from a scenario lies in [kMinGainScale,
+/// kMaxGainScale] (the "auto" rule and the stability scan may go below), a gain_margin in
+/// [1, kMaxGainMargin].
+inline constexpr double kMinGainScale = 1e-3;
+inline constexpr double kMaxGainScale = 1e3;
+inline constexpr double kMaxGainMargin = 100.0;
+
 enum class TensionGuard { None, NullSpaceShift };
 const char* to_string(TensionGuard guard);
 
@@ -141,6 +148,9 @@ class Controller {
   /// Clears any internal state (integrators, filters) before a new run.
   /// Overrides must call Controller::reset() (it clears the tension-distribution workspace and
   /// the clock of advance_clock()).
+  /// The distribution calls whose tension_rate_limit_N was dropped ("rate_limited": no
+  /// distribution within the limit existed), over the controller's life.
+  long tension_rate_limit_drops() const { return td_ws_.rate_limit_dropped; }
   virtual void reset() {
     td_ws_.clear();
     t_prev_s_ = -1.0;

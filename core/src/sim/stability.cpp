@@ -400,6 +400,18 @@ double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
   base.gain_scale *= opt.gain_scale;
   const std::vector<FrozenPose> poses = frozen_poses(sc, opt.poses);
   const int delay = delay_of(sc, opt);
+  // The search's cost grows as 1/rate (the period map integrates one period in steps of dt_s):
+  // its worst case is refused up front (README.md §Input limits) rather than run for minutes.
+  const double evals =
+      41.0 + std::ceil(std::log2(std::log(2.0) / std::log1p(opt.rel_tol)));  // halvings, bisection
+  const double cost = evals * static_cast<double>(poses.size()) * 2.0 * kN * (1.0 + delay) *
+                      substeps_for(1.0 / rate_hz, sc.sim.dt_s);
+  if (!(cost <= kMaxAutoGainSteps))
+    throw ConfigError("controller: gain_scale \"auto\": the search at control.rate_hz " +
+                      format_shortest(rate_hz) + " Hz with dt_s " + format_shortest(sc.sim.dt_s) +
+                      " s may take " + format_shortest(cost) + " RK4 steps, more than " +
+                      format_shortest(kMaxAutoGainSteps) +
+                      " (raise rate_hz or dt_s, or give a numeric gain_scale)");
   auto rho = [&](double s) {
     ControllerConfig c = base;
     c.gain_scale *= s;

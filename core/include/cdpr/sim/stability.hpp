@@ -88,6 +88,10 @@ struct RateBoundary {
 /// unstable one, then bisection (geometric) in that bracket to rel_tol.
 RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt = {});
 
+/// The largest worst-case cost of the gain_scale "auto" search, in RK4 steps (about 10 s):
+/// evaluations x poses x 24 (1 + delay) x ceil(period / dt_s) (README.md §Input limits).
+inline constexpr double kMaxAutoGainSteps = 1e7;
+
 /// The gain rule of docs/MODEL.md §Stability: s = min(1, s* / margin), s* the gain scale at
 /// which the sampled loop at `rate_hz` reaches spectral radius 1 (a gain margin of `margin`,
 /// 2 = 6 dB). Every gain of the controller (K_pw, K_vw, K_pj, K_vj) is scaled together, so

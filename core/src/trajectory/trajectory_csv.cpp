@@ -370,6 +370,10 @@ CsvSamples read_rows(std::istream& in, const std::string& path, const CsvHeader&
     out.row_of.push_back(row);
     const std::vector<double>& t = data[0];
     const std::size_t i = t.size() - 1;
+    // The run starts at t = 0 and ends at the last time: a path before 0 is never followed.
+    if (i == 0 && !(t[0] >= 0.0))
+      csv_fail(path, where + "t: expected the first time >= 0 s (a run starts at t = 0), got " +
+                         fmt(t[0]));
     if (i > 0 && !(t[i] > t[i - 1]))
       csv_fail(path,
                where + "t: times must increase, got " + fmt(t[i]) + " after " + fmt(t[i - 1]));

@@ -57,10 +57,15 @@ int run_simulate(const SimulateArgs& a) {
     write_file_atomic(a.model_out, robot_to_json(*sc.controller_robot).dump(2) + "\n");
   std::printf(
       "%s: %s (%s), max |e_p| = %.3e m, max |e_R| = %.3e deg, rms |e_p| = %.3e m, "
-      "tensions [%.2f, %.2f] N, %.2f s wall\n",
+      "tensions [%.2f, %.2f] N, %.2f s wall%s\n",
       sc.controller.type.c_str(), to_string(r.status), to_string(r.stability.cls),
       r.metrics.max_position_m, r.metrics.max_rotation_deg, r.metrics.rms_position_m,
-      r.metrics.min_tension_N, r.metrics.max_tension_N, r.wall_s);
+      r.metrics.min_tension_N, r.metrics.max_tension_N, r.wall_s,
+      r.metrics.td_rate_limit_dropped < 0
+          ? ""
+          : (", tension rate limit dropped in " + std::to_string(r.metrics.td_rate_limit_dropped) +
+             " calls")
+                .c_str());
   if (!r.stability.reason.empty())
     std::printf("stability: %s (%s)\n", to_string(r.stability.cls), r.stability.reason.c_str());
   if (const EstimatorStats& E = r.estimator; E.calls > 0)

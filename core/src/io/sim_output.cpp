@@ -60,6 +60,7 @@ nlohmann::json metrics_to_json(const SimResult& r) {
   j["max_tension_N"] = M.max_tension_N;
   j["time_below_min_s"] = M.time_below_min_s;
   j["td_infeasible_steps"] = M.td_infeasible_steps;
+  if (M.td_rate_limit_dropped >= 0) j["td_rate_limit_dropped"] = M.td_rate_limit_dropped;
   j["max_internal_force_N"] = M.max_internal_force_N;
   j["rms_internal_force_N"] = M.rms_internal_force_N;
   j["simulated_s"] = M.simulated_s;

@@ -57,6 +57,11 @@ std::string SimResult::report() const {
                   interference.samples, interference.checked, interference.min_cable_distance_m);
     out += buf;
   }
+  if (metrics.td_rate_limit_dropped >= 0) {
+    std::snprintf(buf, sizeof buf, ", tension rate limit dropped in %ld calls",
+                  metrics.td_rate_limit_dropped);
+    out += buf;
+  }
   if (estimator.calls > 0) {
     std::snprintf(buf, sizeof buf,
                   ", pose estimate RMS %.3e m, %.3e deg (FK %.3g us, %.3g iterations, %ld failed)",

@@ -200,6 +200,8 @@ void SimRun::finalise() {
   r.substeps_per_sample = plan.steps_per_sample;
   r.gain_scale = plan.cfg.gain_scale;
   if (estimate) r.estimator = estimator.stats();
+  if (plan.cfg.tension_distribution == "rate_limited")
+    r.metrics.td_rate_limit_dropped = ctrl->tension_rate_limit_drops();
   tail.classify(r.status == RunStatus::Diverged, to_string(r.diverged_reason));
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   finalised = status != StepStatus::Running;

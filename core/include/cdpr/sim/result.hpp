@@ -18,7 +18,10 @@ struct Metrics {
   double min_tension_N = 0, max_tension_N = 0;        ///< commanded, over every step
   double time_below_min_s = 0;                        ///< time with some command below t_min
   long td_infeasible_steps = 0;                       ///< steps whose wrench request was infeasible
-  double simulated_s = 0;                             ///< time actually simulated
+  /// "rate_limited" distribution: the calls whose tension_rate_limit_N no distribution could
+  /// meet (answered without the limit); -1 with any other method.
+  long td_rate_limit_dropped = -1;
+  double simulated_s = 0;  ///< time actually simulated
   /// |P (t_cmd - t_TD)|, P the projector on null(W) of the true robot at the actual pose: the
   /// internal force the command adds beyond the distribution's, sampled at 2 kHz
   /// (docs/MODEL.md §Metrics).

@@ -215,6 +215,9 @@ struct TdWorkspace {
   double rate_limit_N = 50.0;
   VecM t_prev;
   bool has_prev = false;  ///< t_prev holds a successful previous answer
+  /// "rate_limited" only: the calls with previous tensions whose limit no distribution could
+  /// meet, answered without it (counted over the workspace's life; clear() keeps it).
+  long rate_limit_dropped = 0;
   void clear() {
     valid = false;
     has_prev = false;

@@ -45,6 +45,7 @@ TdResult rate_limited(const Mat6M& W, const Vec6& F, const TensionBounds& b, Vec
     res.status = detail::nearest_feasible(ws.f, b, tol, t0, t, it, ws.active);
     res.iterations += it;
     if (had_prev && res.status == TdStatus::Optimal) res.status = TdStatus::Feasible;
+    if (had_prev) ++ws.rate_limit_dropped;
   }
   detail::td_finish(W, F, b, t, res);
   ws.has_prev = td_success(res.status);

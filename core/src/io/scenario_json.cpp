@@ -118,8 +118,9 @@ void read_plant(const JsonView& pv, const std::string& source, const std::string
   if (pv.has("cable_density_kg_per_m")) {
     RobotParams p = sc.plant_robot->params();
     p.cable_density_kg_per_m = pv.number("cable_density_kg_per_m");
-    if (!(p.cable_density_kg_per_m >= 0.0))
-      pv.fail_field("cable_density_kg_per_m", "expected a mass per length >= 0 kg/m, got " +
+    // 1e3 kg/m is a heavy chain's tenfold: above it the cables' weight swamps any platform.
+    if (!(p.cable_density_kg_per_m >= 0.0 && p.cable_density_kg_per_m <= 1e3))
+      pv.fail_field("cable_density_kg_per_m", "expected a mass per length in [0, 1000] kg/m, got " +
                                                   format_shortest(p.cable_density_kg_per_m));
     sc.plant_robot = std::make_shared<const RobotModel>(std::move(p), source + ": plant");
   }

@@ -11,6 +11,16 @@ std::vector<Case> csv_cases() {
     return files({{"scen.json", scenario(traj)}, {"traj.csv", csv}});
   };
   return {
+      // A run starts at t = 0: a path wholly before it would be held at its end, never followed.
+      {"CsvTimesNegative",
+       csv_case(
+           "t,x,y,z,qw,qx,qy,qz\n-3,0,0,0,1,0,0,0\n-2,0.01,0,0,1,0,0,0\n-1,0.02,0,0,1,0,0,0\n"),
+       sim,
+       {"traj.csv", "row 2", "t:", ">= 0 s", "-3"}},
+      {"CsvFirstTimeNegative",
+       csv_case(traj_csv(0, 0, "-0.5")),
+       sim,
+       {"traj.csv", "row 2", "t:", "-0.5"}},
       {"CsvDevZero",
        files({{"scen.json", scenario({{"trajectory", {{"type", "csv"}, {"path", "/dev/zero"}}}})}}),
        sim,

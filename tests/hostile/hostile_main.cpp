@@ -114,5 +114,43 @@ TEST(HostileInputLimits, DepthLimitIsExact) {
   fs::remove_all(d);
 }
 
+// "rate_limited" with a limit no distribution can meet answers without it: metrics.json and the
+// summary line count those calls, > 0 for a tight limit and 0 for a loose one.
+long rate_limit_drops(double limit_N, std::string* summary) {
+  const fs::path d = cdpr::test::process_temp_path("cdpr_hostile_rate_limit");
+  fs::remove_all(d);
+  fs::create_directories(d);
+  files({{"scen.json",
+          scenario({{"controller",
+                     {{"type", "idc"},
+                      {"tension_distribution", "rate_limited"},
+                      {"tension_rate_limit_N", limit_N}}},
+                    {"simulator",
+                     {{"t_end_s", 0.05}, {"initial_offset", {{"position_m", {0.005, 0, 0}}}}}}})}})(
+      d);
+  const cdpr::test::CliResult r = cdpr::test::run_cdpr("simulate scen.json --no-log --out o", d);
+  EXPECT_EQ(r.code, 0) << r.err;
+  *summary = r.out.substr(0, r.out.find('\n'));
+  const json m = json::parse(read_file(d / "o" / "metrics.json"));
+  fs::remove_all(d);
+  EXPECT_TRUE(m.contains("td_rate_limit_dropped")) << m.dump(2);
+  return m.value("td_rate_limit_dropped", -1L);
+}
+
+TEST(RateLimitedDrops, TightLimitIsCounted) {
+  std::string line;
+  const long n = rate_limit_drops(1e-3, &line);
+  EXPECT_GT(n, 0);
+  EXPECT_NE(line.find("tension rate limit dropped in " + std::to_string(n) + " calls"),
+            std::string::npos)
+      << line;
+}
+
+TEST(RateLimitedDrops, LooseLimitDropsNone) {
+  std::string line;
+  EXPECT_EQ(rate_limit_drops(400.0, &line), 0);
+  EXPECT_NE(line.find("tension rate limit dropped in 0 calls"), std::string::npos) << line;
+}
+
 }  // namespace
 }  // namespace cdpr::hostile

@@ -402,7 +402,7 @@ TEST(Registries, ControllerOptionsReadCheckAndLabel) {
       {{{"tension_distribution", "nope"}},
        {"controller.tension_distribution", "\"exact\"", "nope"}},
       {{{"gain_scale", "fast"}}, {"controller.gain_scale", "\"auto\"", "got \"fast\""}},
-      {{{"gain_margin", 0.5}}, {"controller.gain_margin: expected a number >= 1, got 0.5"}},
+      {{{"gain_margin", 0.5}}, {"controller.gain_margin: expected a number in [1, 100], got 0.5"}},
       {{{"joint_loop", 1}}, {"controller.joint_loop"}},
       {{{"Kpj_typo", 1}}, {"Kpj_typo"}}};
   for (const auto& [j, parts] : bad) {

@@ -3,6 +3,7 @@
 // convergence, a box, the grid's error bound, and grid against ray on the default robot.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -108,6 +109,56 @@ TEST(WorkspaceVolume, StartOutsideIsAnError) {
   RayOptions bad;
   bad.step_m = 0.0;
   EXPECT_THROW(ray_volume(ball, Vec3::Zero(), bad), std::invalid_argument);
+}
+
+// A tolerance below the rounding of the ray length (1e-300, the smallest double) cannot be
+// reached: the bisection stops after its 200 halvings, each ray with at most that many more
+// calls of the predicate, and the radius is still the boundary to rounding. 0 is refused.
+TEST(WorkspaceVolume, BisectionEndsForAToleranceBelowRounding) {
+  std::atomic<long> calls{0};
+  const PointPredicate ball = [&calls](const Vec3& p) {
+    ++calls;
+    return p.norm() <= 1.0;
+  };
+  for (const double tol : {1e-300, 5e-324}) {
+    calls = 0;
+    RayOptions o;
+    o.level = 1;
+    o.step_m = 0.25;
+    o.max_radius_m = 2.0;
+    o.tolerance_m = tol;
+    const RayVolume rv = ray_volume(ball, Vec3::Zero(), o);
+    const long rays = static_cast<long>(rv.directions.size());
+    // 1 start check, at most 5 march steps (1.25 > 1) and 200 halvings a ray.
+    EXPECT_LE(calls.load(), 1 + rays * (5 + 200)) << tol;
+    for (const double r : rv.radius_m) EXPECT_NEAR(r, 1.0, 1e-15) << tol;
+    EXPECT_TRUE(std::isfinite(rv.volume_m3));
+  }
+  RayOptions zero;
+  zero.tolerance_m = 0.0;
+  EXPECT_THROW(ray_volume(ball, Vec3::Zero(), zero), std::invalid_argument);
+}
+
+// The ends of `cdpr workspace --mode volume`'s ranges: a step (and grid cell) of the whole
+// box diagonal and a tolerance of 1e-12 of the longest ray give finite volumes, the rays
+// still within their tolerance of the ball's surface.
+TEST(WorkspaceVolume, RangeEndsGiveFiniteVolumes) {
+  const PointPredicate ball = [](const Vec3& p) { return p.norm() <= 1.0; };
+  const Vec3 lo = Vec3::Constant(-2.0), hi = Vec3::Constant(2.0);
+  const double diagonal = (hi - lo).norm();
+  RayOptions o;
+  o.level = 2;
+  o.step_m = diagonal;
+  o.max_radius_m = 0.5 * diagonal + diagonal;  // from the centre: half the diagonal, plus a step
+  o.tolerance_m = 1e-12 * o.max_radius_m;
+  const RayVolume rv = ray_volume(ball, Vec3::Zero(), o);
+  EXPECT_TRUE(std::isfinite(rv.volume_m3));
+  EXPECT_GT(rv.volume_m3, 3.5);  // 4/3 pi = 4.19 less the icosphere's chords
+  for (const double r : rv.radius_m) EXPECT_NEAR(r, 1.0, 1e-11);
+  const GridVolume g = grid_volume(ball, lo, hi, diagonal);
+  EXPECT_EQ(g.cells, 1);
+  EXPECT_TRUE(std::isfinite(g.volume_m3));
+  EXPECT_DOUBLE_EQ(g.volume_m3, 64.0);  // the one cell's centre is inside
 }
 
 // On a real robot the two methods measure the same set (feasible and within the frame box):

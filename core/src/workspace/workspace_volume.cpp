@@ -13,6 +13,10 @@
 
 namespace cdpr {
 
+namespace {
+constexpr int kMaxBisections = 200;  // per ray: far past any tolerance a double can resolve
+}  // namespace
+
 Icosphere icosphere(int level) {
   if (level < 0 || level > 7) throw std::invalid_argument("icosphere: level must be in 0..7");
   const double t = 0.5 * (1.0 + std::sqrt(5.0));
@@ -131,7 +135,10 @@ RayVolume ray_volume(const PointPredicate& inside, const Vec3& start_m, const Ra
       r.radius_m[static_cast<std::size_t>(k)] = o.max_radius_m;
       continue;
     }
-    while (t_out - t_in > o.tolerance_m) {
+    // Capped: below the rounding of t the midpoint stops moving and the bracket stops
+    // shrinking, so a tolerance under it (0, 1e-300) would loop forever. 200 halvings take
+    // any double bracket down to its rounding.
+    for (int it = 0; it < kMaxBisections && t_out - t_in > o.tolerance_m; ++it) {
       const double mid = 0.5 * (t_in + t_out);
       (inside(start_m + mid * u) ? t_in : t_out) = mid;
     }

@@ -45,7 +45,8 @@ struct RayOptions {
   int level = 3;         ///< icosphere subdivisions (642 rays at 3)
   double step_m = 0.05;  ///< march step: exits closer than this to a previous one may be missed
   double max_radius_m = 10.0;  ///< rays stop here (counted in RayVolume::capped)
-  double tolerance_m = 1e-4;   ///< bisection stops when the bracket is this narrow
+  double tolerance_m = 1e-4;   ///< bisection stops when the bracket is this narrow (or
+                               ///< after 200 halvings: a tolerance below rounding ends too)
 };
 
 struct RayVolume {

@@ -373,5 +373,32 @@ TEST(Stability, BadRatesGainsAndDelaysAreNamed) {
   EXPECT_THROW(analyse_sampled(s, 1e8, o), ConfigError);
 }
 
+// The ends of `cdpr stability`'s ranges (README.md §Input limits): rates 1 Hz and 1 MHz,
+// gain scales 1e-6 and 1e3, on the paper's robot with cable inertia under the joint loop
+// (the stiffest of the four). Every spectral radius there is a finite number (1e3 is unstable
+// at every rate; 1e-6 at 1 MHz is within 1e-6 of 1). A rate whose period is more than 1e8
+// plant steps is refused, not cast out of an int's range.
+TEST(Stability, RangeEndsGiveFiniteSpectralRadii) {
+  Scenario sc = rigid_pd(Vec6::Constant(1e4), Vec6::Constant(1e3), "joint");
+  sc.plant.cables = CableOptions{true, false};
+  for (const double scale : {1e-6, 1e3}) {
+    StabilityOptions o = one_pose();
+    o.gain_scale = scale;
+    for (const double rate : {1.0, 1e6}) {
+      const SampledAnalysis a = analyse_sampled(sc, rate, o);
+      EXPECT_TRUE(std::isfinite(a.spectral_radius)) << scale << " x at " << rate << " Hz";
+      EXPECT_GT(a.spectral_radius, 0.0) << scale << " x at " << rate << " Hz";
+    }
+    EXPECT_GT(analyse_sampled(sc, 1e6, o).spectral_radius, scale > 1 ? 1.0 : 1.0 - 1e-5);
+  }
+  EXPECT_GT(analyse_sampled(sc, 1.0, one_pose()).spectral_radius, 1.0);
+  try {
+    analyse_sampled(sc, 1e-5, one_pose());
+    ADD_FAILURE() << "1e-5 Hz: 2e9 plant steps a period accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("1e8 plant steps"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace cdpr

@@ -39,8 +39,16 @@ ControllerConfig analysed_config(const Scenario& sc, const StabilityOptions& opt
   return c;
 }
 
+// Checked as a double before the cast: a float-to-int conversion out of range is undefined
+// behaviour (a rate of 1e-5 Hz at 5e-5 s is 2e9 steps a period).
 int substeps_for(double period_s, double h_max_s) {
-  return std::max(1, static_cast<int>(std::ceil(period_s / h_max_s - 1e-9)));
+  constexpr double kMaxSubsteps = 1e8;  // ~150 s of RK4 steps for one period map
+  const double k = std::ceil(period_s / h_max_s - 1e-9);
+  if (!(k <= kMaxSubsteps))
+    throw ConfigError("stability: rate_hz: " + format_shortest(1.0 / period_s) +
+                      " Hz: the period is more than 1e8 plant steps of simulator.dt_s = " +
+                      format_shortest(h_max_s) + " s");
+  return std::max(1, static_cast<int>(k));
 }
 
 void check_rate(double rate_hz) {

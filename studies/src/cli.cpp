@@ -1,14 +1,20 @@
 #include "cli.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
 #include "cdpr/io/input_limits.hpp"
+#include "cdpr/model/errors.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -125,6 +131,17 @@ CLI::Validator number(Bound bound) {
       "");
 }
 
+CLI::Validator number_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        double x = 0;
+        if (parse_double(s, x) && x >= lo && x <= hi) return "";
+        return "expected a number in [" + format_shortest(lo) + ", " + format_shortest(hi) +
+               "], got \"" + s + "\"";
+      },
+      "");
+}
+
 CLI::Validator integer(long at_least, long at_most) {
   return CLI::Validator(
       [at_least, at_most](std::string& s) -> std::string {
@@ -157,6 +174,37 @@ CLI::Validator one_of(std::vector<std::string> names) {
         return "expected " + expected + ", got \"" + s + "\"";
       },
       "");
+}
+
+void prepare_output(const std::string& option, const std::string& path, OutputKind kind) {
+  namespace fs = std::filesystem;
+  const bool folder_wanted = kind == OutputKind::Folder;
+  auto fail = [&](const std::string& why) {
+    throw UsageError(option + " \"" + path + "\": " + why);
+  };
+  if (path.empty()) fail(folder_wanted ? "expected a folder name" : "expected a file name");
+  const fs::path target(path);
+  std::error_code ec;
+  const fs::file_status st = fs::status(target, ec);
+  if (folder_wanted && fs::exists(st) && !fs::is_directory(st))
+    fail("expected a folder, got an existing file");
+  if (!folder_wanted && fs::is_directory(st)) fail("expected a file, got an existing folder");
+  const fs::path folder =
+      folder_wanted ? target : (target.has_parent_path() ? target.parent_path() : fs::path("."));
+  ec.clear();
+  fs::create_directories(folder, ec);
+  if (ec) fail("cannot make the folder \"" + folder.string() + "\": " + ec.message());
+  if (!fs::is_directory(folder, ec))
+    fail("cannot make the folder \"" + folder.string() + "\": a file is in the way");
+  // The outputs are written as temporary files in the folder, then renamed: the probe is one.
+  const std::string probe = (folder / (".cdpr-write-probe." + std::to_string(::getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    fail("cannot create a file in \"" + folder.string() + "\": " + std::strerror(err));
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 int dispatch(int argc, char** argv) {

@@ -46,6 +46,8 @@ void describe(CLI::App& app, const std::string& usage, const std::string& detail
 enum class Bound { None, Positive, NonNegative };
 /// A finite floating-point number (the whole text, no inf or nan), within `bound`.
 CLI::Validator number(Bound bound = Bound::None);
+/// A finite number (the whole text) in [lo, hi].
+CLI::Validator number_in(double lo, double hi);
 /// An integer (the whole text) in at_least..at_most (the default: what an int holds).
 inline constexpr long kIntMax = 2147483647L;
 CLI::Validator integer(long at_least, long at_most = kIntMax);
@@ -62,6 +64,14 @@ CLI::Validator parsed_by(bool (*parse)(const std::string&, T&), std::string expe
 }
 /// One of `names`.
 CLI::Validator one_of(std::vector<std::string> names);
+
+/// What an output option names: a file (written atomically, its folder made), or a folder.
+enum class OutputKind { File, Folder };
+/// Checks and makes an output location before any work, so a typo costs no computation: for a
+/// Folder, `path` is made (with its parents) and must be a folder; for a File, its folder is
+/// made and `path` must not be a folder. Either way a file must be creatable in the folder
+/// (a probe file is made and removed). Throws UsageError "OPTION: ... \"PATH\": why".
+void prepare_output(const std::string& option, const std::string& path, OutputKind kind);
 
 /// Parses argv[1..] and runs the selected command; returns the exit status. Exceptions from
 /// an action other than UsageError propagate (main reports them with status 1).

@@ -79,6 +79,7 @@ int run_identify(const IdentifyArgs& a) {
     if (a.duration * a.rate > 1e8)
       throw UsageError("--duration " + format_shortest(a.duration) + " s at --rate " +
                        format_shortest(a.rate) + " Hz is more than 1e8 CSV rows");
+    prepare_output("--excite", a.excite, OutputKind::File);
     ExcitationOptions eo;
     eo.duration_s = a.duration;
     eo.seed = static_cast<unsigned long>(a.seed);
@@ -98,6 +99,8 @@ int run_identify(const IdentifyArgs& a) {
   }
 
   if (a.logs.size() != 1) throw UsageError("expected one log CSV file");
+  // Before the log is read and fitted: an unwritable --out is refused in milliseconds.
+  prepare_output("--out", a.out, OutputKind::File);
   const std::string& log_path = a.logs[0];
   const bool dyn = a.fit == "dynamics" || a.fit == "all";
   const bool kin = a.fit != "dynamics";

@@ -25,6 +25,9 @@ struct SimulateArgs {
 };
 
 int run_simulate(const SimulateArgs& a) {
+  // Before any work: a run that cannot write its outputs is refused in milliseconds.
+  prepare_output("--out", a.out, OutputKind::Folder);
+  if (!a.model_out.empty()) prepare_output("--model-out", a.model_out, OutputKind::File);
   Scenario sc = load_scenario(a.scenario);
   if (!a.controller.empty()) {
     if (!controller_registry().find(a.controller))

@@ -46,6 +46,10 @@ std::optional<Vec3> parse_vec3(const std::string& s) {
 
 // A scan of more poses than this is refused (each pose solves a tension problem per box corner).
 constexpr double kMaxPoses = 1e7;
+// Volume mode: a box edge longer than this is refused (so the volumes stay finite), and so is
+// a ray tolerance below this fraction of the longest ray (the bisection cannot resolve it).
+constexpr double kMaxVolumeBox_m = 1e6;
+constexpr double kMinToleranceFraction = 1e-12;
 
 // "nx,ny,nz", three positive integers whose product is at most kMaxPoses, or nothing.
 std::optional<std::array<int, 3>> parse_counts(const std::string& s) {
@@ -109,6 +113,28 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Volume mode: grid and ray volumes of the feasible positions within the box at rotation R.
 int run_volume(const WorkspaceArgs& a, const RobotModel& robot, const Vec3& lo, const Vec3& hi,
                const Mat3& R, const Vec6& half) {
+  // The box, the resolution and the tolerance, before any work: each derived quantity (cell
+  // counts, ray length, volumes) must come out finite, and the rays' bisection must be able
+  // to reach the tolerance (a ray's length is rounded to about 2.2e-16 of itself).
+  for (int k = 0; k < 3; ++k)
+    if (!(hi[k] - lo[k] <= kMaxVolumeBox_m))
+      throw UsageError(std::string("--lo, --hi: volume mode: expected a box at most 1e6 m on "
+                                   "each axis, got ") +
+                       "xyz"[k] + " from " + format_shortest(lo[k]) + " to " +
+                       format_shortest(hi[k]));
+  const double diagonal = (hi - lo).norm();
+  if (!(diagonal > 0.0))
+    throw UsageError("--lo, --hi: volume mode: expected a box of positive size, got the point " +
+                     format_shortest(lo.x()) + "," + format_shortest(lo.y()) + "," +
+                     format_shortest(lo.z()));
+  if (!(a.resolution <= diagonal))
+    throw UsageError("--resolution: expected a number in (0, " + format_shortest(diagonal) +
+                     "] m (at most the box diagonal), got " + format_shortest(a.resolution));
+  double cells = 1.0;
+  for (int k = 0; k < 3; ++k) cells *= std::max(1.0, std::ceil((hi[k] - lo[k]) / a.resolution));
+  if (!(cells <= kMaxPoses))
+    throw UsageError("--resolution: expected at most 1e7 grid cells over --lo, --hi, got " +
+                     format_shortest(cells) + " at " + format_shortest(a.resolution) + " m");
   const Vec3 start = *parse_vec3(a.start);
   const PointPredicate feasible = position_predicate(robot, R, half, a.interference_free);
   // Both methods measure the feasible set within the box.
@@ -119,11 +145,19 @@ int run_volume(const WorkspaceArgs& a, const RobotModel& robot, const Vec3& lo, 
     throw UsageError(
         "--start: expected a feasible position inside --lo, --hi, got " + a.start +
         (a.interference_free ? " (infeasible or with interference)" : " (infeasible)"));
-  double cells = 1.0;
-  for (int k = 0; k < 3; ++k) cells *= std::max(1.0, std::ceil((hi[k] - lo[k]) / a.resolution));
-  if (cells > kMaxPoses)
-    throw UsageError("--resolution: expected at most 1e7 grid cells over --lo, --hi, got " +
-                     format_shortest(cells) + " at " + format_shortest(a.resolution) + " m");
+  // Every ray ends within the box, so this bounds them all.
+  double max_radius = std::max((start - lo).norm(), (hi - start).norm()) + a.resolution;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
+                      (c & 4) ? hi.z() : lo.z());
+    max_radius = std::max(max_radius, (corner - start).norm() + a.resolution);
+  }
+  const double min_tolerance = kMinToleranceFraction * max_radius;
+  if (a.tolerance > 0.0 && !(a.tolerance >= min_tolerance))
+    throw UsageError(
+        "--tolerance: expected a number >= " + format_shortest(min_tolerance) +
+        " m (1e-12 x the longest ray, " + format_shortest(std::round(max_radius * 1e3) / 1e3) +
+        " m: below it the bisection cannot resolve), got " + format_shortest(a.tolerance));
   auto t0 = std::chrono::steady_clock::now();
   const GridVolume g = grid_volume(inside, lo, hi, a.resolution);
   const double t_grid = seconds_since(t0);
@@ -131,15 +165,15 @@ int run_volume(const WorkspaceArgs& a, const RobotModel& robot, const Vec3& lo, 
   ro.level = a.ray_level;
   ro.step_m = a.resolution;
   ro.tolerance_m = a.tolerance > 0.0 ? a.tolerance : a.resolution / 100.0;
-  ro.max_radius_m = std::max((start - lo).norm(), (hi - start).norm()) + a.resolution;
-  for (int c = 0; c < 8; ++c) {
-    const Vec3 corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
-                      (c & 4) ? hi.z() : lo.z());
-    ro.max_radius_m = std::max(ro.max_radius_m, (corner - start).norm() + a.resolution);
-  }
+  ro.max_radius_m = max_radius;
   t0 = std::chrono::steady_clock::now();
   const RayVolume r = ray_volume(inside, start, ro);
   const double t_ray = seconds_since(t0);
+  // The checks above bound every term; a non-finite volume would be a bug, never a result.
+  if (!std::isfinite(g.volume_m3) || !std::isfinite(r.volume_m3) || !std::isfinite(r.surface_m2))
+    throw std::runtime_error("workspace: volume mode: a non-finite volume (grid " +
+                             format_shortest(g.volume_m3) + " m^3, rays " +
+                             format_shortest(r.volume_m3) + " m^3)");
   std::ostringstream os;
   os << "dir_x,dir_y,dir_z,radius_m,x_m,y_m,z_m\n";
   char buf[256];
@@ -167,6 +201,8 @@ int run_workspace(const WorkspaceArgs& a) {
     if (lo[k] > hi[k])
       throw UsageError(std::string("--lo, --hi: expected lo <= hi on each axis, got ") + "xyz"[k] +
                        " from " + format_shortest(lo[k]) + " to " + format_shortest(hi[k]));
+  // Before the robot is loaded and scanned: an unwritable --out is refused in milliseconds.
+  prepare_output("--out", a.out, OutputKind::File);
   const RobotModel robot = load_robot(a.robot);
   if (a.mode == "volume" && !a.box_given) {  // default box: the frame
     hi = robot.params().frame_half_extent_m;
@@ -270,11 +306,14 @@ Action configure(CLI::App& app) {
   app.add_option("--start", a->start, "volume mode: feasible start position of the rays (m)")
       ->type_name("X,Y,Z")
       ->check(vec3_check());
-  app.add_option("--resolution", a->resolution, "volume mode: grid cell size and ray step (m)")
+  app.add_option("--resolution", a->resolution,
+                 "volume mode: grid cell size and ray step (m), at most the box diagonal and "
+                 "1e7 cells")
       ->type_name("M")
       ->check(number(Bound::Positive));
   app.add_option("--tolerance", a->tolerance,
-                 "volume mode: bisection tolerance of the rays (default resolution / 100)")
+                 "volume mode: bisection tolerance of the rays, >= 1e-12 x the longest ray "
+                 "(default resolution / 100)")
       ->type_name("M")
       ->check(number(Bound::Positive));
   app.add_option("--ray-level", a->ray_level,

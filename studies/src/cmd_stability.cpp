@@ -29,8 +29,85 @@ struct StabilityArgs {
   std::vector<double> map_scales;  ///< with --map: gain scales of the map
   double map_lo = 500, map_hi = 1e5;
   int map_n = 0;
-  bool no_simulate = false;
+  bool no_simulate = false, force = false;
 };
+
+// The documented ranges (README.md §Input limits), checked before any work. Rates: what the
+// library's boundary search brackets (StabilityOptions: 1 Hz .. 1 MHz); a period of 1 s is
+// 2e4 plant steps of the paper's 5e-5 s, and 1 MHz is 10 periods above the library's 1e-7 s
+// floor. Scales: 1e-6 .. 1e3 of the scenario's gains, where the spectral radius stays finite
+// at both ends of the rates (a loop at 1e3 is unstable at every rate already).
+constexpr double kMinRate_Hz = 1.0, kMaxRate_Hz = 1e6;
+constexpr double kMinScale = 1e-6, kMaxScale = 1e3;
+constexpr std::size_t kMaxScales = 1000;
+// Linearisations (one frozen pose at one rate) of the curve and the map together.
+constexpr double kMaxLinearisations = 1e6;
+// Estimated RK4 plant steps per controller: ~15 s at ~1.5 us a step; --force up to 1e10.
+constexpr double kMaxPlantSteps = 1e7, kMaxPlantStepsForced = 1e10;
+constexpr double kSecondsPerStep = 1.5e-6;  // measured: a linearisation's RK4 step
+
+// Plant steps of one linearisation at `rate_hz` over `poses` frozen poses: 12 (1 + delay)
+// coordinates, two period maps each (central differences), ceil(T/dt) RK4 steps each.
+double linearisation_steps(double rate_hz, double dt_s, int poses, int delay) {
+  const double k = std::max(1.0, std::ceil(1.0 / (rate_hz * dt_s) - 1e-9));
+  return static_cast<double>(poses) * 24.0 * (1.0 + delay) * k;
+}
+
+struct WorkEstimate {
+  double curve = 0, map = 0, boundary = 0, bracket = 0;
+  double total() const { return curve + map + boundary + bracket; }
+};
+
+std::vector<double> log_spaced(double lo, double hi, int n);
+
+// "1.34e+08": three digits are enough for an estimate.
+std::string approx(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+// The work of one controller. The boundary search is counted as its scan from 1 MHz down to
+// 1 kHz and 7 bisection steps there (a loop stable below 1 kHz costs more).
+WorkEstimate estimate_work(const StabilityArgs& a, double dt_s, int delay) {
+  auto lin = [&](double r) { return linearisation_steps(r, dt_s, a.poses, delay); };
+  double boundary = 7.0 * lin(1e3);
+  for (double r = kMaxRate_Hz; r >= 1e3 * (1 - 1e-12); r /= std::pow(10.0, 1.0 / 8.0))
+    boundary += lin(r);
+  WorkEstimate w;
+  for (double r : log_spaced(a.curve_lo, a.curve_hi, a.curve_n)) w.curve += lin(r);
+  for (std::size_t s = 0; s < a.map_scales.size(); ++s) {
+    for (double r : log_spaced(a.map_lo, a.map_hi, a.map_n)) w.map += lin(r);
+    w.map += boundary;
+  }
+  w.boundary = boundary;
+  if (!a.no_simulate) w.bracket = 2.0 * std::ceil(0.5 / dt_s);  // the two 0.5 s hold runs
+  return w;
+}
+
+// The command-line ranges that need no scenario.
+void check_ranges(const StabilityArgs& a) {
+  if (!(a.bracket < 1.0))
+    throw UsageError("--bracket: expected a number in (0, 1), got " + format_shortest(a.bracket));
+  if (!(a.curve_lo < a.curve_hi))
+    throw UsageError("--curve-from, --curve-to: expected --curve-from < --curve-to, got " +
+                     format_shortest(a.curve_lo) + " and " + format_shortest(a.curve_hi) + " Hz");
+  if (!(a.map_lo < a.map_hi))
+    throw UsageError("--map-from, --map-to: expected --map-from < --map-to, got " +
+                     format_shortest(a.map_lo) + " and " + format_shortest(a.map_hi) + " Hz");
+  if (a.map_scales.size() > kMaxScales)
+    throw UsageError("--map-scales: expected at most 1000 scales, got " +
+                     std::to_string(a.map_scales.size()));
+  const double lins =
+      static_cast<double>(a.poses) *
+      (a.curve_n + static_cast<double>(a.map_scales.size()) * (a.map_scales.empty() ? 0 : a.map_n));
+  if (lins > kMaxLinearisations)
+    throw UsageError(
+        "--poses " + std::to_string(a.poses) + " x (--curve-points " + std::to_string(a.curve_n) +
+        " + --map-scales " + std::to_string(a.map_scales.size()) + " x --map-rates " +
+        std::to_string(a.map_n) + "): expected at most 1e6 linearisations, got " + approx(lins) +
+        " (each at least 24 plant steps: >= " + approx(24.0 * lins) + " steps a controller)");
+}
 
 std::vector<double> log_spaced(double lo, double hi, int n) {
   std::vector<double> v;
@@ -90,6 +167,17 @@ int run_stability(const StabilityArgs& a) {
                        ", got \"" + n + "\"");
   StabilityOptions opt;
   opt.poses = a.poses;
+  // The work, before any: a step far below the paper's makes every linearisation long.
+  const WorkEstimate w = estimate_work(a, loaded.sim.dt_s, loaded.sim.delay_samples);
+  const double limit = a.force ? kMaxPlantStepsForced : kMaxPlantSteps;
+  if (!(w.total() <= limit))
+    throw ConfigError(a.scenario + ": simulator.dt_s: " + format_shortest(loaded.sim.dt_s) +
+                      " s with --poses " + std::to_string(a.poses) + ": the analysis is about " +
+                      approx(w.total()) + " plant steps per controller (curve " + approx(w.curve) +
+                      ", map " + approx(w.map) + ", boundary search " + approx(w.boundary) +
+                      ", bracket runs " + approx(w.bracket) + "; about " +
+                      approx(w.total() * kSecondsPerStep) + " s), expected at most " +
+                      approx(limit) + (a.force ? "" : " (--force allows up to 1e10)"));
   const std::vector<FrozenPose> poses = frozen_poses(loaded, opt.poses);
 
   nlohmann::json doc;
@@ -224,36 +312,39 @@ Action configure(CLI::App& app) {
   app.add_option("--poses", a->poses, "frozen poses along the path")
       ->check(integer(1, 10000))
       ->default_val(9);
-  app.add_option("--bracket", a->bracket, "simulate at (1 -+ F) x the boundary rate")
+  app.add_option("--bracket", a->bracket, "simulate at (1 -+ F) x the boundary rate, F in (0, 1)")
       ->type_name("F")
       ->check(number(Bound::Positive))
       ->default_val(0.05);
   app.add_option("--curve-points", a->curve_n, "rates of the spectral-radius curve")
       ->check(integer(1, 10000))
       ->default_val(25);
-  app.add_option("--curve-from", a->curve_lo, "lowest rate of the curve (Hz)")
-      ->check(number(Bound::Positive))
+  app.add_option("--curve-from", a->curve_lo, "lowest rate of the curve (Hz, 1 .. 1e6)")
+      ->check(number_in(kMinRate_Hz, kMaxRate_Hz))
       ->default_val(300);
-  app.add_option("--curve-to", a->curve_hi, "highest rate of the curve (Hz)")
-      ->check(number(Bound::Positive))
+  app.add_option("--curve-to", a->curve_hi, "highest rate of the curve (Hz, 1 .. 1e6)")
+      ->check(number_in(kMinRate_Hz, kMaxRate_Hz))
       ->default_val(1e5);
-  app.add_option("--map-scales", a->map_scales, "gain scales of a gain x rate map")
+  app.add_option("--map-scales", a->map_scales,
+                 "gain scales of a gain x rate map (1e-6 .. 1e3, at most 1000)")
       ->type_name("S")
-      ->check(number(Bound::Positive));
+      ->check(number_in(kMinScale, kMaxScale));
   app.add_option("--map-rates", a->map_n, "rates of the map, log-spaced over --map-from..--map-to")
       ->check(integer(2, 10000))
       ->default_val(17);
-  app.add_option("--map-from", a->map_lo, "lowest rate of the map (Hz)")
-      ->check(number(Bound::Positive))
+  app.add_option("--map-from", a->map_lo, "lowest rate of the map (Hz, 1 .. 1e6)")
+      ->check(number_in(kMinRate_Hz, kMaxRate_Hz))
       ->default_val(500);
-  app.add_option("--map-to", a->map_hi, "highest rate of the map (Hz)")
-      ->check(number(Bound::Positive))
+  app.add_option("--map-to", a->map_hi, "highest rate of the map (Hz, 1 .. 1e6)")
+      ->check(number_in(kMinRate_Hz, kMaxRate_Hz))
       ->default_val(1e5);
   app.add_flag("--no-simulate", a->no_simulate, "linear analysis only (no bracket runs)");
+  app.add_flag("--force", a->force,
+               "allow more than 1e7 estimated plant steps per controller (up to 1e10)");
   return [a] {
-    if (!(a->bracket < 1.0)) throw UsageError("--bracket: expected a fraction below 1");
-    if (!(a->curve_lo < a->curve_hi)) throw UsageError("--curve-from: expected < --curve-to");
-    if (!(a->map_lo < a->map_hi)) throw UsageError("--map-from: expected < --map-to");
+    check_ranges(*a);
+    // Before the scenario is read and analysed: an unwritable --out costs milliseconds.
+    if (!a->out.empty()) prepare_output("--out", a->out, OutputKind::Folder);
     return run_stability(*a);
   };
 }

@@ -1,13 +1,295 @@
-// Hostile options of the analyses: `cdpr stability` (rates, scales, poses, curves) and
-// `cdpr workspace` (volume tolerance and resolution, boxes, grids).
+// Hostile options of the analyses: `cdpr stability` (rates, scales, poses, curves, the work
+// estimate) and `cdpr workspace` (volume tolerance and resolution, boxes, grids), and an
+// unwritable --out of every command that computes: each is refused before any work, so the
+// cases with a heavy run behind a bad --out prove it by the runner's 10 s limit.
 #include "hostile.hpp"
 
 namespace cdpr::hostile {
 
+namespace {
+
+/// A scenario whose analysis or run is long: at 1e-7 s `stability --force` takes minutes per
+/// controller, and 300 s of `simulate` is 6e6 steps.
+std::function<void(const fs::path&)> heavy(const json& simulator) {
+  return [simulator](const fs::path& d) {
+    sim_with(simulator)(d);
+    write(d / "afile", "not a folder\n");
+    fs::create_directories(d / "adir");
+  };
+}
+
+/// robot.json, scen.json, a regular file "afile" and a folder "adir".
+std::function<void(const fs::path&)> with_obstacles(
+    std::vector<std::pair<std::string, std::string>> more = {}) {
+  more.emplace_back("scen.json", scenario());
+  more.emplace_back("afile", "not a folder\n");
+  return [more](const fs::path& d) {
+    files(more)(d);
+    fs::create_directories(d / "adir");
+  };
+}
+
+std::string many_scales(int n) {
+  std::string s = "--map-scales";
+  for (int k = 0; k < n; ++k) s += " 1";
+  return s;
+}
+
+}  // namespace
+
 std::vector<Case> analysis_cases() {
   const std::string ws = "workspace robot.json --out ws.csv ";
+  const std::string vol = ws + "--mode volume ";
   const std::string stab = "stability scen.json --out st ";
-  return {};
+  const std::string range = "[1, 1e+06]";
+  const auto scen = files({{"scen.json", scenario()}});
+  return {
+      // --- stability: rates, scales, counts, before any work (exit 2) ---
+      {"StabCurveFromTiny",
+       scen,
+       stab + "--curve-from 1e-5",
+       {"--curve-from", "1e-5", range},
+       kUsageError},
+      {"StabCurveFromBelowOne",
+       scen,
+       stab + "--curve-from 0.5",
+       {"--curve-from", "0.5", range},
+       kUsageError},
+      {"StabCurveFromNan",
+       scen,
+       stab + "--curve-from nan",
+       {"--curve-from", "\"nan\""},
+       kUsageError},
+      {"StabCurveToHuge", scen, stab + "--curve-to 1e7", {"--curve-to", "1e7", range}, kUsageError},
+      {"StabCurveReversed",
+       scen,
+       stab + "--curve-from 1000 --curve-to 500",
+       {"--curve-from", "--curve-to", "1000", "500"},
+       kUsageError},
+      {"StabMapFromTiny",
+       scen,
+       stab + "--map-from 1e-5",
+       {"--map-from", "1e-5", range},
+       kUsageError},
+      {"StabMapToHuge", scen, stab + "--map-to 2e6", {"--map-to", "2e6", range}, kUsageError},
+      {"StabMapReversed",
+       scen,
+       stab + "--map-from 2e4 --map-to 1e4",
+       {"--map-from", "--map-to", "20000", "10000"},
+       kUsageError},
+      {"StabMapScalesHuge",
+       scen,
+       stab + "--map-scales 1e300",
+       {"--map-scales", "1e300", "[1e-06, 1000]"},
+       kUsageError},
+      {"StabMapScalesTiny",
+       scen,
+       stab + "--map-scales 1 1e-9",
+       {"--map-scales", "1e-9", "[1e-06, 1000]"},
+       kUsageError},
+      {"StabMapScalesZero", scen, stab + "--map-scales 0", {"--map-scales", "\"0\""}, kUsageError},
+      {"StabMapScalesMany",
+       scen,
+       stab + many_scales(1001),
+       {"--map-scales", "at most 1000", "1001"},
+       kUsageError},
+      {"StabMapRatesOne",
+       scen,
+       stab + "--map-rates 1",
+       {"--map-rates", "2..10000", "\"1\""},
+       kUsageError},
+      {"StabCurvePointsZero",
+       scen,
+       stab + "--curve-points 0",
+       {"--curve-points", "1..10000", "\"0\""},
+       kUsageError},
+      {"StabCurvePointsHuge",
+       scen,
+       stab + "--curve-points 10001",
+       {"--curve-points", "10001"},
+       kUsageError},
+      {"StabPosesZero", scen, stab + "--poses 0", {"--poses", "1..10000", "\"0\""}, kUsageError},
+      {"StabPosesTimesPoints",
+       scen,
+       stab + "--poses 10000 --curve-points 10000",
+       {"--poses 10000", "--curve-points 10000", "at most 1e6", "1e+08", "plant steps"},
+       kUsageError},
+      {"StabPosesTimesMap",
+       scen,
+       stab + "--poses 1000 --map-scales 1 --map-rates 10000",
+       {"--poses 1000", "--map-rates 10000", "at most 1e6", "1e+07"},
+       kUsageError},
+      {"StabBracketOne", scen, stab + "--bracket 1", {"--bracket", "(0, 1)", "got 1"}, kUsageError},
+      {"StabBracketNegative",
+       scen,
+       stab + "--bracket -0.1",
+       {"--bracket", "\"-0.1\""},
+       kUsageError},
+      // --- stability: the work estimate, from the scenario's step (exit 1) ---
+      {"StabDtTiny",
+       sim_with({{"dt_s", 1e-7}}),
+       stab,
+       {"scen.json", "simulator.dt_s", "1e-07", "plant steps", "at most 1e+07", "--force"}},
+      {"StabDtTinyForcedStillBounded",
+       sim_with({{"dt_s", 1e-7}}),
+       stab + "--force --poses 10000",
+       {"scen.json", "simulator.dt_s", "--poses 10000", "at most 1e+10"}},
+      {"StabPosesCost",
+       scen,
+       stab + "--poses 10000",
+       {"simulator.dt_s", "5e-05", "--poses 10000", "plant steps", "at most 1e+07"}},
+      {"StabLowCurveCost",
+       scen,
+       stab + "--curve-from 1 --curve-to 2 --curve-points 100",
+       {"simulator.dt_s", "plant steps", "at most 1e+07"}},
+      // --- workspace volume mode (exit 2) ---
+      {"WsToleranceTiny",
+       files({}),
+       vol + "--tolerance 1e-16",
+       {"--tolerance", "1e-16", ">= 2.34", "1e-12 x the longest ray"},
+       kUsageError},
+      {"WsToleranceDenormal",
+       files({}),
+       vol + "--tolerance 5e-324",
+       {"--tolerance", "5e-324", ">= 2.34"},
+       kUsageError},
+      {"WsToleranceZero", files({}), vol + "--tolerance 0", {"--tolerance", "\"0\""}, kUsageError},
+      {"WsResolutionHuge",
+       files({}),
+       vol + "--resolution 1e300",
+       {"--resolution", "1e+300", "(0, 4.58", "box diagonal"},
+       kUsageError},
+      {"WsResolutionTiny",
+       files({}),
+       vol + "--resolution 1e-9",
+       {"--resolution", "1e7 grid cells", "1e-09"},
+       kUsageError},
+      {"WsResolutionInf",
+       files({}),
+       vol + "--resolution inf",
+       {"--resolution", "\"inf\""},
+       kUsageError},
+      {"WsHugeBox",
+       files({}),
+       vol + "--lo -1e300,-1,-1 --hi 1e300,1,1 --resolution 1",
+       {"--lo", "--hi", "at most 1e6 m", "-1e+300"},
+       kUsageError},
+      {"WsPointBox",
+       files({}),
+       vol + "--lo 0,0,0 --hi 0,0,0",
+       {"--lo", "--hi", "positive size", "0,0,0"},
+       kUsageError},
+      {"WsStartInfeasible", files({}), vol + "--start 5,5,5", {"--start", "5,5,5"}, kUsageError},
+      {"WsRayLevel",
+       files({}),
+       vol + "--ray-level 7",
+       {"--ray-level", "0..6", "\"7\""},
+       kUsageError},
+      {"WsConeLevel",
+       files({}),
+       ws + "--mode total-orientation --cone-level 4",
+       {"--cone-level", "0..3", "\"4\""},
+       kUsageError},
+      {"WsConeSteps",
+       files({}),
+       ws + "--mode total-orientation --cone-steps 21",
+       {"--cone-steps", "1..20", "\"21\""},
+       kUsageError},
+      {"WsConeAngleNegative",
+       files({}),
+       ws + "--mode total-orientation --cone-angle -0.1",
+       {"--cone-angle", "\"-0.1\""},
+       kUsageError},
+      {"WsNRotZero",
+       files({}),
+       ws + "--mode orientation --n-rot 0",
+       {"--n-rot", "1..215", "\"0\""},
+       kUsageError},
+      {"WsMaxAngleNegative",
+       files({}),
+       ws + "--mode orientation --max-angle -1",
+       {"--max-angle", "\"-1\""},
+       kUsageError},
+      {"WsCharLengthZero",
+       files({}),
+       ws + "--char-length 0",
+       {"--char-length", "\"0\""},
+       kUsageError},
+      {"WsModeUnknown", files({}), ws + "--mode area", {"--mode", "\"area\""}, kUsageError},
+      // --- an unwritable --out, behind a heavy run: refused at once (exit 2) ---
+      {"StabOutIsFile",
+       heavy({{"dt_s", 1e-7}}),
+       "stability scen.json --force --out afile",
+       {"--out", "\"afile\"", "expected a folder", "existing file"},
+       kUsageError},
+      {"StabOutUnderFile",
+       heavy({{"dt_s", 1e-7}}),
+       "stability scen.json --force --out afile/st",
+       {"--out", "\"afile/st\"", "cannot make the folder"},
+       kUsageError},
+      {"StabOutReadOnly",
+       heavy({{"dt_s", 1e-7}}),
+       "stability scen.json --force --out /proc/self",
+       {"--out", "\"/proc/self\"", "cannot create a file"},
+       kUsageError},
+      {"SimOutIsFile",
+       heavy({{"t_end_s", 300}}),
+       "simulate scen.json --no-log --quiet --out afile",
+       {"--out", "\"afile\"", "expected a folder", "existing file"},
+       kUsageError},
+      {"SimOutUnderFile",
+       heavy({{"t_end_s", 300}}),
+       "simulate scen.json --no-log --quiet --out afile/o",
+       {"--out", "\"afile/o\"", "cannot make the folder"},
+       kUsageError},
+      {"SimOutReadOnly",
+       heavy({{"t_end_s", 300}}),
+       "simulate scen.json --no-log --quiet --out /proc/self/o",
+       {"--out", "\"/proc/self/o\"", "cannot make the folder"},
+       kUsageError},
+      {"SimModelOutIsFolder",
+       heavy({{"t_end_s", 300}}),
+       "simulate scen.json --no-log --quiet --out o --model-out adir",
+       {"--model-out", "\"adir\"", "expected a file", "existing folder"},
+       kUsageError},
+      {"WsOutIsFolder",
+       heavy({}),
+       "workspace robot.json --mode volume --resolution 0.01 --out adir",
+       {"--out", "\"adir\"", "expected a file", "existing folder"},
+       kUsageError},
+      {"WsOutUnderFile",
+       heavy({}),
+       "workspace robot.json --mode volume --resolution 0.01 --out afile/ws.csv",
+       {"--out", "\"afile/ws.csv\"", "cannot make the folder \"afile\""},
+       kUsageError},
+      {"WsOutReadOnly",
+       heavy({}),
+       "workspace robot.json --mode volume --resolution 0.01 --out /proc/self/ws.csv",
+       {"--out", "\"/proc/self/ws.csv\"", "cannot create a file in \"/proc/self\""},
+       kUsageError},
+      // The log's row 3 is bad: the --out error comes first, so --out is checked before the
+      // log is read (and fitted).
+      {"IdentOutIsFolder",
+       with_obstacles({{"log.csv", id_log(1, "x_m", "abc")}}),
+       "identify log.csv --robot robot.json --out adir",
+       {"--out", "\"adir\"", "expected a file", "existing folder"},
+       kUsageError},
+      {"IdentOutUnderFile",
+       with_obstacles({{"log.csv", id_log(1, "x_m", "abc")}}),
+       "identify log.csv --robot robot.json --out afile/est.json",
+       {"--out", "\"afile/est.json\"", "cannot make the folder"},
+       kUsageError},
+      {"IdentOutReadOnly",
+       with_obstacles({{"log.csv", id_log(1, "x_m", "abc")}}),
+       "identify log.csv --robot robot.json --out /proc/self/est.json",
+       {"--out", "\"/proc/self/est.json\"", "cannot create a file"},
+       kUsageError},
+      {"IdentExciteUnderFile",
+       with_obstacles(),
+       "identify --robot robot.json --excite afile/x.csv --duration 1000 --rate 1e4",
+       {"--excite", "\"afile/x.csv\"", "cannot make the folder"},
+       kUsageError},
+  };
 }
 
 }  // namespace cdpr::hostile

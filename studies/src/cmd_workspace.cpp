@@ -116,12 +116,6 @@ int run_volume(const WorkspaceArgs& a, const RobotModel& robot, const Vec3& lo, 
   // The box, the resolution and the tolerance, before any work: each derived quantity (cell
   // counts, ray length, volumes) must come out finite, and the rays' bisection must be able
   // to reach the tolerance (a ray's length is rounded to about 2.2e-16 of itself).
-  for (int k = 0; k < 3; ++k)
-    if (!(hi[k] - lo[k] <= kMaxVolumeBox_m))
-      throw UsageError(std::string("--lo, --hi: volume mode: expected a box at most 1e6 m on "
-                                   "each axis, got ") +
-                       "xyz"[k] + " from " + format_shortest(lo[k]) + " to " +
-                       format_shortest(hi[k]));
   const double diagonal = (hi - lo).norm();
   if (!(diagonal > 0.0))
     throw UsageError("--lo, --hi: volume mode: expected a box of positive size, got the point " +
@@ -201,6 +195,14 @@ int run_workspace(const WorkspaceArgs& a) {
     if (lo[k] > hi[k])
       throw UsageError(std::string("--lo, --hi: expected lo <= hi on each axis, got ") + "xyz"[k] +
                        " from " + format_shortest(lo[k]) + " to " + format_shortest(hi[k]));
+  // A grid's volume (and its cells') must be finite: a box edge of at most 1e6 m.
+  if (a.mode != "orientation")
+    for (int k = 0; k < 3; ++k)
+      if (!(hi[k] - lo[k] <= kMaxVolumeBox_m))
+        throw UsageError(std::string("--lo, --hi: expected a box at most 1e6 m on each axis, "
+                                     "got ") +
+                         "xyz"[k] + " from " + format_shortest(lo[k]) + " to " +
+                         format_shortest(hi[k]));
   // Before the robot is loaded and scanned: an unwritable --out is refused in milliseconds.
   prepare_output("--out", a.out, OutputKind::File);
   const RobotModel robot = load_robot(a.robot);

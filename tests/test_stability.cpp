@@ -373,7 +373,7 @@ TEST(Stability, BadRatesGainsAndDelaysAreNamed) {
   EXPECT_THROW(analyse_sampled(s, 1e8, o), ConfigError);
 }
 
-// The ends of `cdpr stability`'s ranges (README.md §Input limits): rates 1 Hz and 1 MHz,
+// The ends of `cdpr stability`'s ranges (docs/INPUT_LIMITS.md): rates 1 Hz and 1 MHz,
 // gain scales 1e-6 and 1e3, on the paper's robot with cable inertia under the joint loop
 // (the stiffest of the four). Every spectral radius there is a finite number (1e3 is unstable
 // at every rate; 1e-6 at 1 MHz is within 1e-6 of 1). A rate whose period is more than 1e8

@@ -1,4 +1,5 @@
 // `cdpr simulate`: one closed-loop run from a scenario JSON; writes log.csv and metrics.json.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -58,12 +59,22 @@ int run_simulate(const SimulateArgs& a) {
   // E.g. the anchors perturbed by controller.model.anchor_error_m: a calibration's start.
   if (!a.model_out.empty())
     write_file_atomic(a.model_out, robot_to_json(*sc.controller_robot).dump(2) + "\n");
+  // A run that diverges at its first step has no finite sample to average ("none", not
+  // "-nan"), and a tension of 1e301 N is written in exponent form, not as 300 digits.
+  auto newtons = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, std::fabs(x) < 1e7 ? "%.2f" : "%.3e", x);
+    return std::string(b);
+  };
+  char rms[32] = "none";
+  if (std::isfinite(r.metrics.rms_position_m))
+    std::snprintf(rms, sizeof rms, "%.3e m", r.metrics.rms_position_m);
   std::printf(
-      "%s: %s (%s), max |e_p| = %.3e m, max |e_R| = %.3e deg, rms |e_p| = %.3e m, "
-      "tensions [%.2f, %.2f] N, %.2f s wall%s\n",
+      "%s: %s (%s), max |e_p| = %.3e m, max |e_R| = %.3e deg, rms |e_p| = %s, "
+      "tensions [%s, %s] N, %.2f s wall%s\n",
       sc.controller.type.c_str(), to_string(r.status), to_string(r.stability.cls),
-      r.metrics.max_position_m, r.metrics.max_rotation_deg, r.metrics.rms_position_m,
-      r.metrics.min_tension_N, r.metrics.max_tension_N, r.wall_s,
+      r.metrics.max_position_m, r.metrics.max_rotation_deg, rms,
+      newtons(r.metrics.min_tension_N).c_str(), newtons(r.metrics.max_tension_N).c_str(), r.wall_s,
       r.metrics.td_rate_limit_dropped < 0
           ? ""
           : (", tension rate limit dropped in " + std::to_string(r.metrics.td_rate_limit_dropped) +

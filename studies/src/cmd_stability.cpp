@@ -32,7 +32,7 @@ struct StabilityArgs {
   bool no_simulate = false, force = false;
 };
 
-// The documented ranges (README.md §Input limits), checked before any work. Rates: what the
+// The documented ranges (docs/INPUT_LIMITS.md), checked before any work. Rates: what the
 // library's boundary search brackets (StabilityOptions: 1 Hz .. 1 MHz); a period of 1 s is
 // 2e4 plant steps of the paper's 5e-5 s, and 1 MHz is 10 periods above the library's 1e-7 s
 // floor. Scales: 1e-6 .. 1e3 of the scenario's gains, where the spectral radius stays finite

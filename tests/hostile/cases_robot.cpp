@@ -63,7 +63,7 @@ std::vector<Case> robot_cases() {
       {"RobotEAHuge",
        files({{"r.json", robot_with("/cable_EA_N", 1e300)}}),
        "robot r.json",
-       {"r.json", "cable_EA_N", "(0, 1e+10] N", "1e+300"}},
+       {"r.json", "cable_EA_N", "(0, 1e+16] N", "1e+300"}},
       {"RobotEAZero",
        files({{"r.json", robot_with("/cable_EA_N", 0)}}),
        "robot r.json",

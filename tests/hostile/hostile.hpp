@@ -1,6 +1,6 @@
 // The hostile-input suite: one table of cases, each one hostile input to the `cdpr` CLI with the
 // exit status it must end in and the words the first line of its error must hold (the file, the
-// field or option, the bad value, the allowed range). The limits are README.md §Input limits.
+// field or option, the bad value, the allowed range). The limits are docs/INPUT_LIMITS.md.
 // Each tests/hostile/cases_*.cpp holds the cases of one area; hostile_main.cpp runs them all.
 #pragma once
 

@@ -22,7 +22,7 @@ ControllerConfig controller_config_from_json(const JsonView& v,
     }
     o.set(c, x);
   }
-  // A scale read from a file is bounded (README.md §Input limits): 1e300 overflows every gain.
+  // A scale read from a file is bounded (docs/INPUT_LIMITS.md): 1e300 overflows every gain.
   // The "auto" rule and the stability scans compute scales outside it, so validate() does not.
   if (v.has("gain_scale") && !c.gain_scale_auto &&
       !(c.gain_scale >= kMinGainScale && c.gain_scale <= kMaxGainScale))

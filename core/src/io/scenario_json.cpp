@@ -66,10 +66,18 @@ std::shared_ptr<const RobotModel> controller_robot_from(
   const double ms = mv.number_or("mass_scale", 1.0), is = mv.number_or("inertia_scale", 1.0);
   const double ds = mv.number_or("cable_density_scale", 1.0);
   const double ae = mv.number_or("anchor_error_m", 0.0);
-  if (!(ms > 0)) mv.fail_field("mass_scale", "expected a positive scale");
-  if (!(is > 0)) mv.fail_field("inertia_scale", "expected a positive scale");
-  if (!(ds >= 0)) mv.fail_field("cable_density_scale", "expected a scale >= 0");
-  if (!(ae >= 0)) mv.fail_field("anchor_error_m", "expected a standard deviation >= 0");
+  // A model error is a factor of the truth; beyond 1e3 (or anchors off by more than a metre)
+  // it is no longer an error model, and 1e300 overflowed the first command.
+  if (!(ms > 0 && ms <= 1e3))
+    mv.fail_field("mass_scale", "expected a scale in (0, 1000], got " + format_shortest(ms));
+  if (!(is > 0 && is <= 1e3))
+    mv.fail_field("inertia_scale", "expected a scale in (0, 1000], got " + format_shortest(is));
+  if (!(ds >= 0 && ds <= 1e3))
+    mv.fail_field("cable_density_scale",
+                  "expected a scale in [0, 1000], got " + format_shortest(ds));
+  if (!(ae >= 0 && ae <= 1.0))
+    mv.fail_field("anchor_error_m",
+                  "expected a standard deviation in [0, 1] m, got " + format_shortest(ae));
   if (mv.has("identified")) {
     // The plant's robot (or model.robot) with the estimates of `cdpr identify` substituted.
     const JsonView iv = mv.at("identified");

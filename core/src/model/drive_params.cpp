@@ -8,8 +8,9 @@ namespace cdpr {
 
 std::string check_elasticity(const CableElasticity& e) {
   // +infinity is the inextensible cable; NaN and non-positive values are errors.
-  // A finite EA above kMaxCableEA_N is stiffer than a steel bar of 0.2 m diameter: its axial
-  // mode would need an RK4 step far below any usable one (README.md §Input limits).
+  // A finite EA above kMaxCableEA_N is 1e5 times a steel bar of 0.2 m diameter: as a dynamic
+  // mode it would need an RK4 step far below 1e-7 s (refused by the plan anyway), and as a
+  // quasi-static stretch it is the inextensible cable to rounding (docs/INPUT_LIMITS.md).
   if (!(e.EA_N > 0.0) || (std::isfinite(e.EA_N) && e.EA_N > kMaxCableEA_N))
     return "cable_EA_N: expected an axial stiffness in (0, " + format_shortest(kMaxCableEA_N) +
            "] N, got " + format_shortest(e.EA_N);

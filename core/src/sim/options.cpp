@@ -34,20 +34,25 @@ bool SimOptions::validate(std::string* why) const {
                                                   {"noise_position_m", noise_position_m},
                                                   {"noise_rotation_rad", noise_rotation_rad},
                                                   {"encoder_resolution_m", encoder_resolution_m}};
-  for (const auto& [name, v] : noise)
-    if (!(v >= 0.0) || !std::isfinite(v))
-      return fail(std::string("control.") + name + ": expected a finite number >= 0, got " +
-                  format_shortest(v));
+  // Upper bounds: a noise of a metre (or pi rad) on a sensor is no longer a sensor model, and
+  // 1e300 overflowed the controller's first command into a non-finite state.
+  const double noise_max[] = {1.0, 1.0, 3.141592653589793, 1.0};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& [name, v] = noise[k];
+    if (!(v >= 0.0) || !(v <= noise_max[k]))
+      return fail(std::string("control.") + name + ": expected a number in [0, " +
+                  format_shortest(noise_max[k]) + "], got " + format_shortest(v));
+  }
   if (!sampled && (noise_length_m > 0 || noise_position_m > 0 || noise_rotation_rad > 0 ||
                    encoder_resolution_m > 0))
     return fail(
         "control: measurement noise and quantisation need \"mode\": \"sampled\" (a continuous "
         "controller evaluated at every RK4 stage cannot see a fresh noise sample per stage)");
-  if (!(velocity_bandwidth_hz > 0.0) || !std::isfinite(velocity_bandwidth_hz))
-    return fail("control.velocity_bandwidth_hz: expected a frequency > 0 Hz, got " +
+  if (!(velocity_bandwidth_hz > 0.0) || !(velocity_bandwidth_hz <= 1e7))
+    return fail("control.velocity_bandwidth_hz: expected a frequency in (0, 1e7] Hz, got " +
                 format_shortest(velocity_bandwidth_hz));
-  if (!(velocity_damping > 0.0) || !std::isfinite(velocity_damping))
-    return fail("control.velocity_damping: expected a damping ratio > 0, got " +
+  if (!(velocity_damping > 0.0) || !(velocity_damping <= 100.0))
+    return fail("control.velocity_damping: expected a damping ratio in (0, 100], got " +
                 format_shortest(velocity_damping));
   if (estimator == EstimatorKind::ForwardKinematics) {
     // The pose is computed from the lengths; a pose sensor's noise has no meaning then.

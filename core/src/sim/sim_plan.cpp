@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "cdpr/dynamics/plant.hpp"
@@ -12,6 +13,13 @@
 namespace cdpr::detail {
 
 namespace {
+
+// Three significant digits: a derived rate or step in a message, not a value to copy back.
+std::string format_g3(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
 
 constexpr double kInternalForceRate_Hz = 2000.0;  // docs/MODEL.md §Metrics
 
@@ -71,10 +79,10 @@ double drive_limited_step(const Scenario& sc, const DriveModel& drive, const Cab
     for (const Term& t : terms)
       if (!(t.rate <= big->rate)) big = &t;
     throw ConfigError("plant: " + big->field + ": the fastest drive mode (" +
-                      format_shortest(rate) + " 1/s, mostly from " + big->field + " = " +
-                      big->value + ") needs an RK4 step of " + format_shortest(1.0 / rate) +
+                      format_g3(rate) + " 1/s, mostly from " + big->field + " = " +
+                      big->value + ") needs an RK4 step of " + format_g3(1.0 / rate) +
                       " s, below the floor of " + format_shortest(kMinControlPeriod_s) +
-                      " s (README.md §Input limits)");
+                      " s (docs/INPUT_LIMITS.md)");
   }
   if (rate > 0.0) dt = std::min(dt, 1.0 / rate);
   return dt;

@@ -409,7 +409,7 @@ double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
   const std::vector<FrozenPose> poses = frozen_poses(sc, opt.poses);
   const int delay = delay_of(sc, opt);
   // The search's cost grows as 1/rate (the period map integrates one period in steps of dt_s):
-  // its worst case is refused up front (README.md §Input limits) rather than run for minutes.
+  // its worst case is refused up front (docs/INPUT_LIMITS.md) rather than run for minutes.
   const double evals =
       41.0 + std::ceil(std::log2(std::log(2.0) / std::log1p(opt.rel_tol)));  // halvings, bisection
   const double cost = evals * static_cast<double>(poses.size()) * 2.0 * kN * (1.0 + delay) *

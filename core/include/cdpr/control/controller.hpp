@@ -24,7 +24,7 @@
 
 namespace cdpr {
 
-/// README.md §Input limits: a gain_scale read from a scenario lies in [kMinGainScale,
+/// docs/INPUT_LIMITS.md: a gain_scale read from a scenario lies in [kMinGainScale,
 /// kMaxGainScale] (the "auto" rule and the stability scan may go below), a gain_margin in
 /// [1, kMaxGainMargin].
 inline constexpr double kMinGainScale = 1e-3;

@@ -1,6 +1,6 @@
 // Limits and checks shared by every reader of an input file (JSON, CSV) and by the CLI's
 // number options, so that a hostile input ends in a clear error naming the file, the field and
-// the value instead of a crash, a hang or a silent reinterpretation. See README.md §Input limits.
+// the value instead of a crash, a hang or a silent reinterpretation. See docs/INPUT_LIMITS.md.
 #pragma once
 
 #include <cstdint>

@@ -12,8 +12,8 @@
 
 namespace cdpr {
 
-/// Limits of README.md §Input limits: the largest finite cable EA, winch n/r and reflected mass.
-inline constexpr double kMaxCableEA_N = 1e10;
+/// Limits of docs/INPUT_LIMITS.md: the largest finite cable EA, winch n/r and reflected mass.
+inline constexpr double kMaxCableEA_N = 1e16;
 inline constexpr double kMaxWinchForcePerTorque_per_m = 1e6;
 inline constexpr double kMaxReflectedMass_kg = 1e6;
 

@@ -89,7 +89,7 @@ struct RateBoundary {
 RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt = {});
 
 /// The largest worst-case cost of the gain_scale "auto" search, in RK4 steps (about 10 s):
-/// evaluations x poses x 24 (1 + delay) x ceil(period / dt_s) (README.md §Input limits).
+/// evaluations x poses x 24 (1 + delay) x ceil(period / dt_s) (docs/INPUT_LIMITS.md).
 inline constexpr double kMaxAutoGainSteps = 1e7;
 
 /// The gain rule of docs/MODEL.md §Stability: s = min(1, s* / margin), s* the gain scale at

@@ -59,9 +59,9 @@ if ((PAPER_ONLY == 0)); then
       --out "results/robots/$r/poses"
     "$PY" plots/study_plots.py "results/robots/$r/poses"
   done
-  "$PY" scripts/robot_verdicts.py  # results/robots/VERDICTS.md, which README.md quotes
+  "$PY" scripts/robot_verdicts.py  # results/robots/VERDICTS.md, which docs/FINDINGS.md quotes
   # Anchor errors (issue 18): calibrated anchors against 3 mm, then the thresholds, which
-  # results/sensitivity_anchor_error/REPORT.md and README.md quote.
+  # results/sensitivity_anchor_error/REPORT.md and docs/FINDINGS.md quote.
   scripts/anchor_calibration.sh "$THREADS"
   "$PY" scripts/anchor_threshold.py results/sensitivity_anchor_error
   # Elastic cables and winches (issue 16, docs/MODEL.md §Elastic cables and winches): the
@@ -90,5 +90,7 @@ if ((PAPER_ONLY == 0)); then
       --out "results/robustness/$s"
   done
   "$PY" plots/robustness.py results/robustness
+  # Every study's verdicts in one page, generated from the files above.
+  "$PY" scripts/verdicts.py
 fi
 echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

@@ -56,8 +56,11 @@ foreach(cls PaperFiguresTest StudyPlotsTest RateStabilityTest StabilityPlotsTest
   set_tests_properties(plots.${cls} PROPERTIES TIMEOUT 900)
 endforeach()
 
-# Every result figure README.md quotes, against the committed files in results/ (no build needed).
+# Every result figure the docs quote (docs/FINDINGS.md, docs/PERFORMANCE.md, ...), against the committed files in results/ (no build needed).
 add_test(NAME readme COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_numbers.py)
+
+# results/VERDICTS.md is what scripts/verdicts.py makes of the committed study outputs.
+add_test(NAME verdicts COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/verdicts.py --check)
 
 # scripts/bench_compare.py, the benchmark regression record's comparison, on synthetic records.
 add_test(NAME bench_compare COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_bench_compare.py)

@@ -23,9 +23,19 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 RESULTS = os.path.join(REPO, "results")
-README_PATH = os.path.join(REPO, "README.md")
-with open(README_PATH, encoding="utf-8") as f:
-    README = f.read()
+# The documents whose figures are checked: findings, physics notes, identification, performance (README.md
+# itself quotes no result figure, it links these). Read as one text; line_of names the file.
+DOCS = ["docs/FINDINGS.md", "docs/PERFORMANCE.md", "docs/PHYSICS_NOTES.md", "docs/IDENTIFICATION.md"]
+_texts = []
+for _d in DOCS:
+    with open(os.path.join(REPO, _d), encoding="utf-8") as f:
+        _texts.append(f.read())
+README = "\n".join(_texts)
+_starts = []
+_pos = 0
+for _d, _t in zip(DOCS, _texts):
+    _starts.append((_pos, _d))
+    _pos += len(_t) + 1
 
 failures = []
 checked = []  # (line, quoted, source)
@@ -33,7 +43,8 @@ spans = []  # README character spans read by some check
 
 
 def line_of(pos):
-    return README.count("\n", 0, pos) + 1
+    start, doc = [s for s in _starts if s[0] <= pos][-1]
+    return f"{doc}:{README.count(chr(10), start, pos) + 1}"
 
 
 def find(pattern, what):
@@ -41,7 +52,7 @@ def find(pattern, what):
     rx = re.sub(r"(\\ |\s)+", r"\\s+", pattern)
     m = re.search(rx, README)
     if m is None:
-        failures.append(f"README.md: sentence not found ({what}); pattern: {pattern}")
+        failures.append(f"docs: sentence not found ({what}); pattern: {pattern}")
         return None
     spans.append(m.span())
     return m
@@ -65,7 +76,7 @@ def check(m, group, value, source, scale=1.0, what=""):
     if m is None:
         return
     quoted = m.group(group)
-    where = f"README.md:{line_of(m.start(group))}"
+    where = f"{line_of(m.start(group))}"
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         failures.append(f"{where}: {quoted} ({what}): no value in {source}")
         return
@@ -83,7 +94,7 @@ def check(m, group, value, source, scale=1.0, what=""):
 def check_true(m, cond, source, what):
     if m is None:
         return
-    where = f"README.md:{line_of(m.start())}"
+    where = f"{line_of(m.start())}"
     if not cond:
         failures.append(f"{where}: README states {what!r}; {source} disagrees")
     else:
@@ -735,7 +746,7 @@ def met(m, value, target_s, source, verdict):
     tm = re.fullmatch(r"<= ([0-9.]+) (ns|us|s)", cell)
     unit = {"ns": 1e-9, "us": 1e-6, "s": 1.0}
     if tm is None or rounded(float(tm.group(1)) * unit[tm.group(2)], 6) != rounded(target_s, 6):
-        failures.append(f"README.md:{line_of(m.start())}: target {cell!r}, the test expects {target_s:g} s")
+        failures.append(f"{line_of(m.start())}: target {cell!r}, the test expects {target_s:g} s")
         return
     check_true(m, (value <= target_s) == (verdict == "met"), source, f"verdict {verdict!r} for target {cell}")
 
@@ -950,19 +961,19 @@ if m is not None:
 
 # ---------------------------------------------------------------- coverage
 # Numbers in these README parts must all lie inside a span some check above read.
-SECTIONS = [("## What reproduces and what does not", "## Layout"),
-            ("## Benchmarks and timings", "Commands and details")]
+SECTIONS = [("# What reproduces and what does not", "# Performance: targets and measurements"),
+            ("# Performance: targets and measurements", "Commands and details")]
 covered = lambda p: any(a <= p < e for a, e in spans)
 for start, end in SECTIONS:
     a = README.find(start)
     e = README.find(end, a)
     if a < 0 or e < 0:
-        failures.append(f"README.md: section {start!r} .. {end!r} not found")
+        failures.append(f"docs: section {start!r} .. {end!r} not found")
         continue
     for mn in re.finditer(r"(?<![\w.§-])[0-9]+(?:\.[0-9]+)?(?:e-?[0-9]+)?", README[a:e]):
         pos = a + mn.start()
         if not covered(pos) and not README[pos - 12:pos].endswith("docs/MODEL.md §"):
-            failures.append(f"README.md:{line_of(pos)}: number {mn.group()} is checked by no test "
+            failures.append(f"{line_of(pos)}: number {mn.group()} is checked by no test "
                             f"(tests/readme/test_readme_numbers.py)")
 
 for where, quoted, what, source in checked:

@@ -59,6 +59,10 @@ endforeach()
 # Every result figure the docs quote (docs/FINDINGS.md, docs/PERFORMANCE.md, ...), against the committed files in results/ (no build needed).
 add_test(NAME readme COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_numbers.py)
 
+# Every ```sh command block of README.md and docs/TUTORIAL.md runs and succeeds.
+add_test(NAME readme_commands COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_commands.py ${CMAKE_BINARY_DIR})
+set_tests_properties(readme_commands PROPERTIES TIMEOUT 900)
+
 # results/VERDICTS.md is what scripts/verdicts.py makes of the committed study outputs.
 add_test(NAME verdicts COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/verdicts.py --check)
 

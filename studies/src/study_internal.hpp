@@ -1,7 +1,7 @@
 // Internals of the study runner shared by its files: study_spec.cpp (spec, axes, logged runs),
 // study_journal.cpp, study_runner.cpp (one process), study_mpi.cpp (ranks of an MPI job),
-// study_shards.cpp (shards, merge), study_provenance.cpp and study_interrupt.cpp (Ctrl-C).
-// Not part of the public API.
+// study_shards.cpp (shards, merge), study_schedule.cpp (the hand-out order), study_provenance.cpp
+// and study_interrupt.cpp (Ctrl-C). Not part of the public API.
 #pragma once
 
 #include <atomic>
@@ -16,6 +16,14 @@
 #include "cdpr/studies/study.hpp"
 
 namespace cdpr::study::detail {
+
+/// A run's cost in RK4-step units, estimated from its scenario JSON (steps x the plant's,
+/// method's and estimator's relative cost per step): only the hand-out order uses it.
+double estimated_run_cost(const nlohmann::json& scenario);
+
+/// Sorts run ids by estimated cost, longest first (ties in id order): the hand-out order of
+/// the runs of one process and of an MPI job's master (study_schedule.cpp).
+void order_longest_first(const Spec& spec, std::vector<std::size_t>& ids);
 
 /// The journal's first line: the spec's hash and its input files by content (Spec::inputs), as
 /// {"spec_hash": ..., "inputs": [{"path", "resolved", "sha256"}, ...]}.

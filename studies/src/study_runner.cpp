@@ -157,6 +157,7 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
                                " was made from a different scenario; rerun with --fresh");
     }
   }
+  detail::order_longest_first(spec, pending);  // longest first: the shortest tail (LPT)
   const std::size_t already = slice.size() - pending.size();
   if (opt.progress && already > 0) progress::resuming(spec.name, already, slice.size());
   if (!logged.empty()) fs::create_directories(out + "/logs");

@@ -17,7 +17,11 @@ while (($#)); do
 done
 "$ROOT/scripts/setup.sh"
 cd "$ROOT"
-PY=/usr/bin/python3  # Debian's interpreter, which has python3-matplotlib
+# Debian's interpreter (which has python3-matplotlib), timed: every cdpr and plot invocation
+# appends its wall and CPU seconds to build/paper_phases.tsv (scripts/profile_main_job.py).
+PY="$ROOT/scripts/timed_python"
+export CDPR_PHASE_LOG="$ROOT/build/paper_phases.tsv"
+: >"$CDPR_PHASE_LOG"
 build/studies/cdpr study studies/paper.json --fresh --threads "$THREADS"
 "$PY" plots/paper_figures.py results/paper
 if ((PAPER_ONLY == 0)); then
@@ -93,4 +97,5 @@ if ((PAPER_ONLY == 0)); then
   # Every study's verdicts in one page, generated from the files above.
   "$PY" scripts/verdicts.py
 fi
+((PAPER_ONLY == 0)) && /usr/bin/python3 scripts/profile_main_job.py  # results/profile_main_job.md
 echo "done: see results/paper/REPORT.md and results/paper/FIGURES.md"

@@ -6,7 +6,7 @@
 scripts/paper.sh records each phase it runs (a study, a workspace scan, a stability analysis, a
 plot script) in PHASES.tsv: name, wall seconds, CPU seconds of the phase's processes, and the
 output folder. For a study the folder's journal.jsonl adds the runs, the RK4 steps (simulated
-time over the plant step, summed over runs), the runs' own CPU seconds (each run is one thread)
+time over the plant step, summed over runs), the runs' own wall seconds (each run is one thread)
 and the plant step, and its inputs/base.json says why that step: the paper's step, chosen for
 accuracy; a step shortened for the RK4 stability limit of a stiff loop (scaled gains on another
 robot, stiff cables or drums); or the control period split into RK4 steps under sampled control.
@@ -70,19 +70,24 @@ def main():
                 continue
             name, wall, cpu = parts[0], float(parts[1]), float(parts[2])
             folder = parts[3] if len(parts) > 3 and parts[3] else ""
-            rows.append((name, wall, cpu, os.path.join(REPO, folder) if folder else ""))
+            # The phase by its command and main argument: "cdpr study studies/paper.json".
+            words = name.split()
+            short = " ".join(words[:3]) if words and words[0] in ("cdpr", "python3") else name
+            if folder:
+                short += f" → {folder}"
+            rows.append((short, wall, cpu, os.path.join(REPO, folder) if folder else ""))
     total_cpu = sum(r[2] for r in rows) or 1.0
     total_wall = sum(r[1] for r in rows)
     out = ["# Where the main job's time goes",
            "",
            "Written by `/usr/bin/python3 scripts/profile_main_job.py` from the phases "
            "`scripts/paper.sh` recorded (`build/paper_phases.tsv`) and the studies' journals; "
-           "CPU is user + system time of the phase's processes, the runs' CPU the sum of each "
-           "run's own time (one thread a run). Sorted by CPU.",
+           "CPU is user + system time of the phase's processes (all threads), the runs' wall the sum of each "
+           "run's own wall time (one thread a run; above the CPU when the machine is shared). Sorted by CPU.",
            "",
            f"Whole job: {fmt(total_wall)} s wall, {fmt(total_cpu)} s CPU.",
            "",
-           "| phase | runs | RK4 steps | CPU s | share | wall s | runs' CPU s | plant step s | why that step |",
+           "| phase | runs | RK4 steps | CPU s | share | wall s | runs' wall s, summed | plant step s | why that step |",
            "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
     for name, wall, cpu, folder in sorted(rows, key=lambda r: -r[2]):
         recs = journal(folder) if folder else []

@@ -81,12 +81,21 @@ void read_drive_fields(const JsonView& v, CableElasticity& e, WinchParams& w) {
 RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   const JsonView root(j, source);
   root.require_object();
-  root.only_keys({"name", "source", "frame", "platform", "cable_density_kg_per_m", "tension_N",
-                  "length_m", "cable_diameter_m", "gravity_m_s2", "cable_EA_N", "cable_damping_N_s",
-                  "winch", "cables"});
+  root.only_keys({"name", "source", "notes", "frame", "platform", "cable_density_kg_per_m",
+                  "tension_N", "length_m", "cable_diameter_m", "gravity_m_s2", "cable_EA_N",
+                  "cable_damping_N_s", "winch", "cables"});
   RobotParams p;
   p.name = root.string_or("name", "robot");
   p.source = root.string_or("source", "");
+  if (root.has("notes")) {
+    const JsonView notes = root.at("notes");
+    notes.require_array();
+    for (std::size_t i = 0; i < notes.size(); ++i) {
+      const JsonView n = notes.at(i);
+      if (!n.raw().is_string()) n.fail("expected a string, got " + describe_json(n.raw()));
+      p.notes.push_back(n.raw().get<std::string>());
+    }
+  }
 
   const JsonView frame = root.at("frame");
   frame.only_keys({"half_length_m", "half_width_m", "half_height_m"});
@@ -151,6 +160,7 @@ nlohmann::json robot_to_json(const RobotModel& robot) {
   nlohmann::json j;
   j["name"] = p.name;
   if (!p.source.empty()) j["source"] = p.source;
+  if (!p.notes.empty()) j["notes"] = p.notes;
   j["frame"] = {{"half_length_m", p.frame_half_extent_m.x()},
                 {"half_width_m", p.frame_half_extent_m.y()},
                 {"half_height_m", p.frame_half_extent_m.z()}};

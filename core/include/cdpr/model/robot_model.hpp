@@ -55,6 +55,8 @@ struct RobotParams {
   /// Optional pulley at each frame anchor: empty (no pulleys) or one entry per cable.
   std::vector<std::optional<PulleyParams>> pulleys;
   std::string source;  ///< free text: where the numbers come from
+  /// Free-text remarks on the numbers (assumptions, defaults an importer chose); not used.
+  std::vector<std::string> notes;
 };
 
 class RobotModel {

@@ -8,7 +8,7 @@ BUILD="${CDPR_BUILD_DIR:-$ROOT/build}"
 
 PKGS=(cmake make g++ git libeigen3-dev libceres-dev nlohmann-json3-dev libgtest-dev
       libbenchmark-dev python3 python3-matplotlib libopenmpi-dev openmpi-bin libcli11-dev
-      pybind11-dev python3-dev python3-numpy python3-pytest)
+      pybind11-dev python3-dev python3-numpy python3-pytest libtinyxml2-dev)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

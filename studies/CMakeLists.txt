@@ -34,8 +34,11 @@ file(GLOB CDPR_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/mai
      ${CMAKE_CURRENT_SOURCE_DIR}/src/cli.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
 # Command-line parsing: CLI11 (header-only, Debian libcli11-dev).
 find_package(CLI11 CONFIG REQUIRED)
-add_executable(cdpr ${CDPR_APP_SOURCES})
-target_link_libraries(cdpr PRIVATE cdpr_studies CLI11::CLI11)
+# XML of imported robot models (cdpr robot import --from caspr): tinyxml2 (Debian libtinyxml2-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+add_executable(cdpr ${CDPR_APP_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/src/caspr_import.cpp)
+target_link_libraries(cdpr PRIVATE cdpr_studies CLI11::CLI11 PkgConfig::TINYXML2)
 target_compile_options(cdpr PRIVATE ${CDPR_WARNINGS})
 
 # The MPI cases of tests/test_shards.cpp exist only when MPI was found and mpirun exists. The

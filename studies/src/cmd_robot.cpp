@@ -9,6 +9,8 @@
 #include <memory>
 #include <string>
 
+#include "caspr_import.hpp"
+#include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/robot_model.hpp"
@@ -23,7 +25,27 @@ namespace {
 struct RobotArgs {
   std::string robot;
   bool json = false;
+  CLI::App* import = nullptr;
+  std::string from, model_dir, out;
+  CasprImportOptions caspr;
 };
+
+// `cdpr robot import --from caspr MODEL_DIR --out ROBOT.json`: exit 0 written, 1 bad input,
+// 4 a model the format cannot represent (the reason on stderr).
+int run_import(const RobotArgs& a) {
+  prepare_output("--out", a.out, OutputKind::File);
+  nlohmann::json j;
+  try {
+    j = import_caspr_model(a.model_dir, a.caspr);
+  } catch (const CasprRefusal& e) {
+    std::fprintf(stderr, "cdpr: refused: %s: %s\n", a.model_dir.c_str(), e.what());
+    return 4;
+  }
+  write_file_atomic(a.out, j.dump(2) + "\n");
+  std::printf("%s: %s, %zu cables, from %s\n", a.out.c_str(), j["name"].get<std::string>().c_str(),
+              j["cables"].size(), a.model_dir.c_str());
+  return 0;
+}
 
 // Cables that share an anchor with an earlier cable (frame or platform side).
 int shared_anchors(const Mat3M& anchors) {
@@ -38,6 +60,8 @@ int shared_anchors(const Mat3M& anchors) {
 }
 
 int run_robot(const RobotArgs& a) {
+  if (a.import->parsed()) return run_import(a);
+  if (a.robot.empty()) throw UsageError("expected one robot JSON file");
   const RobotModel robot = load_robot(a.robot);
   if (a.json) {
     std::cout << robot_to_json(robot).dump(2) << "\n";
@@ -51,6 +75,7 @@ int run_robot(const RobotArgs& a) {
 
   std::printf("%s: valid\n  name: %s\n", a.robot.c_str(), robot.name().c_str());
   if (!robot.params().source.empty()) std::printf("  source: %s\n", robot.params().source.c_str());
+  for (const std::string& note : robot.params().notes) std::printf("  note: %s\n", note.c_str());
   std::printf("  cables: %d (%d share a frame anchor, %d a platform anchor with another)\n", m,
               shared_anchors(robot.frame_anchors()), shared_anchors(robot.platform_anchors()));
   std::printf("  mass: %g kg\n", robot.mass_kg());
@@ -124,13 +149,39 @@ int run_robot(const RobotArgs& a) {
 
 Action configure(CLI::App& app) {
   auto a = std::make_shared<RobotArgs>();
-  app.add_option("ROBOT.json", a->robot, "robot file")->required()->check(CLI::ExistingFile);
+  app.add_option("ROBOT.json", a->robot, "robot file")->check(CLI::ExistingFile);
   app.add_flag("--json", a->json, "print the normalised robot as JSON");
+
+  a->import = app.add_subcommand("import", "convert another tool's robot model into a robot file");
+  describe(*a->import,
+           "cdpr robot import --from caspr MODEL_DIR --out ROBOT.json [--cable-set ID] "
+           "[--name NAME] [--origin TEXT]",
+           "Reads a CASPR model folder (its *_bodies.xml and *_cables.xml) and writes the robot\n"
+           "file: one rigid link on a SPATIAL_* joint, cables each from one base point to one\n"
+           "platform point, 7 to 12 of them. The home pose is CASPR's initial pose; the file's\n"
+           "notes say what was assumed. A model the format cannot represent (several links, a\n"
+           "joint of fewer degrees of freedom, a cable through more points, a screw-driven winch\n"
+           "pulley, another cable model, too few cables) is refused with the reason on stderr,\n"
+           "exit status 4. docs/ROBOTS.md §Importing CASPR models.");
+  a->import->add_option("--from", a->from, "the model's tool")
+      ->required()
+      ->check(one_of({"caspr"}));
+  a->import->add_option("MODEL_DIR", a->model_dir, "model folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  a->import->add_option("--out", a->out, "robot file to write")->required();
+  a->import->add_option("--cable-set", a->caspr.cable_set,
+                        "cable set id (default: the model's default_cable_set)");
+  a->import->add_option("--name", a->caspr.name, "robot name (default: the folder's name)");
+  a->import->add_option("--origin", a->caspr.origin,
+                        "text appended to the source field, e.g. the repository and commit");
   return [a] { return run_robot(*a); };
 }
 
 const CommandRegistrar reg(
-    {"robot", "validate a robot JSON file and print a summary", "cdpr robot ROBOT.json [--json]",
+    {"robot", "validate a robot JSON file and print a summary",
+     "cdpr robot ROBOT.json [--json]\n"
+     "       cdpr robot import --from caspr MODEL_DIR --out ROBOT.json [options]",
      "Loads the robot with full validation (errors name the field) and prints, at the home pose\n"
      "(p = 0, R = I): each cable's tension and length limits and its length, the condition\n"
      "number of W, whether the exact tension distribution can hold the platform's weight within\n"

@@ -1,0 +1,134 @@
+<?xml version="1.0" encoding="utf-8"?>
+<!DOCTYPE cables SYSTEM "../../../templates/cables.dtd">
+<cables default_cable_set="original">
+  <cable_set id="original">
+    <cable_ideal name="cable 1" attachment_reference="com">
+      <properties>
+        <force_min>5</force_min>
+        <force_max>100</force_max>
+      </properties>
+      <attachments>
+        <attachment>
+          <link>0</link>
+          <location>-0.1414 -0.1414 0.0</location>
+        </attachment>
+        <attachment>
+          <link>1</link>
+          <location>-0.010 0.0 0.04</location>
+        </attachment>
+      </attachments>
+    </cable_ideal>
+    <cable_ideal name="cable 2" attachment_reference="com">
+      <properties>
+        <force_min>5</force_min>
+        <force_max>100</force_max>
+      </properties>
+      <attachments>
+        <attachment>
+          <link>0</link>
+          <location>-0.1414 0.1414 0.0</location>
+        </attachment>
+        <attachment>
+          <link>1</link>
+          <location>-0.01 0.0 0.08</location>
+        </attachment>
+      </attachments>
+    </cable_ideal>
+    <cable_ideal name="cable 3" attachment_reference="com">
+      <properties>
+        <force_min>5</force_min>
+        <force_max>100</force_max>
+      </properties>
+      <attachments>
+        <attachment>
+          <link>0</link>
+          <location>0.1414 -0.1414 0.0</location>
+        </attachment>
+        <attachment>
+          <link>1</link>
+          <location>0.010 0.0 0.04</location>
+        </attachment>
+      </attachments>
+    </cable_ideal>
+    <cable_ideal name="cable 4" attachment_reference="com">
+      <properties>
+        <force_min>5</force_min>
+        <force_max>100</force_max>
+      </properties>
+      <attachments>
+        <attachment>
+          <link>0</link>
+          <location>0.1414 0.1414 0.0</location>
+        </attachment>
+        <attachment>
+          <link>1</link>
+          <location>0.010 0.0 0.08</location>
+        </attachment>
+      </attachments>
+    </cable_ideal>
+    <cable_ideal name="cable 5" attachment_reference="com">
+      <properties>
+        <force_min>5</force_min>
+        <force_max>100</force_max>
+      </properties>
+      <attachments>
+        <attachment>
+          <link>0</link>
+          <location>-0.2828 -0.2828 0.0</location>
+        </attachment>
+        <attachment>
+          <link>2</link>
+          <location>0.0 -0.010 0.04</location>
+        </attachment>
+      </attachments>
+    </cable_ideal>
+    <cable_ideal name="cable 6" attachment_reference="com">
+      <properties>
+        <force_min>5</force_min>
+        <force_max>100</force_max>
+      </properties>
+      <attachments>
+        <attachment>
+          <link>0</link>
+          <location>-0.2828 0.2828 0.0</location>
+        </attachment>
+        <attachment>
+          <link>2</link>
+          <location>0.0 0.01 0.08</location>
+        </attachment>
+      </attachments>
+    </cable_ideal>
+    <cable_ideal name="cable 7" attachment_reference="com">
+      <properties>
+        <force_min>5</force_min>
+        <force_max>100</force_max>
+      </properties>
+      <attachments>
+        <attachment>
+          <link>0</link>
+          <location>0.2828 -0.2828 0.0</location>
+        </attachment>
+        <attachment>
+          <link>2</link>
+          <location>0.0 -0.010 0.04</location>
+        </attachment>
+      </attachments>
+    </cable_ideal>
+    <cable_ideal name="cable 8" attachment_reference="com">
+      <properties>
+        <force_min>5</force_min>
+        <force_max>100</force_max>
+      </properties>
+      <attachments>
+        <attachment>
+          <link>0</link>
+          <location>0.2828 0.2828 0.0</location>
+        </attachment>
+        <attachment>
+          <link>2</link>
+          <location>0.0 0.010 0.08</location>
+        </attachment>
+      </attachments>
+    </cable_ideal>
+  </cable_set>
+</cables>

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -33,8 +34,18 @@ TEST(CasprImport, EveryShippedFileValidates) {
     const auto r = run_cdpr("robot '" + e.path().string() + "'", tmp);
     EXPECT_EQ(r.code, 0) << e.path() << "\n" << r.err;
     EXPECT_NE(r.out.find(": valid"), std::string::npos) << e.path();
-    // Every file says where it comes from.
-    EXPECT_FALSE(load_robot(e.path().string()).params().source.empty()) << e.path();
+    // Every file says where it comes from and what was assumed.
+    const RobotModel robot = load_robot(e.path().string());
+    EXPECT_NE(robot.params().source.find("darwinlau/CASPR commit "), std::string::npos) << e.path();
+    EXPECT_FALSE(robot.params().notes.empty()) << e.path();
+    // A suspended layout (every frame anchor above every platform anchor at home) has no
+    // wrench closure, any other of CASPR's spatial robots surrounds its platform.
+    const bool suspended =
+        robot.frame_anchors().row(2).minCoeff() > robot.platform_anchors().row(2).maxCoeff();
+    EXPECT_NE(r.out.find(suspended ? "wrench closure at home: no" : "wrench closure at home: yes"),
+              std::string::npos)
+        << e.path() << "\n"
+        << r.out;
   }
   EXPECT_GE(n, 1);
   fs::remove_all(tmp);
@@ -87,6 +98,44 @@ TEST(CasprImport, MacarmCableLengthsMatchTheXml) {
   inverse_kinematics(robot, Pose{}, kd);
   for (int i = 0; i < 8; ++i) EXPECT_NEAR(kd.L[i], (a[i] - (home + b[i])).norm(), 1e-12);
   fs::remove_all(tmp);
+}
+
+// CASPR's length of a cable over a <base_rotating_pulley>
+// (BaseRotatingPulleyAttachment.ComputePulleyLeavingLocation, written out again here): the
+// pulley centre one radius from the fixed point F, across the entry direction towards B, the
+// tangent point A seen from B, the arc R acos(n1 . n2) from F to A, then the straight run to B.
+double caspr_pulley_length(const Vec3& F, const Vec3& v_F, double R, const Vec3& B) {
+  const Vec3 n = v_F.cross(B - F);
+  const Vec3 v_FC = n.cross(v_F);
+  const Vec3 C = F + R * v_FC.normalized();
+  const double rho = R / (B - C).norm();
+  const Vec3 A =
+      C + rho * rho * (B - C) - rho * std::sqrt(1 - rho * rho) * n.normalized().cross(B - C);
+  const double arc = R * std::acos((F - C).normalized().dot((A - C).normalized()));
+  return arc + (B - A).norm();
+}
+
+TEST(CasprImport, CarocaPulleysGiveCasprsLengths) {
+  const RobotModel robot =
+      load_robot(CDPR_SOURCE_DIR "/studies/robots/caspr/CAROCA-with_rotating_pulleys.json");
+  ASSERT_EQ(robot.num_cables(), 8);
+  // Typed from CAROCA_cables.xml, cable set "with_rotating_pulleys", cables 1 and 2:
+  // fixed_location, pulley_radius 0.045, cable_entry_vector (0, 0, 1), platform attachment
+  // (attachment_reference "joint"); CAROCA_bodies.xml: q_initial (0, 0, 1, 0, 0, 0).
+  const Vec3 F[2] = {{1.659, -2.850, 3.221}, {1.350, -3.159, 3.221}};
+  const Vec3 b[2] = {{0.16, 0.14, 0.105}, {-0.13, -0.21, -0.105}};
+  const Vec3 home(0, 0, 1), q_pos(0.3, -0.2, 1.4);
+  const Mat3 R = (Eigen::AngleAxisd(0.05, Vec3::UnitX()) * Eigen::AngleAxisd(0.1, Vec3::UnitY()) *
+                  Eigen::AngleAxisd(-0.15, Vec3::UnitZ()))
+                     .toRotationMatrix();
+  Pose pose;
+  pose.p_world = q_pos - home;
+  pose.R_world_platform = R;
+  KinematicsData kd(robot);
+  inverse_kinematics(robot, pose, kd);
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(kd.L[i], caspr_pulley_length(F[i], Vec3::UnitZ(), 0.045, q_pos + R * b[i]), 1e-9)
+        << "cable " << i;
 }
 
 TEST(CasprImport, ComReferencedAttachmentsAddTheCom) {

@@ -57,7 +57,7 @@ struct Xml {
 };
 
 void load(Xml& x, const fs::path& path) {
-  x.file = path.filename().string();
+  x.file = path.string();
   if (x.doc.LoadFile(path.string().c_str()) != tinyxml2::XML_SUCCESS)
     throw std::runtime_error(path.string() + ": not readable XML: " + x.doc.ErrorStr());
 }

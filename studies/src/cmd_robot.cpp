@@ -61,7 +61,7 @@ int shared_anchors(const Mat3M& anchors) {
 
 int run_robot(const RobotArgs& a) {
   if (a.import->parsed()) return run_import(a);
-  if (a.robot.empty()) throw UsageError("expected one robot JSON file");
+  if (a.robot.empty()) throw UsageError("ROBOT.json is required");
   const RobotModel robot = load_robot(a.robot);
   if (a.json) {
     std::cout << robot_to_json(robot).dump(2) << "\n";

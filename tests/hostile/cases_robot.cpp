@@ -3,8 +3,75 @@
 
 namespace cdpr::hostile {
 
+namespace {
+
+// The CASPR model tests/data/caspr/MACARM copied into the case folder as m/, its bodies and
+// cables text edited by `edit` (an empty text: that file left out).
+std::function<void(const fs::path&)> caspr_model(
+    std::function<void(std::string& bodies, std::string& cables)> edit) {
+  return [edit](const fs::path& d) {
+    const fs::path src = fs::path(CDPR_SOURCE_DIR) / "tests/data/caspr/MACARM";
+    std::string bodies = read_file(src / "MACARM_bodies.xml");
+    std::string cables = read_file(src / "MACARM_cables.xml");
+    edit(bodies, cables);
+    fs::create_directories(d / "m");
+    if (!bodies.empty()) write(d / "m/MACARM_bodies.xml", bodies);
+    if (!cables.empty()) write(d / "m/MACARM_cables.xml", cables);
+  };
+}
+
+void replace_first(std::string& s, const std::string& from, const std::string& to) {
+  s.replace(s.find(from), from.size(), to);
+}
+
+const std::string kImport = "robot import --from caspr m --out r.json";
+
+}  // namespace
+
 std::vector<Case> robot_cases() {
   return {
+      {"RobotNotesNotStrings",
+       files({{"r.json", robot_with("/notes", {"a note", 1})}}),
+       "robot r.json",
+       {"r.json", "notes[1]", "expected a string"}},
+      {"CasprImportTruncatedXml",
+       caspr_model([](std::string& b, std::string&) { b.resize(b.size() / 2); }),
+       kImport,
+       {"MACARM_bodies.xml", "not readable XML"}},
+      {"CasprImportNoCablesFile",
+       caspr_model([](std::string&, std::string& c) { c.clear(); }),
+       kImport,
+       {"m", "expected one *_cables.xml file, found 0"}},
+      {"CasprImportMassNotANumber",
+       caspr_model([](std::string& b, std::string&) {
+         replace_first(b, "<mass>1</mass>", "<mass>heavy</mass>");
+       }),
+       kImport,
+       {"m/MACARM_bodies.xml", "line 10", "<mass>", "heavy"}},
+      {"CasprImportAnchorTwoNumbers",
+       caspr_model([](std::string&, std::string& c) {
+         replace_first(c, "<location>0 0 2.34</location>", "<location>0 2.34</location>");
+       }),
+       kImport,
+       {"MACARM_cables.xml", "<location>", "3 numbers"}},
+      {"CasprImportCableThroughThreePoints",
+       caspr_model([](std::string&, std::string& c) {
+         replace_first(c, "</attachments>",
+                       "<attachment><link>0</link><location>1 1 1</location></attachment>"
+                       "</attachments>");
+       }),
+       kImport,
+       {"refused", "cable \"1\"", "3 attachments"},
+       4},
+      {"CasprImportUnknownCableSet",
+       caspr_model([](std::string&, std::string&) {}),
+       kImport + " --cable-set nope",
+       {"MACARM_cables.xml", "no <cable_set id=\"nope\">"}},
+      {"CasprImportFromUnknownTool",
+       caspr_model([](std::string&, std::string&) {}),
+       "robot import --from urdf m --out r.json",
+       {"--from", "urdf"},
+       kUsageError},
       {"RobotAnchorSize",
        files({{"r.json", robot_with("/cables/3/frame_anchor_m", {1, 2})}}),
        "robot r.json",

@@ -4,14 +4,13 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <sstream>
 #include <vector>
 
+#include "cdpr/io/input_limits.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/model/robot_model.hpp"
 
@@ -58,6 +57,7 @@ struct Xml {
 
 void load(Xml& x, const fs::path& path) {
   x.file = path.string();
+  check_input_file(x.file, kMaxJsonFileBytes);
   if (x.doc.LoadFile(path.string().c_str()) != tinyxml2::XML_SUCCESS)
     throw std::runtime_error(path.string() + ": not readable XML: " + x.doc.ErrorStr());
 }
@@ -80,10 +80,8 @@ std::vector<double> numbers(const Xml& x, const XMLElement* e) {
   std::istringstream in(s);
   std::string tok;
   while (in >> tok) {
-    char* end = nullptr;
-    errno = 0;
-    const double d = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(d))
+    double d = 0.0;
+    if (!parse_finite_number(tok, d))
       malformed(x, e, std::string("<") + e->Name() + ">: expected numbers, got \"" + s + "\"");
     v.push_back(d);
   }
@@ -374,6 +372,12 @@ nlohmann::json import_caspr_model(const std::string& model_dir, const CasprImpor
     notes.push_back("other cable sets of the model, not imported: " + s);
   }
 
+  // Text from the XML and the command line goes into JSON, which must be UTF-8.
+  for (const std::string& text : {j["name"].get<std::string>(), source})
+    if (!is_valid_utf8(text))
+      throw std::runtime_error(model_dir + ": the robot's name or a cable set id is not UTF-8");
+  for (const std::string& note : notes)
+    if (!is_valid_utf8(note)) throw std::runtime_error(cx.file + ": a cable set id is not UTF-8");
   j["notes"] = notes;
   j["frame"] = {
       {"half_length_m", half.x()}, {"half_width_m", half.y()}, {"half_height_m", half.z()}};

@@ -67,6 +67,13 @@ std::vector<Case> robot_cases() {
        caspr_model([](std::string&, std::string&) {}),
        kImport + " --cable-set nope",
        {"MACARM_cables.xml", "no <cable_set id=\"nope\">"}},
+      {"CasprImportCableSetIdNotUtf8",
+       caspr_model([](std::string&, std::string& c) {
+         replace_first(c, "default_cable_set=\"original\"", "default_cable_set=\"a\xff\"");
+         replace_first(c, "id=\"original\"", "id=\"a\xff\"");
+       }),
+       kImport,
+       {"m", "not UTF-8"}},
       {"CasprImportFromUnknownTool",
        caspr_model([](std::string&, std::string&) {}),
        "robot import --from urdf m --out r.json",

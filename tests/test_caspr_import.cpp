@@ -75,6 +75,10 @@ TEST(CasprImport, MacarmCableLengthsMatchTheXml) {
   EXPECT_DOUBLE_EQ(robot.mass_kg(), 1.0);
   EXPECT_TRUE(robot.params().inertia_kg_m2.isApprox(Mat3::Identity()));
   EXPECT_TRUE(robot.params().com_platform_m.isZero());
+  // The notes say what was assumed, and survive a round trip through the format.
+  ASSERT_FALSE(robot.params().notes.empty());
+  EXPECT_NE(robot.params().notes[0].find("(1.17, 1.17, 1.17)"), std::string::npos);
+  EXPECT_EQ(robot_to_json(robot).at("notes").get<std::vector<std::string>>(), robot.params().notes);
   for (int i = 0; i < 8; ++i) {
     EXPECT_DOUBLE_EQ(robot.tension_bounds().lo[i], 0.0);
     EXPECT_DOUBLE_EQ(robot.tension_bounds().hi[i], 310.0);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -29,6 +30,13 @@ constexpr double kDefaultForceMax_N = 1000.0;
 std::string g(double x) {
   std::ostringstream s;
   s.precision(10);
+  s << x;
+  return s.str();
+}
+
+std::string g15(double x) {
+  std::ostringstream s;
+  s.precision(15);
   s << x;
   return s.str();
 }
@@ -114,7 +122,11 @@ std::vector<double> attr_numbers(const Xml& x, const XMLElement* e, const char* 
   }
 }
 
-nlohmann::json v3(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+// 15 significant digits: the anchors shifted by the home point lose the last bit of CASPR's
+// decimals (2.34 - 1.17), which 17 digits would print as noise.
+double r15(double x) { return std::stod(g15(x)); }
+
+Json v3(const Vec3& v) { return Json::array({r15(v.x()), r15(v.y()), r15(v.z())}); }
 
 struct Body {
   std::string joint;
@@ -209,7 +221,14 @@ struct Cable {
 
 }  // namespace
 
-nlohmann::json import_caspr_model(const std::string& model_dir, const CasprImportOptions& opt) {
+std::string robot_file_text(const Json& j) {
+  // A newline never occurs inside a dumped string (it is escaped), so only arrays match.
+  static const std::regex three(
+      R"(\[\n\s*([^\s,\[\]{}"]+),\n\s*([^\s,\[\]{}"]+),\n\s*([^\s,\[\]{}"]+)\n\s*\])");
+  return std::regex_replace(j.dump(2), three, "[$1, $2, $3]") + "\n";
+}
+
+Json import_caspr_model(const std::string& model_dir, const CasprImportOptions& opt) {
   const fs::path dir(model_dir);
   if (!fs::is_directory(dir)) throw std::runtime_error(model_dir + ": not a folder");
   Xml bx, cx;
@@ -310,7 +329,7 @@ nlohmann::json import_caspr_model(const std::string& model_dir, const CasprImpor
                        "\": the format takes 7 to " + std::to_string(kMaxCables) +
                        " (a 6-degree-of-freedom platform needs at least 7 for positive tensions)");
 
-  nlohmann::json j;
+  Json j;
   j["name"] =
       !opt.name.empty() ? opt.name : fs::absolute(dir).lexically_normal().filename().string();
   if (j["name"].get<std::string>().empty())
@@ -369,7 +388,8 @@ nlohmann::json import_caspr_model(const std::string& model_dir, const CasprImpor
   if (!other_sets.empty()) {
     std::string s;
     for (const auto& id : other_sets) s += (s.empty() ? "" : ", ") + std::string("\"") + id + "\"";
-    notes.push_back("other cable sets of the model, not imported: " + s);
+    notes.push_back(
+        "other cable sets of the model, not in this file (--cable-set ID imports one): " + s);
   }
 
   // Text from the XML and the command line goes into JSON, which must be UTF-8.
@@ -379,21 +399,22 @@ nlohmann::json import_caspr_model(const std::string& model_dir, const CasprImpor
   for (const std::string& note : notes)
     if (!is_valid_utf8(note)) throw std::runtime_error(cx.file + ": a cable set id is not UTF-8");
   j["notes"] = notes;
-  j["frame"] = {
-      {"half_length_m", half.x()}, {"half_width_m", half.y()}, {"half_height_m", half.z()}};
-  nlohmann::json inertia = nlohmann::json::array();
+  j["frame"] = {{"half_length_m", r15(half.x())},
+                {"half_width_m", r15(half.y())},
+                {"half_height_m", r15(half.z())}};
+  Json inertia = Json::array();
   for (int r = 0; r < 3; ++r) inertia.push_back(v3(body.inertia_com.row(r).transpose()));
-  j["platform"] = {{"half_size_m", plat},
+  j["platform"] = {{"half_size_m", r15(plat)},
                    {"mass_kg", body.mass},
                    {"inertia_kg_m2", inertia},
                    {"com_m", v3(body.com)}};
   j["cable_density_kg_per_m"] = 0.0;
   j["tension_N"] = {{"min", t_lo}, {"max", t_hi}};
   j["gravity_m_s2"] = v3(Vec3(0.0, 0.0, -kGravity_m_s2));
-  j["cables"] = nlohmann::json::array();
+  j["cables"] = Json::array();
   for (const Cable& c : cables) {
-    nlohmann::json cj = {{"frame_anchor_m", v3(c.a)}, {"platform_anchor_m", v3(c.b)}};
-    nlohmann::json t = nlohmann::json::object();
+    Json cj = {{"frame_anchor_m", v3(c.a)}, {"platform_anchor_m", v3(c.b)}};
+    Json t = Json::object();
     if (c.t_min != t_lo) t["min"] = c.t_min;
     if (c.t_max != t_hi) t["max"] = c.t_max;
     if (!t.empty()) cj["tension_N"] = t;
@@ -403,7 +424,7 @@ nlohmann::json import_caspr_model(const std::string& model_dir, const CasprImpor
   }
 
   try {
-    (void)robot_from_json(j, "imported robot");
+    (void)robot_from_json(nlohmann::json::parse(j.dump()), "imported robot");
   } catch (const std::exception& e) {
     throw CasprRefusal(std::string("the robot format refuses the converted model: ") + e.what());
   }

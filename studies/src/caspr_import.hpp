@@ -16,6 +16,12 @@ struct CasprRefusal : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The robot file, its fields in the order of docs/ROBOTS.md.
+using Json = nlohmann::ordered_json;
+
+/// The robot file's text: `j` indented by 2, each array of 3 numbers on one line.
+std::string robot_file_text(const Json& j);
+
 struct CasprImportOptions {
   std::string cable_set;  ///< cable set id; empty: the cables file's default_cable_set
   std::string name;       ///< robot name; empty: the model folder's name
@@ -25,6 +31,6 @@ struct CasprImportOptions {
 /// Reads the one *_bodies.xml and the one *_cables.xml of `model_dir` and returns the robot file
 /// (validated by robot_from_json). Throws CasprRefusal for a model the format cannot represent
 /// and std::runtime_error for a missing file or malformed XML.
-nlohmann::json import_caspr_model(const std::string& model_dir, const CasprImportOptions& opt);
+Json import_caspr_model(const std::string& model_dir, const CasprImportOptions& opt);
 
 }  // namespace cdpr::cli

@@ -34,14 +34,14 @@ struct RobotArgs {
 // 4 a model the format cannot represent (the reason on stderr).
 int run_import(const RobotArgs& a) {
   prepare_output("--out", a.out, OutputKind::File);
-  nlohmann::json j;
+  Json j;
   try {
     j = import_caspr_model(a.model_dir, a.caspr);
   } catch (const CasprRefusal& e) {
     std::fprintf(stderr, "cdpr: refused: %s: %s\n", a.model_dir.c_str(), e.what());
     return 4;
   }
-  write_file_atomic(a.out, j.dump(2) + "\n");
+  write_file_atomic(a.out, robot_file_text(j));
   std::printf("%s: %s, %zu cables, from %s\n", a.out.c_str(), j["name"].get<std::string>().c_str(),
               j["cables"].size(), a.model_dir.c_str());
   return 0;

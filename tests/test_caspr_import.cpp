@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cdpr/io/robot_json.hpp"
@@ -140,6 +141,27 @@ TEST(CasprImport, CarocaPulleysGiveCasprsLengths) {
   for (int i = 0; i < 2; ++i)
     EXPECT_NEAR(kd.L[i], caspr_pulley_length(F[i], Vec3::UnitZ(), 0.045, q_pos + R * b[i]), 1e-9)
         << "cable " << i;
+}
+
+// The three robots converted by hand from the same CASPR models (studies/robots/SOURCES.md)
+// agree with the imports in everything but the cable mass and diameter they assume.
+TEST(CasprImport, ImportsMatchTheHandConvertedRobots) {
+  const std::string dir = CDPR_SOURCE_DIR "/studies/robots/";
+  for (const auto& [hand, imported] : std::vector<std::pair<std::string, std::string>>{
+           {"cogiro.json", "caspr/CoGiRo.json"},
+           {"acrobot.json", "caspr/ACROBOT.json"},
+           {"ipanema1.json", "caspr/IPAnema_1.json"}}) {
+    const RobotModel h = load_robot(dir + hand), c = load_robot(dir + imported);
+    EXPECT_EQ(h.frame_anchors(), c.frame_anchors()) << imported;
+    EXPECT_EQ(h.platform_anchors(), c.platform_anchors()) << imported;
+    EXPECT_EQ(h.mass_kg(), c.mass_kg()) << imported;
+    EXPECT_EQ(h.params().inertia_kg_m2, c.params().inertia_kg_m2) << imported;
+    EXPECT_EQ(h.params().com_platform_m, c.params().com_platform_m) << imported;
+    EXPECT_EQ(h.tension_bounds().lo, c.tension_bounds().lo) << imported;
+    EXPECT_EQ(h.tension_bounds().hi, c.tension_bounds().hi) << imported;
+    EXPECT_EQ(h.params().frame_half_extent_m, c.params().frame_half_extent_m) << imported;
+    EXPECT_EQ(h.params().platform_half_size_m, c.params().platform_half_size_m) << imported;
+  }
 }
 
 TEST(CasprImport, ComReferencedAttachmentsAddTheCom) {

@@ -6,7 +6,8 @@
 //
 // Exit statuses: 0 ok; 2 a command-line error (bad option value, unknown option, missing
 // argument: a one-line message naming it); 1 bad input found later (a file's content, a
-// spec); commands may add their own (simulate: 3 diverged, study: 130 interrupted).
+// spec); commands may add their own (simulate: 3 diverged, study: 130 interrupted, robot import:
+// 4 a model the robot format cannot represent).
 #pragma once
 
 #include <CLI/CLI.hpp>

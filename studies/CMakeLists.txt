@@ -35,10 +35,11 @@ file(GLOB CDPR_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/mai
 # Command-line parsing: CLI11 (header-only, Debian libcli11-dev).
 find_package(CLI11 CONFIG REQUIRED)
 # XML of imported robot models (cdpr robot import --from caspr): tinyxml2 (Debian libtinyxml2-dev).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+find_path(CDPR_TINYXML2_INCLUDE_DIR tinyxml2.h REQUIRED)
+find_library(CDPR_TINYXML2_LIBRARY NAMES tinyxml2 REQUIRED)
 add_executable(cdpr ${CDPR_APP_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/src/caspr_import.cpp)
-target_link_libraries(cdpr PRIVATE cdpr_studies CLI11::CLI11 PkgConfig::TINYXML2)
+target_include_directories(cdpr SYSTEM PRIVATE ${CDPR_TINYXML2_INCLUDE_DIR})
+target_link_libraries(cdpr PRIVATE cdpr_studies CLI11::CLI11 ${CDPR_TINYXML2_LIBRARY})
 target_compile_options(cdpr PRIVATE ${CDPR_WARNINGS})
 
 # The MPI cases of tests/test_shards.cpp exist only when MPI was found and mpirun exists. The

@@ -18,7 +18,7 @@ done
 "$ROOT/scripts/setup.sh"
 cd "$ROOT"
 PY=/usr/bin/python3  # Debian's interpreter, which has python3-matplotlib
-build/studies/cdpr study studies/paper.json --fresh --threads "$THREADS"
+build/studies/cdpr study studies/paper.json --fresh --threads "$THREADS" --out results/paper
 "$PY" plots/paper_figures.py results/paper
 if ((PAPER_ONLY == 0)); then
   # Workspace maps of the default robot: positions at R = I, orientations at the centre.
@@ -35,7 +35,7 @@ if ((PAPER_ONLY == 0)); then
   for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
            sensitivity_disturbance sensitivity_rate sensitivity_poses \
            realistic_rates realistic_rates_poses sensitivity_anchor_error; do
-    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
+    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS" --out "results/$s"
     "$PY" plots/study_plots.py "results/$s"
   done
   # Sampled-data stability of the paper's loop (docs/MODEL.md §Stability): boundaries, the
@@ -69,7 +69,7 @@ if ((PAPER_ONLY == 0)); then
   # inertia and their friction, and where each flips (threshold.md). About 15 min on 2 cores.
   for s in sensitivity_cable_stiffness sensitivity_cable_stiffness_compensated \
            sensitivity_winch_inertia sensitivity_winch_friction; do
-    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
+    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS" --out "results/$s"
     "$PY" plots/study_plots.py "results/$s"
   done
   for s in sensitivity_cable_stiffness sensitivity_cable_stiffness_compensated; do
@@ -78,7 +78,8 @@ if ((PAPER_ONLY == 0)); then
   "$PY" scripts/claim_threshold.py results/sensitivity_winch_inertia plant.winch.inertia_kg_m2 --unit "kg m^2"
   "$PY" scripts/claim_threshold.py results/sensitivity_winch_friction plant.winch.coulomb_N_m --unit "N m"
   # Sag on a large robot: CoGiRo with straight heavy cables against Irvine's catenary.
-  build/studies/cdpr study studies/sensitivity_sag_cogiro.json --fresh --threads "$THREADS"
+  build/studies/cdpr study studies/sensitivity_sag_cogiro.json --fresh --threads "$THREADS" \
+    --out results/sensitivity_sag_cogiro
   "$PY" plots/study_plots.py results/sensitivity_sag_cogiro
   "$PY" scripts/claim_threshold.py results/sensitivity_sag_cogiro plant.cable_density_kg_per_m \
     --group plant.cable_model --unit kg/m

@@ -52,7 +52,7 @@ def read_tables(out_dir):
 
 def run(spec, out=None, threads=0, *, fresh=False, progress=False, base_dir=None):
     """Runs a study spec (a path, or a dict of the same schema) into `out` (default
-    results/<name>), with `threads` OpenMP threads (0: all) and the GIL released, resuming
+    cdpr-out/<name>), with `threads` OpenMP threads (0: all) and the GIL released, resuming
     from the folder's journal unless fresh. Returns the tables (see read_tables).
     Raises KeyboardInterrupt if interrupted (SIGINT), ConfigError on a bad spec."""
     if isinstance(spec, dict):

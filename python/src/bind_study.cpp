@@ -34,7 +34,7 @@ void bind_study(py::module_& m) {
         }
         if (!label.empty()) spec.file = label;
         study::RunnerOptions o;
-        o.out_dir = out.empty() ? "results/" + spec.name : out;
+        o.out_dir = out.empty() ? cdpr::study::default_out_dir(spec.name) : out;
         o.threads = threads;
         o.fresh = fresh;
         o.progress = progress;

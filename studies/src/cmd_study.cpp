@@ -92,7 +92,8 @@ int study_body(const StudyArgs& a) {
     const int rc = study::merge_shards(spec, a.merge_dirs, a.out);
     if (!a.quiet)
       std::fprintf(stderr, "study %s: merged %zu runs into %s\n", spec.name.c_str(),
-                   spec.runs.size(), (a.out.empty() ? "results/" + spec.name : a.out).c_str());
+                   spec.runs.size(),
+                   (a.out.empty() ? study::default_out_dir(spec.name) : a.out).c_str());
     return rc;
   }
   if (a.spec.empty()) throw UsageError("expected one study spec JSON file");
@@ -136,7 +137,7 @@ int run_study_cmd(const StudyArgs& a) {
 
 // --out and --quiet belong to both forms, and are accepted before or after "merge".
 void add_out_quiet(CLI::App& app, StudyArgs& a) {
-  app.add_option("--out", a.out, "output folder (default results/<name>)")->type_name("DIR");
+  app.add_option("--out", a.out, "output folder (default cdpr-out/<name>)")->type_name("DIR");
   app.add_flag("--quiet", a.quiet, "no progress bar");
 }
 
@@ -180,7 +181,7 @@ const CommandRegistrar reg(
      "       mpirun -np R cdpr study SPEC.json [--threads N] [options]\n"
      "       cdpr study merge SPEC.json [SHARD_DIR...] [--out DIR]",
      "The spec schema is documented in studies/include/cdpr/studies/study.hpp. "
-     "Outputs go to results/<name>/:\n"
+     "Outputs go to DIR (default cdpr-out/<name>/ in the working directory):\n"
      "runs.csv, norms.{csv,json,md}, ratio_integrated_to_idc.*, claims.* (paper study),\n"
      "REPORT.md, manifest.json, logs/ and journal.jsonl (the resume record).\n"
      "An interrupted study (Ctrl-C) resumes where it stopped when run again.\n\n"

@@ -83,8 +83,7 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
     throw std::runtime_error("--shard: expected K/N with 1 <= K <= N, got " +
                              std::to_string(opt.shard_index) + "/" +
                              std::to_string(opt.shard_count));
-  const std::string base_out =
-      opt.out_dir.empty() ? std::string("results/") + spec.name : opt.out_dir;
+  const std::string base_out = opt.out_dir.empty() ? default_out_dir(spec.name) : opt.out_dir;
   const std::string out =
       sharded ? shard_dir(base_out, opt.shard_index, opt.shard_count) : base_out;
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();

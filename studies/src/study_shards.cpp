@@ -28,13 +28,15 @@ bool in_shard(std::size_t id, long k, long n) {
 
 }  // namespace detail
 
+std::string default_out_dir(const std::string& study_name) { return "cdpr-out/" + study_name; }
+
 std::string shard_dir(const std::string& out_dir, long k, long n) {
   return out_dir + "/shard-" + std::to_string(k) + "-of-" + std::to_string(n);
 }
 
 int merge_shards(const Spec& spec, const std::vector<std::string>& dirs_in,
                  const std::string& out_dir) {
-  const std::string out = out_dir.empty() ? std::string("results/") + spec.name : out_dir;
+  const std::string out = out_dir.empty() ? default_out_dir(spec.name) : out_dir;
   std::vector<std::string> dirs = dirs_in;
   if (dirs.empty()) {
     if (fs::is_directory(out))

@@ -110,7 +110,7 @@ Spec load_spec(const std::string& path, bool validate, std::size_t max_runs) {
   root.require_object();
   root.only_keys({"name", "description", "base", "axes", "logs", "claims", "report_notes"});
   spec.name = root.has("name") ? root.string("name") : p.stem().string();
-  // The name is the default output folder results/<name>: no "..", no separators.
+  // The name is the default output folder cdpr-out/<name>: no "..", no separators.
   const bool name_ok = !spec.name.empty() && spec.name.size() <= 100 && spec.name[0] != '.' &&
                        spec.name.find_first_not_of(
                            "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"

@@ -5,7 +5,7 @@
 //
 // Spec schema (studies/*.json):
 // {
-//   "name": "paper",                       // output folder results/<name>/ by default;
+//   "name": "paper",                       // output folder cdpr-out/<name>/ by default;
 //                                          // 1..100 of [A-Za-z0-9._-], not starting with '.'
 //   "description": "...",
 //   "base": { scenario, see core/include/cdpr/scenario.hpp; paths relative to the spec },
@@ -74,7 +74,7 @@ constexpr std::size_t kMaxStudyRuns = 10000000;
 Spec load_spec(const std::string& path, bool validate = true, std::size_t max_runs = kMaxStudyRuns);
 
 struct RunnerOptions {
-  std::string out_dir;  ///< default results/<name>
+  std::string out_dir;  ///< default default_out_dir(name): cdpr-out/<name>
   int threads = 0;      ///< OpenMP threads (per MPI rank); 0: OpenMP default
   bool fresh = false;   ///< discard an existing journal
   /// Only rewrite the journal without its corrupt lines (keeping every valid record), report
@@ -96,10 +96,15 @@ struct RunnerOptions {
 /// them and writes the outputs; the other ranks compute and return 0.
 int run_study(const Spec& spec, const RunnerOptions& options);
 
+/// The output folder of a study without --out: "cdpr-out/<name>", relative to the working
+/// directory, so that a study run from a checkout does not write into its tracked results/
+/// (the scripts that regenerate results/ pass --out results/<...>).
+std::string default_out_dir(const std::string& study_name);
+
 /// The folder of shard K of N inside out_dir: "<out_dir>/shard-K-of-N".
 std::string shard_dir(const std::string& out_dir, long k, long n);
 
-/// Combines the shard folders of `spec` into out_dir (default results/<name>): refuses shards of
+/// Combines the shard folders of `spec` into out_dir (default default_out_dir): refuses shards of
 /// another spec hash, mixed shard counts, missing shards, incomplete shards and runs present
 /// twice, naming the folder and the problem; then writes the merged journal, the tables, the
 /// logs and the manifest exactly as a single process would. Empty `shard_dirs`: all

@@ -382,7 +382,9 @@ def parse_robot(robot, path):
         for key, dst in (("frame_anchor_m", a), ("platform_anchor_m", b)):
             v = c.get(key) if isinstance(c, dict) else None
             if not isinstance(v, list) or len(v) != 3:
-                raise InputError(f"{display_path(path)}: cables[{i}].{key}: expected 3 numbers")
+                raise InputError(
+                    f"{display_path(path)}: cable {i + 1} (cables[{i}].{key}): expected 3 numbers"
+                )
             dst.append([float(x) for x in v])
     t_min = float(json_field(robot, "tension_N.min", path))
     t_max = float(json_field(robot, "tension_N.max", path))

@@ -151,7 +151,9 @@ TEST_F(CliTest, RobotSummaryReportsLimits) {
   std::ofstream(ok_path) << j.dump();
   const CliResult r = run_cdpr("robot lengths.json", dir_);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("1 outside their limits"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 outside their limits: cable 3 (cables[2])"), std::string::npos) << r.out;
+  // The table numbers cables from 1 and names the JSON path beside it.
+  EXPECT_NE(r.out.find("\n      3  cables[2]  "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("NO"), std::string::npos) << r.out;
 
   j["tension_N"] = {{"min", 0.0}, {"max", 5.0}};

@@ -1,7 +1,7 @@
 // The robot loader: the shipped default file equals the robot of docs/MODEL.md §Default robot
 // built in code, and every kind of bad input is rejected with a ConfigError that names the file,
-// the field and what was expected ("robot.json: cables[3].frame_anchor_m: expected 3 numbers,
-// got 2").
+// the field and what was expected ("robot.json: cable 4 (cables[3].frame_anchor_m): expected 3
+// numbers, got 2").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -228,18 +228,18 @@ TEST(RobotModelErrors, PerCableTensionMinAboveMax) {
       [](nlohmann::json& j) {
         j["cables"][2]["tension_N"] = {{"min", 400.0}, {"max", 300.0}};
       },
-      {"cables[2].tension_N: ", "expected min < max", "min 400", "max 300"});
+      {"cable 3 (cables[2].tension_N): ", "expected min < max", "min 400", "max 300"});
   // Against the robot-wide default: max 5 N below the robot's 10 N minimum.
   expect_load_error(
       [](nlohmann::json& j) {
         j["cables"][4]["tension_N"] = {{"max", 5.0}};
       },
-      {"cables[4].tension_N: ", "expected min < max", "min 10", "max 5"});
+      {"cable 5 (cables[4].tension_N): ", "expected min < max", "min 10", "max 5"});
   expect_load_error(
       [](nlohmann::json& j) {
         j["cables"][0]["tension_N"] = {{"min", -1.0}};
       },
-      {"cables[0].tension_N.min: ", "expected a finite tension >= 0 N, got -1"});
+      {"cable 1 (cables[0].tension_N.min): ", "expected a finite tension >= 0 N, got -1"});
   expect_load_error(
       [](nlohmann::json& j) {
         j["cables"][0]["tension_N"] = {{"mid", 1.0}};
@@ -252,7 +252,7 @@ TEST(RobotModelErrors, LengthMinAboveMax) {
       [](nlohmann::json& j) {
         j["cables"][3]["length_m"] = {{"min", 3.0}, {"max", 2.0}};
       },
-      {"cables[3].length_m: ", "expected min < max", "min 3", "max 2"});
+      {"cable 4 (cables[3].length_m): ", "expected min < max", "min 3", "max 2"});
   expect_load_error(
       [](nlohmann::json& j) {
         j["length_m"] = {{"min", 3.0}, {"max", 2.0}};
@@ -267,14 +267,15 @@ TEST(RobotModelErrors, LengthMinAboveMax) {
       [](nlohmann::json& j) {
         j["cables"][7]["length_m"] = {{"min", -2.0}};
       },
-      {"cables[7].length_m.min: ", "expected a finite length >= 0 m, got -2"});
+      {"cable 8 (cables[7].length_m.min): ", "expected a finite length >= 0 m, got -2"});
 }
 
 TEST(RobotModelErrors, NonPositiveDiameter) {
   expect_load_error([](nlohmann::json& j) { j["cable_diameter_m"] = 0.0; },
                     {"cable_diameter_m: ", "expected a finite diameter > 0 m, got 0"});
-  expect_load_error([](nlohmann::json& j) { j["cables"][1]["diameter_m"] = -0.002; },
-                    {"cables[1].diameter_m: ", "expected a finite diameter > 0 m, got -0.002"});
+  expect_load_error(
+      [](nlohmann::json& j) { j["cables"][1]["diameter_m"] = -0.002; },
+      {"cable 2 (cables[1].diameter_m): ", "expected a finite diameter > 0 m, got -0.002"});
 }
 
 TEST(RobotModelErrors, PerCableLimitsForSomeCablesOnlyInParams) {
@@ -346,7 +347,7 @@ TEST(RobotModelErrors, UnknownField) {
       [](nlohmann::json& j) {
         j["cables"][2]["anchor"] = {0, 0, 0};
       },
-      {"cables[2].anchor: ", "unknown field", "frame_anchor_m"});
+      {"cable 3 (cables[2].anchor): ", "unknown field", "frame_anchor_m"});
 }
 
 TEST(RobotModelErrors, WrongVectorSize) {
@@ -354,7 +355,7 @@ TEST(RobotModelErrors, WrongVectorSize) {
       [](nlohmann::json& j) {
         j["cables"][3]["frame_anchor_m"] = {1.0, 2.0};
       },
-      {"cables[3].frame_anchor_m: expected 3 numbers, got 2"});
+      {"cable 4 (cables[3].frame_anchor_m): expected 3 numbers, got 2"});
   expect_load_error(
       [](nlohmann::json& j) {
         j["gravity_m_s2"] = {0.0, 0.0, -9.81, 0.0};
@@ -378,13 +379,13 @@ TEST(RobotModelErrors, NonFiniteNumber) {
   j["cables"][1]["platform_anchor_m"][2] = std::numeric_limits<double>::infinity();
   expect_config_error(
       [&] { robot_from_json(j, "doc.json"); },
-      {"doc.json: ", "cables[1].platform_anchor_m[2]: ", "expected a finite number"});
+      {"doc.json: ", "cable 2 (cables[1].platform_anchor_m[2]): ", "expected a finite number"});
 
   expect_params_error([](RobotParams& p) { p.mass_kg = std::numeric_limits<double>::quiet_NaN(); },
                       {"platform.mass_kg: ", "expected a finite number"});
   expect_params_error(
       [](RobotParams& p) { p.frame_anchors_m[4].y() = std::numeric_limits<double>::infinity(); },
-      {"cables[4].frame_anchor_m: ", "expected finite numbers"});
+      {"cable 5 (cables[4].frame_anchor_m): ", "expected finite numbers"});
   expect_params_error(
       [](RobotParams& p) { p.inertia_kg_m2(1, 2) = std::numeric_limits<double>::quiet_NaN(); },
       {"platform.inertia_kg_m2: ", "expected finite numbers"});
@@ -469,7 +470,8 @@ TEST(RobotModelErrors, DuplicateCable) {
         j["cables"][5]["frame_anchor_m"] = j["cables"][2]["frame_anchor_m"];
         j["cables"][5]["platform_anchor_m"] = j["cables"][2]["platform_anchor_m"];
       },
-      {"cables[5]: ", "duplicates cables[2]", "the same frame_anchor_m and platform_anchor_m"});
+      {"cable 6 (cables[5]): ", "duplicates cable 3 (cables[2])",
+       "the same frame_anchor_m and platform_anchor_m"});
 }
 
 TEST(RobotModelErrors, ZeroCableLengthAtHome) {
@@ -477,7 +479,7 @@ TEST(RobotModelErrors, ZeroCableLengthAtHome) {
       [](nlohmann::json& j) {
         j["cables"][3]["platform_anchor_m"] = j["cables"][3]["frame_anchor_m"];
       },
-      {"cables[3]: ", "zero cable length"});
+      {"cable 4 (cables[3]): ", "zero cable length"});
 }
 
 // Distinct anchors, yet every cable line passes through G at the home pose: with
@@ -494,7 +496,8 @@ TEST(RobotModelErrors, RankDeficientLayoutAtHome) {
           c["platform_anchor_m"] = {b.x(), b.y(), b.z()};
         }
       },
-      {"cables: ", "rank-deficient at the home pose"});
+      {"cables: ", "rank-deficient at the home pose",
+       "the cables cannot resist rotation about x, rotation about y or rotation about z"});
 }
 
 TEST(RobotModelErrors, NegativeCableDensity) {

@@ -11,6 +11,7 @@
 
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
+#include "cdpr/model/errors.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 #include "cdpr/workspace/workspace.hpp"
@@ -55,25 +56,31 @@ int run_robot(const RobotArgs& a) {
               shared_anchors(robot.frame_anchors()), shared_anchors(robot.platform_anchors()));
   std::printf("  mass: %g kg\n", robot.mass_kg());
 
+  // Cables are numbered from 1, as in the log columns and fits; the JSON path is 0-based.
   std::printf(
-      "  cable  t_min_N  t_max_N  diameter_mm  length_min_m  length_max_m  "
+      "  cable  json         t_min_N  t_max_N  diameter_mm  length_min_m  length_max_m  "
       "L_home_m  in_range\n");
   int outside = 0;
+  std::string outside_names;
   for (int i = 0; i < m; ++i) {
     const double L = kd.L[i], lo = robot.length_min_m()[i], hi = robot.length_max_m()[i];
     const bool in = L >= lo && L <= hi;
     outside += in ? 0 : 1;
+    if (!in) outside_names += (outside_names.empty() ? "" : ", ") + cable_name(i);
     char hi_s[32];
     if (std::isfinite(hi))
       std::snprintf(hi_s, sizeof hi_s, "%.4f", hi);
     else
       std::snprintf(hi_s, sizeof hi_s, "none");
-    std::printf("  %5d  %7g  %7g  %11g  %12.4f  %12s  %8.4f  %s\n", i, tb.lo[i], tb.hi[i],
-                1e3 * robot.cable_diameter_m()[i], lo, hi_s, L, in ? "yes" : "NO");
+    const std::string json = "cables[" + std::to_string(i) + "]";
+    std::printf("  %5d  %-11s  %7g  %7g  %11g  %12.4f  %12s  %8.4f  %s\n", i + 1, json.c_str(),
+                tb.lo[i], tb.hi[i], 1e3 * robot.cable_diameter_m()[i], lo, hi_s, L,
+                in ? "yes" : "NO");
   }
   std::printf("  cable lengths at home: %s\n",
-              outside == 0 ? "all within their limits"
-                           : (std::to_string(outside) + " outside their limits").c_str());
+              outside == 0
+                  ? "all within their limits"
+                  : (std::to_string(outside) + " outside their limits: " + outside_names).c_str());
 
   const Eigen::JacobiSVD<Mat6M> svd(W);
   const auto sv = svd.singularValues();

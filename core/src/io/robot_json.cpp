@@ -78,7 +78,9 @@ void read_drive_fields(const JsonView& v, CableElasticity& e, WinchParams& w) {
   }
 }
 
-RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
+namespace {
+
+RobotModel read_robot(const nlohmann::json& j, const std::string& source) {
   const JsonView root(j, source);
   root.require_object();
   root.only_keys({"name", "source", "frame", "platform", "cable_density_kg_per_m", "tension_N",
@@ -139,6 +141,18 @@ RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
   }
   if (!any_limits) p.cable_limits.clear();
   return RobotModel(std::move(p), source);
+}
+
+}  // namespace
+
+RobotModel robot_from_json(const nlohmann::json& j, const std::string& source) {
+  try {
+    return read_robot(j, source);
+  } catch (const ConfigError& e) {  // a cable's JSON path, with its number in words
+    const std::string named = name_cables(e.what());
+    if (named == e.what()) throw;
+    throw ConfigError(named);
+  }
 }
 
 RobotModel load_robot(const std::string& path) {

@@ -2,8 +2,11 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "cdpr/kinematics/pulley.hpp"
 
@@ -11,7 +14,7 @@ namespace cdpr {
 namespace {
 
 [[noreturn]] void bad(const std::string& source, const std::string& field, const std::string& msg) {
-  throw ConfigError(source + ": " + field + ": " + msg);
+  throw ConfigError(name_cables(source + ": " + field + ": " + msg));
 }
 
 std::string num(double v) {
@@ -197,8 +200,72 @@ void check_distinct_cables(const RobotModel& r, const std::string& source) {
   }
 }
 
+// One twist of the platform in words: its dominant components, the translation part in metres
+// and the rotation part scaled by `length_m` (so a rotation counts by how far it moves a point
+// that far from the centre). Components of at least a quarter of the largest are named, largest
+// first: "rotation about z", "a mix of translation along x and rotation about y".
+std::string twist_in_words(const Vec6& u, double length_m) {
+  static const char* const kNames[6] = {"translation along x", "translation along y",
+                                        "translation along z", "rotation about x",
+                                        "rotation about y",    "rotation about z"};
+  Vec6 w = u.cwiseAbs();
+  w.tail<3>() *= length_m;
+  std::vector<int> order;
+  for (int j = 0; j < 6; ++j)
+    if (w[j] >= 0.25 * w.maxCoeff()) order.push_back(j);
+  std::sort(order.begin(), order.end(), [&](int x, int y) { return w[x] > w[y]; });
+  if (order.size() == 1) return kNames[order[0]];
+  std::string s = "a mix of ";
+  for (std::size_t k = 0; k < order.size(); ++k)
+    s += std::string(k == 0 ? "" : k + 1 == order.size() ? " and " : ", ") + kNames[order[k]];
+  return s;
+}
+
+}  // namespace
+
+std::string lost_motions_in_words(const MatM6& J, double length_m) {
+  // Weighted twist coordinates (v, L w): J' = J diag(1, 1, 1, 1/L, 1/L, 1/L).
+  MatM6 Jw = J;
+  Jw.rightCols<3>() /= length_m;
+  const Eigen::JacobiSVD<MatM6> svd(Jw, Eigen::ComputeFullV);
+  const auto sv = svd.singularValues();
+  int k = 0;  // the null space's dimension: the singular values at the smallest's scale
+  for (int i = 0; i < 6; ++i)
+    if (sv[i] <= std::max(1e-6 * sv[0], sv[5])) ++k;
+  if (k == 0) return "";
+  // P: the projector onto the null space. Greedily take, k times, the unit twist of the space
+  // nearest one axis (the axis with the largest projection), so that each lost motion is as
+  // pure as the space allows, and remove it.
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> N = svd.matrixV().rightCols(k);
+  Eigen::Matrix<double, 6, 6> P = N * N.transpose();
+  std::vector<std::pair<int, std::string>> parts;  // (axis, words), listed in axis order
+  for (int n = 0; n < k; ++n) {
+    int best = 0;
+    for (int j = 1; j < 6; ++j)
+      if (P.col(j).norm() > P.col(best).norm()) best = j;
+    const Vec6 u = P.col(best).normalized();
+    P -= u * u.transpose();
+    Vec6 twist = u;  // back to (v, w)
+    twist.tail<3>() /= length_m;
+    int axis = 0;
+    u.cwiseAbs().maxCoeff(&axis);
+    parts.emplace_back(axis, twist_in_words(twist, length_m));
+  }
+  std::sort(parts.begin(), parts.end());
+  parts.erase(std::unique(parts.begin(), parts.end(),
+                          [](const auto& x, const auto& y) { return x.second == y.second; }),
+              parts.end());
+  std::string s = "the cables cannot resist ";
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    s += std::string(i == 0 ? "" : i + 1 == parts.size() ? " or " : ", ") + parts[i].second;
+  return s;
+}
+
+namespace {
+
 // The Jacobian at the home pose (p = 0, R = I), paper eq. 5, must have rank 6, or the cables
-// cannot produce an arbitrary wrench anywhere near home.
+// cannot produce an arbitrary wrench anywhere near home. The error names the motions of the
+// Jacobian's null space, which no cable length change resists.
 void check_home_rank(const RobotModel& r, const std::string& source) {
   const int m = r.num_cables();
   const Mat3M& a = r.frame_anchors();
@@ -218,7 +285,8 @@ void check_home_rank(const RobotModel& r, const std::string& source) {
   if (!(sv[5] > 1e-9 * sv[0]))
     bad(source, "cables",
         "the layout's Jacobian is rank-deficient at the home pose (smallest singular value " +
-            num(sv[5]) + ", largest " + num(sv[0]) + ")");
+            num(sv[5]) + ", largest " + num(sv[0]) +
+            "): " + lost_motions_in_words(J, r.params().platform_half_size_m));
 }
 
 }  // namespace

@@ -110,4 +110,13 @@ class RobotModel {
 /// directory.
 RobotParams default_robot_params();
 
+/// The motions of the platform that the cable Jacobian J (rows [s_i^T, (b_i x s_i)^T], length
+/// rates per twist (v, w)) does not resist, in words: "the cables cannot resist rotation about
+/// z", "... translation along z, a mix of translation along y and rotation about x or ...". The
+/// null space is that of the smallest singular value(s) of J with rotations scaled by
+/// `length_m` (a rotation counts by how far it moves a point that far from the centre); each
+/// lost motion is the twist of that space nearest one axis, its components of at least a
+/// quarter of the largest named.
+std::string lost_motions_in_words(const MatM6& J, double length_m);
+
 }  // namespace cdpr

@@ -21,10 +21,14 @@ PY=/usr/bin/python3  # Debian's interpreter, which has python3-matplotlib
 build/studies/cdpr study studies/paper.json --fresh --threads "$THREADS" --out results/paper
 "$PY" plots/paper_figures.py results/paper
 if ((PAPER_ONLY == 0)); then
-  # Workspace maps of the default robot: positions at R = I, orientations at the centre.
-  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --out results/workspace/position_scan.csv
-  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --mode orientation \
-    --out results/workspace/orientation_scan.csv
+  # Workspace maps of the default robot: positions at R = I, orientations at the centre, in
+  # the +-10 N, +-1 N m disturbance box these maps were made with (the defaults before they
+  # came from the platform's weight; the position box is the default, the frame less the
+  # platform).
+  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --force 10 --moment 1 \
+    --out results/workspace/position_scan.csv
+  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --mode orientation --force 10 \
+    --moment 1 --out results/workspace/orientation_scan.csv
   "$PY" plots/study_plots.py results/workspace --workspace results/workspace/position_scan.csv \
     --workspace results/workspace/orientation_scan.csv
   # Workspace maps and volumes of every shipped robot (results/robots/<name>/workspace/):

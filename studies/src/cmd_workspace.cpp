@@ -16,6 +16,7 @@
 
 #include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/input_limits.hpp"
+#include "cdpr/io/progress.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/model/errors.hpp"
@@ -50,6 +51,47 @@ constexpr double kMaxPoses = 1e7;
 // a ray tolerance below this fraction of the longest ray (the bisection cannot resolve it).
 constexpr double kMaxVolumeBox_m = 1e6;
 constexpr double kMinToleranceFraction = 1e-12;
+// The default disturbance box (default_wrench_box).
+constexpr double kDefaultForceFractionOfWeight = 0.1;
+constexpr double kDefaultMomentArm_m = 0.1;
+
+// Counts per axis that fit kMaxPoses, changed as little as can be: every count capped at the
+// largest C with prod min(n_k, C) <= kMaxPoses, so the largest counts come down first
+// ("300,300,300": use 215,215,215; "10,10,200000": use 10,10,100000).
+std::array<double, 3> counts_that_fit(const Vec3& n) {
+  const auto capped = [&](double c) {
+    return std::min(n[0], c) * std::min(n[1], c) * std::min(n[2], c);
+  };
+  double lo = 1.0, hi = n.maxCoeff();  // capped(lo) <= kMaxPoses < capped(hi)
+  while (hi - lo > 1.0) {
+    const double mid = std::floor(0.5 * (lo + hi));
+    (capped(mid) <= kMaxPoses ? lo : hi) = mid;
+  }
+  return {std::min(n[0], lo), std::min(n[1], lo), std::min(n[2], lo)};
+}
+
+// The grid cells of volume mode over a box of edges `e` at cell size r.
+double grid_cells(const Vec3& e, double r) {
+  double cells = 1.0;
+  for (int k = 0; k < 3; ++k) cells *= std::max(1.0, std::ceil(e[k] / r));
+  return cells;
+}
+
+// The finest cell size of two significant digits at or above `r` whose grid fits kMaxPoses
+// ("use 0.06 or coarser").
+double coarser_resolution(const Vec3& e, double r) {
+  double t = std::max(r, std::cbrt(e[0] * e[1] * e[2] / kMaxPoses));
+  for (int i = 0; i < 1000; ++i) {
+    // In units of the second digit, 10^p; dividing by 10^-p (exact) keeps 0.0094 printing so.
+    const double p = std::floor(std::log10(t)) - 1.0;
+    const double scale = std::pow(10.0, std::abs(p));
+    const double digits = std::ceil((p < 0 ? t * scale : t / scale) * (1.0 - 1e-12));
+    const double c = p < 0 ? digits / scale : digits * scale;
+    if (grid_cells(e, c) <= kMaxPoses) return c;
+    t = p < 0 ? (digits + 1.0) / scale : (digits + 1.0) * scale;
+  }
+  return t;
+}
 
 // "nx,ny,nz", three positive integers whose product is at most kMaxPoses, or nothing.
 std::optional<std::array<int, 3>> parse_counts(const std::string& s) {
@@ -76,10 +118,20 @@ CLI::Validator vec3_check() {
 CLI::Validator counts_check() {
   return CLI::Validator(
       [](std::string& s) -> std::string {
-        return parse_counts(s) ? ""
-                               : "expected three positive integers with a product of at most "
-                                 "1e7 poses, got \"" +
-                                     s + "\"";
+        if (parse_counts(s)) return "";
+        std::string why =
+            "expected three positive integers with a product of at most 1e7 poses, "
+            "got \"" +
+            s + "\"";
+        // Integers that are too many: the nearest counts that fit.
+        const std::optional<Vec3> v = parse_vec3(s);
+        if (v && v->minCoeff() >= 1.0 && *v == v->array().floor().matrix()) {
+          const std::array<double, 3> c = counts_that_fit(*v);
+          const auto count = [](double x) { return std::to_string(static_cast<long>(x)); };
+          why += " (" + format_shortest((*v)[0] * (*v)[1] * (*v)[2]) + " poses): use " +
+                 count(c[0]) + "," + count(c[1]) + "," + count(c[2]) + " or fewer";
+        }
+        return why;
       },
       "");
 }
@@ -94,11 +146,12 @@ void write_atomically(const std::string& path, const ScanResult& scan, bool metr
 
 struct WorkspaceArgs {
   std::string robot, out, mode = "position";
-  std::string lo = "-0.9,-1.9,-0.4", hi = "0.9,1.9,0.4", n = "19,39,9", rot = "0,0,0",
-              pos = "0,0,0", start = "0,0,0";
-  double max_angle = 0.5, force = 10, moment = 1;
+  // lo, hi empty: from the robot file (default_box); force, moment < 0: from its weight
+  // (default_wrench_box).
+  std::string lo, hi, n = "19,39,9", rot = "0,0,0", pos = "0,0,0", start = "0,0,0";
+  double max_angle = 0.5, force = -1.0, moment = -1.0;
   int n_rot = 11;
-  bool metrics = false, box_given = false, interference_free = false;
+  bool metrics = false, interference_free = false, quiet = false;
   double char_length = 0.0;  // 0: the platform half size
   double cone_angle = 0.0;
   int cone_level = 1, cone_steps = 2;
@@ -124,11 +177,11 @@ int run_volume(const WorkspaceArgs& a, const RobotModel& robot, const Vec3& lo, 
   if (!(a.resolution <= diagonal))
     throw UsageError("--resolution: expected a number in (0, " + format_shortest(diagonal) +
                      "] m (at most the box diagonal), got " + format_shortest(a.resolution));
-  double cells = 1.0;
-  for (int k = 0; k < 3; ++k) cells *= std::max(1.0, std::ceil((hi[k] - lo[k]) / a.resolution));
+  const double cells = grid_cells(hi - lo, a.resolution);
   if (!(cells <= kMaxPoses))
     throw UsageError("--resolution: expected at most 1e7 grid cells over --lo, --hi, got " +
-                     format_shortest(cells) + " at " + format_shortest(a.resolution) + " m");
+                     format_shortest(cells) + " at " + format_shortest(a.resolution) + " m: use " +
+                     format_shortest(coarser_resolution(hi - lo, a.resolution)) + " or coarser");
   const Vec3 start = *parse_vec3(a.start);
   const PointPredicate feasible = position_predicate(robot, R, half, a.interference_free);
   // Both methods measure the feasible set within the box.
@@ -153,7 +206,13 @@ int run_volume(const WorkspaceArgs& a, const RobotModel& robot, const Vec3& lo, 
         " m (1e-12 x the longest ray, " + format_shortest(std::round(max_radius * 1e3) / 1e3) +
         " m: below it the bisection cannot resolve), got " + format_shortest(a.tolerance));
   auto t0 = std::chrono::steady_clock::now();
-  const GridVolume g = grid_volume(inside, lo, hi, a.resolution);
+  const GridVolume g = [&] {
+    Progress bar("workspace grid");
+    const ProgressScope scope(a.quiet ? nullptr : &bar);
+    GridVolume v = grid_volume(inside, lo, hi, a.resolution);
+    if (!a.quiet) bar.finish();
+    return v;
+  }();
   const double t_grid = seconds_since(t0);
   RayOptions ro;
   ro.level = a.ray_level;
@@ -161,7 +220,13 @@ int run_volume(const WorkspaceArgs& a, const RobotModel& robot, const Vec3& lo, 
   ro.tolerance_m = a.tolerance > 0.0 ? a.tolerance : a.resolution / 100.0;
   ro.max_radius_m = max_radius;
   t0 = std::chrono::steady_clock::now();
-  const RayVolume r = ray_volume(inside, start, ro);
+  const RayVolume r = [&] {
+    Progress bar("workspace rays");
+    const ProgressScope scope(a.quiet ? nullptr : &bar);
+    RayVolume v = ray_volume(inside, start, ro);
+    if (!a.quiet) bar.finish();
+    return v;
+  }();
   const double t_ray = seconds_since(t0);
   // The checks above bound every term; a non-finite volume would be a bug, never a result.
   if (!std::isfinite(g.volume_m3) || !std::isfinite(r.volume_m3) || !std::isfinite(r.surface_m2))
@@ -189,8 +254,33 @@ int run_volume(const WorkspaceArgs& a, const RobotModel& robot, const Vec3& lo, 
   return 0;
 }
 
+// The default position box, from the robot file: the frame's half sizes less the platform's
+// half size on each axis (where the platform's centre can go without the platform leaving the
+// frame, at R = I, to the platform's half size), at least 0; in volume mode the frame itself
+// (the volume within the frame).
+Vec3 default_box_half(const RobotModel& robot, bool volume) {
+  const RobotParams& p = robot.params();
+  if (volume) return p.frame_half_extent_m;
+  return (p.frame_half_extent_m.array() - p.platform_half_size_m).max(0.0).matrix();
+}
+
+// The default disturbance box, relative to the platform's weight (so a 1 kg and a 100 kg
+// platform are judged alike): 10 % of m |g| on each force axis, and that force at a 0.1 m lever
+// arm on each moment axis. Not the platform's half size as the arm: at ACROBOT's 0.354 m its
+// home pose is infeasible (scripts/robot_workspace.sh uses the same box).
+std::array<double, 2> default_wrench_box(const RobotModel& robot) {
+  const double force =
+      kDefaultForceFractionOfWeight * robot.mass_kg() * robot.params().gravity_m_s2.norm();
+  return {force, force * kDefaultMomentArm_m};
+}
+
 int run_workspace(const WorkspaceArgs& a) {
-  Vec3 lo = *parse_vec3(a.lo), hi = *parse_vec3(a.hi);
+  // Before the robot is loaded and scanned: an unwritable --out is refused in milliseconds.
+  prepare_output("--out", a.out, OutputKind::File);
+  const RobotModel robot = load_robot(a.robot);
+  const Vec3 box = default_box_half(robot, a.mode == "volume");
+  const Vec3 lo = a.lo.empty() ? Vec3(-box) : *parse_vec3(a.lo);
+  const Vec3 hi = a.hi.empty() ? box : *parse_vec3(a.hi);
   for (int k = 0; k < 3; ++k)
     if (lo[k] > hi[k])
       throw UsageError(std::string("--lo, --hi: expected lo <= hi on each axis, got ") + "xyz"[k] +
@@ -203,15 +293,11 @@ int run_workspace(const WorkspaceArgs& a) {
                                      "got ") +
                          "xyz"[k] + " from " + format_shortest(lo[k]) + " to " +
                          format_shortest(hi[k]));
-  // Before the robot is loaded and scanned: an unwritable --out is refused in milliseconds.
-  prepare_output("--out", a.out, OutputKind::File);
-  const RobotModel robot = load_robot(a.robot);
-  if (a.mode == "volume" && !a.box_given) {  // default box: the frame
-    hi = robot.params().frame_half_extent_m;
-    lo = -hi;
-  }
+  const std::array<double, 2> wrench = default_wrench_box(robot);
+  const double force = a.force >= 0.0 ? a.force : wrench[0];
+  const double moment = a.moment >= 0.0 ? a.moment : wrench[1];
   Vec6 half;
-  half << a.force, a.force, a.force, a.moment, a.moment, a.moment;
+  half << force, force, force, moment, moment, moment;
   ScanOptions so;
   so.metrics = a.metrics;
   so.metric.characteristic_length_m = a.char_length;
@@ -219,6 +305,9 @@ int run_workspace(const WorkspaceArgs& a) {
   // The validators have checked every text, so the parses below succeed.
   const Mat3 R = exp_so3(*parse_vec3(a.rot));
   if (a.mode == "volume") return run_volume(a, robot, lo, hi, R, half);
+  Progress bar("workspace");
+  std::optional<ProgressScope> scope;
+  if (!a.quiet) scope.emplace(&bar);
   if (a.mode == "position") {
     scan = scan_positions(robot, lo, hi, *parse_counts(a.n), R, half, so);
   } else if (a.mode == "total-orientation") {
@@ -229,6 +318,10 @@ int run_workspace(const WorkspaceArgs& a) {
     scan = scan_total_orientation(robot, lo, hi, *parse_counts(a.n), R, cone, half);
   } else {
     scan = scan_orientations(robot, *parse_vec3(a.pos), a.max_angle, a.n_rot, half, so);
+  }
+  if (scope) {
+    bar.finish();
+    scope.reset();
   }
   write_atomically(a.out, scan, a.metrics && a.mode != "total-orientation");
   std::printf("%s: %zu poses, feasible fraction %.4f", a.out.c_str(), scan.rows.size(),
@@ -256,13 +349,14 @@ Action configure(CLI::App& app) {
                  "position (grid over positions) or orientation (over rotation vectors)")
       ->type_name("MODE")
       ->check(one_of({"position", "orientation", "total-orientation", "volume"}));
-  auto* lo = app.add_option("--lo", a->lo,
-                            "position grid lower corner (m; volume mode: default the frame's)")
-                 ->type_name("X,Y,Z")
-                 ->check(vec3_check());
-  auto* hi = app.add_option("--hi", a->hi, "position grid upper corner (m)")
-                 ->type_name("X,Y,Z")
-                 ->check(vec3_check());
+  app.add_option("--lo", a->lo,
+                 "position grid lower corner (m); default minus the frame's half sizes less the "
+                 "platform's half size (volume mode: minus the frame's half sizes)")
+      ->type_name("X,Y,Z")
+      ->check(vec3_check());
+  app.add_option("--hi", a->hi, "position grid upper corner (m); default the opposite of --lo's")
+      ->type_name("X,Y,Z")
+      ->check(vec3_check());
   app.add_option("--n", a->n, "position grid points per axis")
       ->type_name("NX,NY,NZ")
       ->check(counts_check());
@@ -279,10 +373,14 @@ Action configure(CLI::App& app) {
   app.add_option("--n-rot", a->n_rot, "orientation grid points per axis (215^3 < 1e7 poses)")
       ->type_name("N")
       ->check(integer(1, 215));
-  app.add_option("--force", a->force, "disturbance force half range per axis")
+  app.add_option("--force", a->force,
+                 "disturbance force half range per axis (N); default 10 % of the platform's "
+                 "weight m |g|")
       ->type_name("N")
       ->check(number(Bound::NonNegative));
-  app.add_option("--moment", a->moment, "disturbance moment half range per axis")
+  app.add_option("--moment", a->moment,
+                 "disturbance moment half range per axis (N m); default the default force at a "
+                 "0.1 m lever arm")
       ->type_name("NM")
       ->check(number(Bound::NonNegative));
   app.add_flag("--metrics", a->metrics,
@@ -322,12 +420,10 @@ Action configure(CLI::App& app) {
                  "volume mode: rays along the icosphere of this many subdivisions (10 4^N + 2)")
       ->type_name("N")
       ->check(integer(0, 6));
+  app.add_flag("--quiet", a->quiet, "no progress on stderr");
   app.add_flag("--interference-free", a->interference_free,
                "volume mode: a position with interference is not in the workspace");
-  return [a, lo, hi] {
-    a->box_given = lo->count() + hi->count() > 0;
-    return run_workspace(*a);
-  };
+  return [a] { return run_workspace(*a); };
 }
 
 const CommandRegistrar reg(

@@ -1,6 +1,7 @@
 #include "cdpr/workspace/workspace.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cdpr/io/progress.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
 #include "cdpr/workspace/workspace_metrics.hpp"
@@ -35,6 +37,7 @@ void evaluate_rows(const RobotModel& robot, const Vec6& half_range, const ScanOp
                    std::vector<ScanRow>& rows) {
   const long n = static_cast<long>(rows.size());
   const InterferenceOptions io = workspace_interference_options(robot);
+  std::atomic<long> done{0};
 #pragma omp parallel
   {
     KinematicsData kd(robot);  // per-thread scratch
@@ -46,6 +49,7 @@ void evaluate_rows(const RobotModel& robot, const Vec6& half_range, const ScanOp
             evaluate_pose_metrics(robot, r.pose, half_range, io, options.metric, kd, r.capability);
       else
         r.capability = evaluate_pose(robot, r.pose, half_range, kd);
+      report_progress(static_cast<double>(++done), static_cast<double>(n));
     }
   }
 }
@@ -162,6 +166,7 @@ ScanResult scan_total_orientation(const RobotModel& robot, const Vec3& lo_m, con
   const std::vector<Mat3> rotations = cone_rotations(R_world_platform, cone);
   const double L = characteristic_length(robot, MetricOptions{});
   const long n = static_cast<long>(s.rows.size());
+  std::atomic<long> done{0};
 #pragma omp parallel
   {
     KinematicsData kd(robot);
@@ -183,6 +188,7 @@ ScanResult scan_total_orientation(const RobotModel& robot, const Vec3& lo_m, con
         all.cables_outside_length =
             std::max(all.cables_outside_length, cables_outside_length_limits(robot, kd.L));
       }
+      report_progress(static_cast<double>(++done), static_cast<double>(n));
       r.capability = all;
     }
   }

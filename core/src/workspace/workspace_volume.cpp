@@ -1,12 +1,14 @@
 #include "cdpr/workspace/workspace_volume.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
+#include "cdpr/io/progress.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/workspace/workspace.hpp"
 #include "cdpr/workspace/workspace_metrics.hpp"
@@ -93,8 +95,10 @@ GridVolume grid_volume(const PointPredicate& inside, const Vec3& lo_m, const Vec
   if (cells > 1e8) throw std::invalid_argument("grid_volume: more than 1e8 cells");
   g.cells = n[0] * n[1] * n[2];
   long count = 0;
+  std::atomic<long> done{0};
 #pragma omp parallel for schedule(dynamic, 64) reduction(+ : count)
   for (long idx = 0; idx < g.cells; ++idx) {
+    report_progress(static_cast<double>(++done), static_cast<double>(g.cells));
     const long ix = idx % n[0], iy = (idx / n[0]) % n[1], iz = idx / (n[0] * n[1]);
     const Vec3 p(lo_m.x() + (static_cast<double>(ix) + 0.5) * g.cell_m.x(),
                  lo_m.y() + (static_cast<double>(iy) + 0.5) * g.cell_m.y(),
@@ -118,8 +122,10 @@ RayVolume ray_volume(const PointPredicate& inside, const Vec3& start_m, const Ra
   const long n = static_cast<long>(s.vertices.size());
   r.radius_m.assign(static_cast<std::size_t>(n), 0.0);
   int capped = 0;
+  std::atomic<long> done{0};
 #pragma omp parallel for schedule(dynamic, 4) reduction(+ : capped)
   for (long k = 0; k < n; ++k) {
+    report_progress(static_cast<double>(done++), static_cast<double>(n));
     const Vec3& u = s.vertices[static_cast<std::size_t>(k)];
     double t_in = 0.0, t_out = -1.0;
     while (t_in < o.max_radius_m) {

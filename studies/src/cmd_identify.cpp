@@ -15,6 +15,7 @@
 #include "cdpr/io/ident_json.hpp"
 #include "cdpr/io/input_limits.hpp"
 #include "cdpr/io/json_view.hpp"
+#include "cdpr/io/progress.hpp"
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/model/errors.hpp"
@@ -57,7 +58,7 @@ struct IdentifyArgs {
   std::string robot, fit = "dynamics", cable_model = "inertial", loss = "none";
   std::string out = "results/identification/estimates.json", excite;
   bool bias = false, no_density = false, platform_anchors = false, offsets = false;
-  bool keep_slack = false;
+  bool keep_slack = false, quiet = false;
   double loss_scale = 3, tension_sigma = 0, length_sigma = 0;
   int window = 2, stride = 1, threads = 1;
   double duration = 12, base_frequency = 0.25, rate = 1000;
@@ -144,19 +145,28 @@ int run_identify(const IdentifyArgs& a) {
   };
   bool ok = true;
   std::string reason;
+  // The fit and the calibration show their solver's iterations on stderr (--quiet: not).
+  const auto with_progress = [&](const char* label, const auto& work) {
+    Progress bar(label);
+    const ProgressScope scope(a.quiet ? nullptr : &bar);
+    auto result = work();
+    if (!a.quiet) bar.finish();
+    return result;
+  };
   if (dyn && ds.empty()) {
     ok = false;
     reason = "no dynamic sample left: " + std::to_string(log.excluded_slack) + " with slack and " +
              std::to_string(log.excluded_saturated) + " with saturated cables excluded";
   } else if (a.fit == "all") {
-    ChainResult c = identify_chain(robot, ks, ds, kopt, dopt);
+    ChainResult c = with_progress("identify calibration, then fit",
+                                  [&] { return identify_chain(robot, ks, ds, kopt, dopt); });
     print_result(c.kinematics, "kinematics");
     out["kinematics"] = result_to_json(c.kinematics, "kinematics");
     if (c.kinematics.success) dynamics_json(c.dynamics);
     ok = c.success;
     reason = c.failure_reason;
   } else if (dyn) {
-    IdResult r = identify_dynamics(robot, ds, dopt);
+    IdResult r = with_progress("identify fit", [&] { return identify_dynamics(robot, ds, dopt); });
     dynamics_json(r);
     ok = r.success;
     reason = r.failure_reason;
@@ -183,7 +193,8 @@ int run_identify(const IdentifyArgs& a) {
       }
     }
   } else {
-    const IdResult r = calibrate_kinematics(robot, ks, kopt);
+    const IdResult r = with_progress("identify calibration",
+                                     [&] { return calibrate_kinematics(robot, ks, kopt); });
     print_result(r, "kinematics");
     out["kinematics"] = result_to_json(r, "kinematics");
     ok = r.success;
@@ -225,6 +236,7 @@ Action configure(CLI::App& app) {
   app.add_flag("--platform-anchors", a->platform_anchors,
                "calibration: also fit the platform anchors b_i");
   app.add_flag("--offsets", a->offsets, "calibration: also fit encoder length offsets");
+  app.add_flag("--quiet", a->quiet, "no progress on stderr");
   app.add_option("--loss", a->loss, "none | huber | cauchy")
       ->type_name("NAME")
       ->check(parsed_by(parse_robust_loss, "none, huber or cauchy"));

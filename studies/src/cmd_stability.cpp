@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cdpr/io/atomic_file.hpp"
+#include "cdpr/io/progress.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/model/errors.hpp"
 #include "cdpr/sim/simulation.hpp"
@@ -29,7 +30,7 @@ struct StabilityArgs {
   std::vector<double> map_scales;  ///< with --map: gain scales of the map
   double map_lo = 500, map_hi = 1e5;
   int map_n = 0;
-  bool no_simulate = false, force = false;
+  bool no_simulate = false, force = false, quiet = false;
 };
 
 // The documented ranges (docs/INPUT_LIMITS.md), checked before any work. Rates: what the
@@ -198,7 +199,23 @@ int run_stability(const StabilityArgs& a) {
       "| --- | ---: | ---: | ---: | --- | --- | --- | ---: |\n";
   std::printf("%-12s %12s %8s %22s %22s %18s %12s %7s\n", "controller", "min rate Hz", "rho",
               "sim below", "sim above", "unstable mode", "RK4 h_max s", "wall s");
+  // Progress in estimated plant steps (the work estimate's terms), controller by controller.
+  Progress bar("stability");
+  const double total = w.total() * static_cast<double>(names.size());
+  double done = 0.0;
+  std::string what;
+  const auto advance = [&](double steps) {
+    done += steps;
+    if (!a.quiet) bar.update(total > 0.0 ? done / total : 1.0, what);
+  };
+  const auto lin = [&](double r) {
+    return linearisation_steps(r, loaded.sim.dt_s, a.poses, loaded.sim.delay_samples);
+  };
   for (const std::string& name : names) {
+    what = "(" + name + ", controller " +
+           std::to_string(static_cast<std::size_t>(&name - names.data()) + 1) + " of " +
+           std::to_string(names.size()) + ")";
+    advance(0.0);
     const auto wall0 = std::chrono::steady_clock::now();
     Scenario sc = loaded;
     sc.controller.type = name;
@@ -208,6 +225,7 @@ int run_stability(const StabilityArgs& a) {
       sc.controller.gain_scale_auto = false;
     }
     const RateBoundary b = min_stable_rate(sc, opt);
+    advance(w.boundary);
     const ContinuousAnalysis c = analyse_continuous(sc, opt);
     nlohmann::json e;
     e["controller"] = name;
@@ -243,11 +261,14 @@ int run_stability(const StabilityArgs& a) {
       std::snprintf(buf, sizeof buf, "%.4g Hz %s", r_hi, to_string(hi.stability.cls));
       above = buf;
     }
+    advance(w.bracket);
     // Spectral radius against rate.
     nlohmann::json curve = nlohmann::json::array();
-    for (double r : log_spaced(a.curve_lo, a.curve_hi, a.curve_n))
+    for (double r : log_spaced(a.curve_lo, a.curve_hi, a.curve_n)) {
       curve.push_back(
           {{"rate_hz", r}, {"spectral_radius", analyse_sampled(sc, r, opt).spectral_radius}});
+      advance(lin(r));
+    }
     e["curve"] = curve;
     // The map: gain scale x rate, and the boundary at each scale.
     if (!a.map_scales.empty()) {
@@ -257,10 +278,13 @@ int run_stability(const StabilityArgs& a) {
         os.gain_scale = s;
         nlohmann::json row = {{"gain_scale", s}};
         nlohmann::json rho = nlohmann::json::array();
-        for (double r : log_spaced(a.map_lo, a.map_hi, a.map_n))
+        for (double r : log_spaced(a.map_lo, a.map_hi, a.map_n)) {
           rho.push_back(analyse_sampled(sc, r, os).spectral_radius);
+          advance(lin(r));
+        }
         row["spectral_radius"] = rho;
         const RateBoundary bs = min_stable_rate(sc, os);
+        advance(w.boundary);
         row["min_stable_rate_hz"] =
             bs.found ? nlohmann::json(bs.min_stable_rate_hz) : nlohmann::json();
         map.push_back(row);
@@ -283,10 +307,13 @@ int run_stability(const StabilityArgs& a) {
                   name.c_str(), sc.controller.gain_scale, rate, b.above.spectral_radius,
                   below.c_str(), above.c_str(), b.found ? mode : "-", c.rk4_max_step_s);
     md += line;
+    bar.clear();
     std::printf("%-12s %12s %8.4f %22s %22s %18s %12.3g %7.2f\n", name.c_str(), rate,
                 b.above.spectral_radius, below.c_str(), above.c_str(), b.found ? mode : "-",
                 c.rk4_max_step_s, wall);
+    std::fflush(stdout);
   }
+  if (!a.quiet) bar.finish();
   if (!a.out.empty()) {
     std::filesystem::create_directories(a.out);
     write_file_atomic(a.out + "/stability.json", doc.dump(2) + "\n");
@@ -339,6 +366,7 @@ Action configure(CLI::App& app) {
       ->check(number_in(kMinRate_Hz, kMaxRate_Hz))
       ->default_val(1e5);
   app.add_flag("--no-simulate", a->no_simulate, "linear analysis only (no bracket runs)");
+  app.add_flag("--quiet", a->quiet, "no progress on stderr");
   app.add_flag("--force", a->force,
                "allow more than 1e7 estimated plant steps per controller (up to 1e10)");
   return [a] {

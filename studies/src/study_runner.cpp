@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -160,11 +161,13 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
   if (opt.progress && already > 0) progress::resuming(spec.name, already, slice.size());
   if (!logged.empty()) fs::create_directories(out + "/logs");
 
+  std::optional<Progress> bar;
+  if (opt.progress) bar.emplace("study " + spec.name);
+  const auto since_start = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  };
   const auto report = [&](std::size_t done_here) {
-    if (opt.progress)
-      progress::bar(already + done_here, slice.size(),
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(),
-                    done_here);
+    if (bar) progress::bar(*bar, already + done_here, slice.size(), since_start(), done_here);
   };
   std::size_t done_here = 0;
   int threads_total = threads;
@@ -205,7 +208,7 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
       }
     }
   }
-  if (opt.progress) progress::end_bar();
+  if (bar) progress::end_bar(*bar, already + done_here, slice.size(), since_start());
   if (!first_error.empty()) throw WriteError(first_error);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

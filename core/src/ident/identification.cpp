@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "cdpr/dynamics/rigid_body.hpp"
+#include "cdpr/io/progress.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/model/errors.hpp"
 #include "identification_common.hpp"
@@ -164,6 +165,20 @@ IdResult solve_and_summarise(ceres::Problem& problem, ceres::LinearSolverType so
   so.gradient_tolerance = 1e-15;
   so.parameter_tolerance = 1e-14;
   so.logging_type = ceres::SILENT;
+  // The progress a command installed (cdpr/io/progress.hpp): iterations of at most
+  // max_iterations, so a fit that converges early jumps to its end.
+  struct Iterations : ceres::IterationCallback {
+    int max = 1;
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+      char detail[96];
+      std::snprintf(detail, sizeof detail, "(iteration %d of at most %d, cost %.3g)", s.iteration,
+                    max, s.cost);
+      report_progress(s.iteration, max, detail);
+      return ceres::SOLVER_CONTINUE;
+    }
+  } iterations;
+  iterations.max = std::max(1, max_iterations);
+  so.callbacks.push_back(&iterations);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
 

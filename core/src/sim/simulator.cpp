@@ -52,7 +52,7 @@ SimRun::SimRun(const Scenario& scenario, const SimPlan& p)
       rec(sc, p, drives.own_plant(), r),
       tail(p.t_end_s, r.stability),
       wall0(std::chrono::steady_clock::now()),
-      next_progress(wall0 + std::chrono::seconds(1)) {
+      progress(o.progress ? std::make_unique<Progress>("simulate") : nullptr) {
   r.spectral_radius = plan.spectral_radius;
   y.L.setZero(m);
   y.Ldot.setZero(m);
@@ -179,11 +179,10 @@ bool SimRun::finish_iteration(double t, const StateVec& x_prev) {
     status = StepStatus::Diverged;
     return false;
   }
-  if (o.progress && (k & 1023) == 0 && std::chrono::steady_clock::now() > next_progress) {
-    std::fprintf(stderr, "\rsimulate: %5.1f%% (t = %.3f s of %.3f s)",
-                 100.0 * static_cast<double>(k) / static_cast<double>(plan.n_steps), t,
-                 plan.t_end_s);
-    next_progress += std::chrono::seconds(1);
+  if (progress && (k & 1023) == 0) {
+    char detail[96];
+    std::snprintf(detail, sizeof detail, "(t = %.3f s of %.3f s)", t, plan.t_end_s);
+    progress->update(static_cast<double>(k) / static_cast<double>(plan.n_steps), detail);
   }
   ++k;
   if (k > plan.n_steps) {
@@ -216,7 +215,9 @@ struct Simulator::Impl {
   /// The end of the run was printed (progress) and the result finalised.
   void end() {
     if (run->finalised) return;
-    if (run->o.progress) std::fprintf(stderr, "\rsimulate: 100.0%%%30s\n", "");
+    if (run->progress)  // where the run ended: a diverged one short of 100 %
+      run->progress->finish("", static_cast<double>(std::min(run->k, run->plan.n_steps)) /
+                                    static_cast<double>(std::max(1L, run->plan.n_steps)));
     run->finalise();
   }
 };

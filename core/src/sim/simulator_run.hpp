@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cdpr/dynamics/plant.hpp"
+#include "cdpr/io/progress.hpp"
 #include "cdpr/sim/estimator.hpp"
 #include "cdpr/sim/simulator.hpp"
 #include "metrics_recorder.hpp"
@@ -124,7 +125,8 @@ struct SimRun {
   long k = 0;
   StepStatus status = StepStatus::Running;
   bool finalised = false;
-  std::chrono::steady_clock::time_point wall0, next_progress;
+  std::chrono::steady_clock::time_point wall0;
+  std::unique_ptr<Progress> progress;  ///< o.progress: "simulate: 35.6% (t = ...)" on stderr
 };
 
 }  // namespace cdpr::detail

@@ -22,13 +22,17 @@ cd "$ROOT"
 PY="$ROOT/scripts/timed_python"
 export CDPR_PHASE_LOG="$ROOT/build/paper_phases.tsv"
 : >"$CDPR_PHASE_LOG"
-build/studies/cdpr study studies/paper.json --fresh --threads "$THREADS"
+build/studies/cdpr study studies/paper.json --fresh --threads "$THREADS" --out results/paper
 "$PY" plots/paper_figures.py results/paper
 if ((PAPER_ONLY == 0)); then
-  # Workspace maps of the default robot: positions at R = I, orientations at the centre.
-  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --out results/workspace/position_scan.csv
-  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --mode orientation \
-    --out results/workspace/orientation_scan.csv
+  # Workspace maps of the default robot: positions at R = I, orientations at the centre, in
+  # the +-10 N, +-1 N m disturbance box these maps were made with (the defaults before they
+  # came from the platform's weight; the position box is the default, the frame less the
+  # platform).
+  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --force 10 --moment 1 \
+    --out results/workspace/position_scan.csv
+  build/studies/cdpr workspace studies/robots/kntu_cdrpm.json --mode orientation --force 10 \
+    --moment 1 --out results/workspace/orientation_scan.csv
   "$PY" plots/study_plots.py results/workspace --workspace results/workspace/position_scan.csv \
     --workspace results/workspace/orientation_scan.csv
   # Workspace maps and volumes of every shipped robot (results/robots/<name>/workspace/):
@@ -39,7 +43,7 @@ if ((PAPER_ONLY == 0)); then
   for s in sensitivity_duration sensitivity_cable_model sensitivity_mass_mismatch \
            sensitivity_disturbance sensitivity_rate sensitivity_poses \
            realistic_rates realistic_rates_poses sensitivity_anchor_error; do
-    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
+    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS" --out "results/$s"
     "$PY" plots/study_plots.py "results/$s"
   done
   # Sampled-data stability of the paper's loop (docs/MODEL.md §Stability): boundaries, the
@@ -73,7 +77,7 @@ if ((PAPER_ONLY == 0)); then
   # inertia and their friction, and where each flips (threshold.md). About 15 min on 2 cores.
   for s in sensitivity_cable_stiffness sensitivity_cable_stiffness_compensated \
            sensitivity_winch_inertia sensitivity_winch_friction; do
-    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS"
+    build/studies/cdpr study "studies/$s.json" --fresh --threads "$THREADS" --out "results/$s"
     "$PY" plots/study_plots.py "results/$s"
   done
   for s in sensitivity_cable_stiffness sensitivity_cable_stiffness_compensated; do
@@ -82,7 +86,8 @@ if ((PAPER_ONLY == 0)); then
   "$PY" scripts/claim_threshold.py results/sensitivity_winch_inertia plant.winch.inertia_kg_m2 --unit "kg m^2"
   "$PY" scripts/claim_threshold.py results/sensitivity_winch_friction plant.winch.coulomb_N_m --unit "N m"
   # Sag on a large robot: CoGiRo with straight heavy cables against Irvine's catenary.
-  build/studies/cdpr study studies/sensitivity_sag_cogiro.json --fresh --threads "$THREADS"
+  build/studies/cdpr study studies/sensitivity_sag_cogiro.json --fresh --threads "$THREADS" \
+    --out results/sensitivity_sag_cogiro
   "$PY" plots/study_plots.py results/sensitivity_sag_cogiro
   "$PY" scripts/claim_threshold.py results/sensitivity_sag_cogiro plant.cable_density_kg_per_m \
     --group plant.cable_model --unit kg/m

@@ -242,6 +242,7 @@ class CsvTrajectory final : public Trajectory {
   long bad_piece() const { return bad_piece_; }
   int bad_channel() const { return bad_channel_; }
   std::string describe() const override { return desc_; }
+  std::vector<double> waypoint_times_s() const override { return t_; }
 
  private:
   static Pose end_pose(const std::array<KnotData, kChannels>& k, std::size_t i) {

@@ -12,6 +12,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cdpr/model/errors.hpp"
 #include "cdpr/model/types.hpp"
@@ -39,6 +40,9 @@ class Trajectory {
   /// Motion time; after it the reference holds still.
   virtual double duration_s() const = 0;
   virtual std::string describe() const = 0;
+  /// Times of the path's own samples or corners, if it has any (a CSV path's rows): the
+  /// pre-flight check (cdpr/sim/preflight.hpp) checks them besides its 100 Hz samples.
+  virtual std::vector<double> waypoint_times_s() const { return {}; }
 };
 
 /// The helix of docs/MODEL.md §Trajectory, with its defaults:

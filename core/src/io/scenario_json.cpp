@@ -245,7 +245,7 @@ Scenario scenario_from_json(const nlohmann::json& j, const std::string& source,
   const JsonView root(j, source);
   root.require_object();
   root.only_keys(
-      {"name", "description", "robot", "controller", "trajectory", "plant", "simulator"});
+      {"name", "description", "rules", "robot", "controller", "trajectory", "plant", "simulator"});
   Scenario sc;
   sc.plant_robot = std::make_shared<const RobotModel>(robot_from_field(root.at("robot"), base_dir));
 

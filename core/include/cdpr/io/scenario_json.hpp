@@ -2,6 +2,8 @@
 // trajectory, plant and simulator options. This is the unit the study runner sweeps over. Schema
 // (all optional except "robot"; unknown fields are errors):
 // {
+//   "name": text, "description": text, "rules": {...},  // free comments, not read
+//                                 // ("rules": the rule behind each number, cdpr setup)
 //   "robot": "kntu_cdrpm.json" | {robot object},          // path relative to the file
 //   "controller": {"type": "integrated", "Kpw": 1e4, "Kvw": 1e3, "Kpj": 2e5, "Kvj": 2e4,
 //                  "tension_distribution": "exact", "tension_guard": "none",

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "cdpr/io/robot_json.hpp"
@@ -162,4 +163,31 @@ TEST_F(PreflightTest, CheckVerdicts) {
   EXPECT_NE(r.out.find("above the continuous loop's largest stable step"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("hint: use simulator.dt_s <="), std::string::npos) << r.out;
+}
+
+// `cdpr study` prints the pre-flight summary first, runs anyway, and records each run's verdict
+// in runs.csv's last column; --strict refuses to start.
+TEST_F(PreflightTest, StudyRecordsTheVerdicts) {
+  const fs::path spec = dir / "spec.json";
+  cdpr::test::write_small_study(spec, R"([{"path": "trajectory.radius_m", "values": [0.05, 3.0]},
+                {"path": "controller.type", "values": ["integrated"]}])",
+                                "pf");
+  auto r =
+      run_cdpr("study '" + spec.string() + "' --quiet --out '" + (dir / "s").string() + "'", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("pre-flight: 1 of 2 runs leaves the feasible workspace"), std::string::npos)
+      << r.err;
+  std::istringstream runs(cdpr::test::read_file(dir / "s" / "runs.csv"));
+  std::string header, a, b;
+  std::getline(runs, header);
+  std::getline(runs, a);
+  std::getline(runs, b);
+  EXPECT_EQ(header.substr(header.size() - 10), ",preflight") << header;
+  EXPECT_EQ(a.substr(a.rfind(',') + 1), "clean") << a;
+  EXPECT_EQ(b.substr(b.rfind(',') + 1, 9), "workspace") << b;
+  r = run_cdpr(
+      "study '" + spec.string() + "' --strict --quiet --out '" + (dir / "t").string() + "'", dir);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("--strict"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "t" / "runs.csv"));
 }

@@ -172,7 +172,7 @@ TEST_F(StudyTest, RunsCountInterferenceWhenTheyCheckIt) {
   std::getline(runs, header);
   const std::string cols =
       ",interference_checked_steps,interference_steps,interference_cable_cable_steps,"
-      "interference_cable_platform_steps,interference_min_cable_distance_m";
+      "interference_cable_platform_steps,interference_min_cable_distance_m,preflight";
   ASSERT_GE(header.size(), cols.size());
   EXPECT_EQ(header.substr(header.size() - cols.size()), cols);
   std::vector<std::vector<std::string>> tails;  // the last 5 fields of each row (numbers)
@@ -180,8 +180,8 @@ TEST_F(StudyTest, RunsCountInterferenceWhenTheyCheckIt) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    ASSERT_GE(f.size(), 5u);
-    tails.emplace_back(f.end() - 5, f.end());
+    ASSERT_GE(f.size(), 6u);
+    tails.emplace_back(f.end() - 6, f.end() - 1);  // before the preflight column
   }
   ASSERT_EQ(tails.size(), 2u);
   for (const auto& t : tails) {
@@ -210,7 +210,7 @@ TEST_F(StudyTest, RunsReportTheEstimatorWhenOneIsInTheLoop) {
   const std::string cols =
       ",estimator_calls,estimator_failed,estimator_inconsistent,estimator_mean_iterations,"
       "estimator_rms_position_m,estimator_max_position_m,estimator_rms_rotation_deg,"
-      "estimator_max_rotation_deg";
+      "estimator_max_rotation_deg,preflight";
   ASSERT_GE(header.size(), cols.size());
   EXPECT_EQ(header.substr(header.size() - cols.size()), cols);
   EXPECT_EQ(header.find("_us"), std::string::npos) << header;
@@ -219,8 +219,8 @@ TEST_F(StudyTest, RunsReportTheEstimatorWhenOneIsInTheLoop) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    ASSERT_GE(f.size(), 8u);
-    tails.emplace_back(f.end() - 8, f.end());
+    ASSERT_GE(f.size(), 9u);
+    tails.emplace_back(f.end() - 9, f.end() - 1);  // before the preflight column
   }
   ASSERT_EQ(tails.size(), 2u);
   for (const std::string& x : tails[0]) EXPECT_EQ(x, "nan");  // true_pose: no estimator

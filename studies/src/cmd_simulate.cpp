@@ -12,6 +12,7 @@
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "cli.hpp"
+#include "study_preflight.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -22,7 +23,7 @@ struct SimulateArgs {
   std::string controller;  ///< empty: the scenario's
   std::string model_out;   ///< non-empty: write the controller's model there as a robot file
   double dt = 0;           ///< 0: the scenario's
-  bool no_log = false, quiet = false, force = false;
+  bool no_log = false, quiet = false, force = false, strict = false;
 };
 
 int run_simulate(const SimulateArgs& a) {
@@ -44,6 +45,16 @@ int run_simulate(const SimulateArgs& a) {
   if (a.no_log) sc.sim.log_rate_hz = 0;  // no rows kept in memory either
   if (a.force) sc.sim.max_steps = kMaxStepsForced;
   sc.sim.progress = !a.quiet;
+  {  // Pre-flight (cdpr check): a one-line summary; --strict refuses to start on a problem.
+    study::RunPreflight pf;
+    pf.checks = preflight(sc);
+    std::fprintf(stderr, "%s\n", study::preflight_summary({pf}).c_str());
+    for (const std::string& p : pf.checks.problems()) std::fprintf(stderr, "  - %s\n", p.c_str());
+    if (a.strict && !pf.clean())
+      throw ConfigError(a.scenario +
+                        ": --strict: the run fails the pre-flight checks (cdpr check " +
+                        a.scenario + ")");
+  }
   SimResult r;
   try {
     r = simulate(sc);
@@ -108,6 +119,7 @@ Action configure(CLI::App& app) {
                  "also write the controller's model (controller.model applied) as a robot file")
       ->type_name("FILE");
   app.add_flag("--quiet", a->quiet, "no progress on stderr");
+  app.add_flag("--strict", a->strict, "refuse to start when the run fails the pre-flight checks");
   app.add_flag("--force", a->force, "allow a run of more than 1e9 steps (up to 1e12)");
   return [a] { return run_simulate(*a); };
 }

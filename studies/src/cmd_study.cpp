@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/model/errors.hpp"
 #include "cdpr/studies/study.hpp"
 #include "cli.hpp"
+#include "study_preflight.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -78,7 +80,7 @@ CLI::Validator shard_check() {
 struct StudyArgs {
   std::string spec, out, shard;
   int threads = 0;
-  bool fresh = false, repair = false, list = false, quiet = false, force = false;
+  bool fresh = false, repair = false, list = false, quiet = false, force = false, strict = false;
   CLI::App* merge = nullptr;
   std::string merge_spec;
   std::vector<std::string> merge_dirs;
@@ -108,6 +110,20 @@ int study_body(const StudyArgs& a) {
       std::printf("\n");
     }
     return 0;
+  }
+  // Pre-flight (cdpr check): a one-line summary; --strict refuses to start on any problem.
+  // Rank 0 only; the verdicts go to runs.csv (column preflight).
+  if (study::mpi_info().rank == 0 && !a.repair) {
+    const std::vector<study::RunPreflight> pf = study::preflight_runs(spec);
+    std::size_t bad = 0;
+    for (const auto& r : pf) {
+      spec.preflight.push_back(r.tag());
+      bad += r.clean() ? 0 : 1;
+    }
+    std::fprintf(stderr, "study %s: %s\n", spec.name.c_str(), study::preflight_summary(pf).c_str());
+    if (a.strict && bad > 0)
+      throw ConfigError(a.spec + ": --strict: " + std::to_string(bad) +
+                        " runs fail the pre-flight checks (cdpr check " + a.spec + ")");
   }
   study::RunnerOptions opt;
   opt.out_dir = a.out;
@@ -156,6 +172,8 @@ Action configure(CLI::App& app) {
                "rewrite a journal with corrupt lines, keeping every valid record, and exit")
       ->excludes(fresh);
   app.add_flag("--list", a->list, "print the expanded runs and exit");
+  app.add_flag("--strict", a->strict,
+               "refuse to start when a run fails the pre-flight checks (cdpr check)");
   app.add_flag("--force", a->force,
                "allow more than 1e7 runs, and runs of more than 1e9 steps (up to 1e12)");
 

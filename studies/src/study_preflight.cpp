@@ -64,7 +64,7 @@ std::string preflight_summary(const std::vector<RunPreflight>& runs) {
   bool first = true;
   auto part = [&](std::size_t k, const std::string& what) {
     if (k == 0) return;
-    s += first ? std::to_string(k) + " of " + n + (k == 1 ? " run " : " runs ")
+    s += first ? std::to_string(k) + " of " + n + (runs.size() == 1 ? " run " : " runs ")
                : ", " + std::to_string(k) + " ";
     s += what;
     first = false;

@@ -11,6 +11,7 @@
 #include "cdpr/io/sim_output.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "study_claims.hpp"
+#include "study_preflight.hpp"
 
 namespace cdpr::study {
 namespace {
@@ -196,7 +197,13 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
       "rms_position_m", "max_position_m", "rms_rotation_deg", "max_rotation_deg"};
   if (estimator)
     for (const char* k : kEstimator) csv << ",estimator_" << k;
-  csv << "\n";
+  // The run's pre-flight verdict (cdpr check), last so that the columns before keep their place.
+  csv << ",preflight\n";
+  std::vector<std::string> verdicts = spec.preflight;
+  if (verdicts.size() != spec.runs.size()) {
+    verdicts.clear();
+    for (const RunPreflight& v : preflight_runs(spec)) verdicts.push_back(v.tag());
+  }
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);
     if (it == records.end()) continue;  // not run yet (interrupted)
@@ -229,7 +236,7 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
       for (const char* k : kInterference) csv << "," << fmt(metric(rec, "interference", k));
     if (estimator)
       for (const char* k : kEstimator) csv << "," << fmt(metric(rec, "estimator", k));
-    csv << "\n";
+    csv << "," << csv_field(verdicts[static_cast<std::size_t>(&r - spec.runs.data())]) << "\n";
   }
   write_file_atomic(out + "/runs.csv", csv.str());
 }

@@ -58,6 +58,9 @@ struct Spec {
   std::size_t log_max_runs = 8;
   std::string claims;
   bool force = false;  ///< runs may take more than 1e9 steps (`cdpr study --force`)
+  /// Each run's pre-flight verdict (cdpr check): "clean" or the problems' tags; empty: not
+  /// computed yet (runs.csv computes it then, in its last column `preflight`).
+  std::vector<std::string> preflight;
   /// Every file the runs' scenarios read (robots, trajectory CSVs, estimates), by content, in
   /// the order of their resolved paths; filled while load_spec checks the runs (validate).
   /// The journal's header and manifest.json hold them, so an edited input is another study.

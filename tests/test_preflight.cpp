@@ -175,8 +175,8 @@ TEST_F(PreflightTest, StudyRecordsTheVerdicts) {
   auto r =
       run_cdpr("study '" + spec.string() + "' --quiet --out '" + (dir / "s").string() + "'", dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("pre-flight: 1 of 2 runs leaves the feasible workspace"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.out.find("pre-flight: 1 of 2 runs leaves the feasible workspace"), std::string::npos)
+      << r.out;
   std::istringstream runs(cdpr::test::read_file(dir / "s" / "runs.csv"));
   std::string header, a, b;
   std::getline(runs, header);

@@ -45,11 +45,16 @@ int run_simulate(const SimulateArgs& a) {
   if (a.no_log) sc.sim.log_rate_hz = 0;  // no rows kept in memory either
   if (a.force) sc.sim.max_steps = kMaxStepsForced;
   sc.sim.progress = !a.quiet;
-  {  // Pre-flight (cdpr check): a one-line summary; --strict refuses to start on a problem.
+  // Pre-flight (cdpr check): a one-line summary; --strict refuses to start on a problem. A run
+  // above the step limit is refused by simulate() below, with its own message, first.
+  const double end = sc.sim.t_end_s > 0 ? sc.sim.t_end_s : recommended_end_time_s(*sc.trajectory);
+  if (end / sc.sim.dt_s <= sc.sim.max_steps) {
     study::RunPreflight pf;
     pf.checks = preflight(sc);
-    std::fprintf(stderr, "%s\n", study::preflight_summary({pf}).c_str());
-    for (const std::string& p : pf.checks.problems()) std::fprintf(stderr, "  - %s\n", p.c_str());
+    // On stdout: stderr's first line stays the error of a run that fails.
+    std::printf("%s\n", study::preflight_summary({pf}).c_str());
+    for (const std::string& p : pf.checks.problems()) std::printf("  - %s\n", p.c_str());
+    std::fflush(stdout);
     if (a.strict && !pf.clean())
       throw ConfigError(a.scenario +
                         ": --strict: the run fails the pre-flight checks (cdpr check " +

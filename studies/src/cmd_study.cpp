@@ -120,7 +120,9 @@ int study_body(const StudyArgs& a) {
       spec.preflight.push_back(r.tag());
       bad += r.clean() ? 0 : 1;
     }
-    std::fprintf(stderr, "study %s: %s\n", spec.name.c_str(), study::preflight_summary(pf).c_str());
+    // On stdout: stderr's first line stays the error of a study that fails.
+    std::printf("study %s: %s\n", spec.name.c_str(), study::preflight_summary(pf).c_str());
+    std::fflush(stdout);
     if (a.strict && bad > 0)
       throw ConfigError(a.spec + ": --strict: " + std::to_string(bad) +
                         " runs fail the pre-flight checks (cdpr check " + a.spec + ")");

@@ -130,7 +130,9 @@ long rate_limit_drops(double limit_N, std::string* summary) {
       d);
   const cdpr::test::CliResult r = cdpr::test::run_cdpr("simulate scen.json --no-log --out o", d);
   EXPECT_EQ(r.code, 0) << r.err;
-  *summary = r.out.substr(0, r.out.find('\n'));
+  // The run's summary line, after the pre-flight line.
+  const std::size_t at = r.out.find("idc: ");
+  *summary = at == std::string::npos ? r.out : r.out.substr(at, r.out.find('\n', at) - at);
   const json m = json::parse(read_file(d / "o" / "metrics.json"));
   fs::remove_all(d);
   EXPECT_TRUE(m.contains("td_rate_limit_dropped")) << m.dump(2);

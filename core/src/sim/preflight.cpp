@@ -82,13 +82,17 @@ std::string PathCheck::message() const {
 PathCheck check_path(const RobotModel& robot, const CableOptions& cables, const Trajectory& traj,
                      double t_end_s, double rate_hz) {
   std::vector<double> times;
+  // At most kPreflightMaxSamples samples: a very long path is sampled more sparsely.
+  if (t_end_s * rate_hz > kPreflightMaxSamples) rate_hz = kPreflightMaxSamples / t_end_s;
   const double dt = 1.0 / rate_hz;
   const long n = static_cast<long>(std::floor(t_end_s * rate_hz + 1e-9));
   times.reserve(static_cast<std::size_t>(n) + 2);
   for (long k = 0; k <= n; ++k) times.push_back(static_cast<double>(k) * dt);
   times.push_back(t_end_s);
-  for (double w : traj.waypoint_times_s())
-    if (w >= 0.0 && w <= t_end_s) times.push_back(w);
+  const std::vector<double> waypoints = traj.waypoint_times_s();
+  const std::size_t stride = waypoints.size() / static_cast<std::size_t>(kPreflightMaxSamples) + 1;
+  for (std::size_t i = 0; i < waypoints.size(); i += stride)
+    if (waypoints[i] >= 0.0 && waypoints[i] <= t_end_s) times.push_back(waypoints[i]);
   times.push_back(std::min(traj.duration_s(), t_end_s));
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());

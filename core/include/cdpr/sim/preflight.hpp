@@ -42,7 +42,10 @@ struct PathCheck {
   std::string message() const;
 };
 
-/// Checks `traj` on `robot` over [0, t_end_s] at `rate_hz` plus the waypoints.
+/// The most samples of a path check (about 0.1 s): a longer path is sampled more sparsely.
+inline constexpr double kPreflightMaxSamples = 2e4;
+/// Checks `traj` on `robot` over [0, t_end_s] at `rate_hz` plus the waypoints (at most
+/// kPreflightMaxSamples of each).
 PathCheck check_path(const RobotModel& robot, const CableOptions& cables, const Trajectory& traj,
                      double t_end_s, double rate_hz = 100.0);
 

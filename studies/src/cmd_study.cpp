@@ -113,7 +113,12 @@ int study_body(const StudyArgs& a) {
   }
   // Pre-flight (cdpr check): a one-line summary; --strict refuses to start on any problem.
   // Rank 0 only; the verdicts go to runs.csv (column preflight).
-  if (study::mpi_info().rank == 0 && !a.repair) {
+  if (study::mpi_info().rank == 0 && !a.repair && spec.runs.size() > study::kMaxPreflightRuns) {
+    std::printf(
+        "study %s: pre-flight: skipped for %zu runs (more than %zu; cdpr check %s runs it)\n",
+        spec.name.c_str(), spec.runs.size(), study::kMaxPreflightRuns, a.spec.c_str());
+    if (a.strict) throw ConfigError(a.spec + ": --strict: too many runs for the pre-flight check");
+  } else if (study::mpi_info().rank == 0 && !a.repair) {
     const std::vector<study::RunPreflight> pf = study::preflight_runs(spec);
     std::size_t bad = 0;
     for (const auto& r : pf) {

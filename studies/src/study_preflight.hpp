@@ -25,6 +25,10 @@ struct RunPreflight {
   std::string tag() const { return error.empty() ? checks.tag() : "error"; }
 };
 
+/// Above this many runs `cdpr study` skips the pre-flight (about 10 ms a run whose path or gains
+/// differ from every other's) and runs.csv says "unchecked"; `cdpr check SPEC` still runs it.
+inline constexpr std::size_t kMaxPreflightRuns = 20000;
+
 /// Every run of `spec`, in parallel, sharing results between runs of equal content.
 std::vector<RunPreflight> preflight_runs(const Spec& spec);
 

@@ -202,7 +202,10 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
   std::vector<std::string> verdicts = spec.preflight;
   if (verdicts.size() != spec.runs.size()) {
     verdicts.clear();
-    for (const RunPreflight& v : preflight_runs(spec)) verdicts.push_back(v.tag());
+    if (spec.runs.size() > kMaxPreflightRuns)
+      verdicts.assign(spec.runs.size(), "unchecked");
+    else
+      for (const RunPreflight& v : preflight_runs(spec)) verdicts.push_back(v.tag());
   }
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);

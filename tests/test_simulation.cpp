@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "cdpr/control/controller.hpp"
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/io/scenario_json.hpp"
+#include "cdpr/io/sim_output.hpp"
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/simulation.hpp"
 
@@ -301,6 +303,50 @@ TEST(Simulation, DivergenceIsReported) {
   EXPECT_EQ(r.t_diverged_s, 0.0);
   EXPECT_EQ(r.diverged_reason, DivergenceReason::PositionBound);
   EXPECT_STREQ(to_string(r.diverged_reason), "position error above bound");
+}
+
+// A helix far outside the workspace at speed: the distribution turns infeasible, then the
+// error passes the position bound. The sentence names both, with the recorded times.
+TEST(Simulation, WhyInWordsNamesTheCauseAndTheBound) {
+  Scenario sc = base_scenario("integrated");
+  HelixParams h;
+  h.radius_m = 3.0;
+  h.duration_s = 1.0;
+  sc.trajectory = make_helix(h);
+  sc.sim.t_end_s = 1.0;
+  const SimResult r = simulate(sc);
+  ASSERT_EQ(r.status, RunStatus::Diverged);
+  ASSERT_GT(r.metrics.td_infeasible_steps, 0);
+  ASSERT_GE(r.metrics.td_first_infeasible_s, 0.0);
+  EXPECT_LE(r.metrics.td_first_infeasible_s, r.t_diverged_s);
+  const std::string why = why_in_words(r, sc.sim);
+  char t0[32], t1[32];
+  std::snprintf(t0, sizeof t0, "%.4g", r.metrics.td_first_infeasible_s);
+  std::snprintf(t1, sizeof t1, "%.4g", r.t_diverged_s);
+  EXPECT_EQ(why.rfind("diverged: ", 0), 0u) << why;
+  EXPECT_NE(why.find(std::string("infeasible from t = ") + t0 + " s (" +
+                     std::to_string(r.metrics.td_infeasible_steps) + " steps)"),
+            std::string::npos)
+      << why;
+  const std::string bound = r.diverged_reason == DivergenceReason::PositionBound
+                                ? "the position error passed 5 cm at t = "
+                                : "the rotation error passed 0.5 rad (28.65 deg) at t = ";
+  EXPECT_NE(why.find(bound + t1 + " s"), std::string::npos) << why;
+  // The same from the metrics JSON, and from an older record without the first time.
+  nlohmann::json j = metrics_to_json(r);
+  EXPECT_EQ(why_in_words(j, 0.05, 0.5), why);
+  j.erase("td_first_infeasible_s");
+  EXPECT_NE(why_in_words(j, 0.05, 0.5).find("infeasible in "), std::string::npos);
+}
+
+TEST(Simulation, WhyInWordsIsEmptyForACleanRun) {
+  Scenario sc = base_scenario("idc");
+  sc.sim.t_end_s = 0.5;
+  const SimResult r = simulate(sc);
+  ASSERT_EQ(r.status, RunStatus::Ok);
+  EXPECT_EQ(r.metrics.td_first_infeasible_s, -1.0);
+  EXPECT_FALSE(metrics_to_json(r).contains("td_first_infeasible_s"));
+  EXPECT_EQ(why_in_words(r, sc.sim), "");
 }
 
 TEST(Scenario, BadFieldsNameTheFieldAndExpectation) {

@@ -150,6 +150,23 @@ TEST_F(StudyTest, ADivergedRunIsARowAndTheStudyGoesOn) {
   const std::string runs = read(dir_ / "o" / "runs.csv");
   EXPECT_NE(runs.find(",integrated,ok,"), std::string::npos) << runs;
   EXPECT_NE(runs.find(",integrated,diverged,"), std::string::npos) << runs;
+  // REPORT.md says why, in words; the console does too (without --quiet).
+  const std::string rep = read(dir_ / "o" / "REPORT.md");
+  const std::size_t sec = rep.find("## Runs that ended badly\n\n- run 1 (simulator.control = ");
+  ASSERT_NE(sec, std::string::npos) << rep;
+  EXPECT_NE(rep.find("): diverged: ", sec), std::string::npos) << rep;
+  EXPECT_EQ(rep.find("- run 0 "), std::string::npos) << rep;  // the clean run is not listed
+  const Cli loud = cdpr("study " + spec.string() + " --out " + (dir_ / "o").string(), dir_);
+  EXPECT_NE(loud.err.find("study small: run 1 (simulator.control = "), std::string::npos)
+      << loud.err;
+}
+
+TEST_F(StudyTest, AllCleanRunsHaveNoBadRunsSection) {
+  ASSERT_EQ(
+      cdpr("study " + write_spec(kAxes).string() + " --quiet --out " + (dir_ / "c").string(), dir_)
+          .code,
+      0);
+  EXPECT_EQ(read(dir_ / "c" / "REPORT.md").find("ended badly"), std::string::npos);
 }
 
 // Interference along the path (simulator.check_interference) gets its own runs.csv columns, and

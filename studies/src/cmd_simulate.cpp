@@ -96,6 +96,8 @@ int run_simulate(const SimulateArgs& a) {
           : (", tension rate limit dropped in " + std::to_string(r.metrics.td_rate_limit_dropped) +
              " calls")
                 .c_str());
+  if (const std::string why = why_in_words(r, sc.sim); !why.empty())
+    std::printf("%s\n", why.c_str());
   if (!r.stability.reason.empty())
     std::printf("stability: %s (%s)\n", to_string(r.stability.cls), r.stability.reason.c_str());
   if (const EstimatorStats& E = r.estimator; E.calls > 0)

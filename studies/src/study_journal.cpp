@@ -79,10 +79,10 @@ std::string metrics_problem(const nlohmann::json& j) {
     if (std::string w = expect_numbers(m, g, "metrics.", true); !w.empty()) return w;
   for (const char* g : {"interference", "estimator"})
     if (std::string w = expect_numbers(m, g, "metrics.", false); !w.empty()) return w;
-  for (const char* k :
-       {"min_tension_N", "max_tension_N", "time_below_min_s", "max_internal_force_N",
-        "rms_internal_force_N", "simulated_s", "plant_step_s", "gain_scale", "spectral_radius",
-        "t_diverged_s", "steps", "td_infeasible_steps", "substeps_per_sample"})
+  for (const char* k : {"min_tension_N", "max_tension_N", "time_below_min_s",
+                        "max_internal_force_N", "rms_internal_force_N", "simulated_s",
+                        "plant_step_s", "gain_scale", "spectral_radius", "t_diverged_s", "steps",
+                        "td_infeasible_steps", "td_first_infeasible_s", "substeps_per_sample"})
     if (std::string w = expect_number(m, k, "metrics.", false); !w.empty()) return w;
   return stability_problem(m);
 }

@@ -229,8 +229,10 @@ int run_study(const Spec& spec, const RunnerOptions& opt) {
   manifest["wall_s_this_invocation"] = wall;
   manifest["complete"] = complete;
   write_file_atomic(out + (sharded ? "/shard.json" : "/manifest.json"), manifest.dump(2) + "\n");
-  if (opt.progress)
+  if (opt.progress) {
     progress::finished(spec.name, done_in_slice, slice.size(), out, wall, threads_total, mpi.size);
+    if (!sharded) print_bad_runs(spec, journal.records());
+  }
   return detail::interrupted() ? 130 : 0;
 }
 

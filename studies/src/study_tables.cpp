@@ -392,7 +392,8 @@ void write_claims(const Spec& spec, const std::vector<Claim>& claims, const std:
 
 // REPORT.md: the claims, the figures, the notes, the norms in µm / deg and the ratios.
 void write_report(const Spec& spec, std::size_t runs_finished, const std::vector<Row>& rows,
-                  const Table& ratios, const std::vector<Claim>& claims, const std::string& out) {
+                  const Table& ratios, const std::vector<Claim>& claims,
+                  const std::vector<std::string>& bad, const std::string& out) {
   std::ostringstream rep;
   rep << "# Study `" << spec.name << "`\n\n";
   if (spec.raw.contains("description")) rep << spec.raw["description"].get<std::string>() << "\n\n";
@@ -425,6 +426,11 @@ void write_report(const Spec& spec, std::size_t runs_finished, const std::vector
     for (const auto& n : spec.raw["report_notes"]) rep << "- " << n.get<std::string>() << "\n";
     rep << "\n";
   }
+  if (!bad.empty()) {
+    rep << "## Runs that ended badly\n\n";
+    for (const std::string& b : bad) rep << "- " << b << "\n";
+    rep << "\n";
+  }
   rep << "## Error norms (2-norm = RMS over the run, ∞-norm = max)\n\n"
       << "Position in µm, orientation in deg.\n\n";
   std::vector<std::vector<std::string>> t;
@@ -448,6 +454,50 @@ void write_report(const Spec& spec, std::size_t runs_finished, const std::vector
 
 }  // namespace
 
+std::vector<std::string> bad_run_lines(const Spec& spec,
+                                       const std::map<std::size_t, nlohmann::json>& records) {
+  std::vector<std::string> lines;
+  const SimOptions defaults;
+  for (const Run& r : spec.runs) {
+    auto it = records.find(r.id);
+    if (it == records.end()) continue;
+    const nlohmann::json& rec = it->second;
+    std::string why;
+    if (rec.value("status", std::string()) == "failed") {
+      why = "failed: " + rec.value("error", std::string("(no message)"));
+    } else if (rec.contains("metrics")) {
+      double pos = defaults.diverge_position_m, rot = defaults.diverge_rotation_rad;
+      const nlohmann::json& sc = r.scenario;
+      if (sc.contains("simulator") && sc["simulator"].is_object() &&
+          sc["simulator"].contains("divergence") && sc["simulator"]["divergence"].is_object()) {
+        const nlohmann::json& d = sc["simulator"]["divergence"];
+        if (d.contains("position_m") && d["position_m"].is_number())
+          pos = d["position_m"].get<double>();
+        if (d.contains("rotation_rad") && d["rotation_rad"].is_number())
+          rot = d["rotation_rad"].get<double>();
+      }
+      why = why_in_words(rec["metrics"], pos, rot);
+    }
+    if (why.empty()) continue;
+    std::string axes;
+    for (const auto& [k, v] : r.params)
+      axes += (axes.empty() ? "" : ", ") + k + " = " + param_text(v);
+    lines.push_back("run " + std::to_string(r.id) + (axes.empty() ? "" : " (" + axes + ")") + ": " +
+                    why);
+  }
+  return lines;
+}
+
+void print_bad_runs(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
+                    std::size_t cap) {
+  const std::vector<std::string> lines = bad_run_lines(spec, records);
+  for (std::size_t k = 0; k < lines.size() && k < cap; ++k)
+    std::fprintf(stderr, "study %s: %s\n", spec.name.c_str(), lines[k].c_str());
+  if (lines.size() > cap)
+    std::fprintf(stderr, "study %s: and %zu more runs that ended badly (REPORT.md lists them)\n",
+                 spec.name.c_str(), lines.size() - cap);
+}
+
 void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
                   const std::string& out) {
   write_runs_csv(spec, records, out);
@@ -463,7 +513,7 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
     claims = paper_claims(rows);
     write_claims(spec, claims, out);
   }
-  write_report(spec, records.size(), rows, ratios, claims, out);
+  write_report(spec, records.size(), rows, ratios, claims, bad_run_lines(spec, records), out);
 }
 
 }  // namespace cdpr::study

@@ -17,6 +17,15 @@ namespace cdpr::study {
 void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
                   const std::string& out_dir);
 
+/// One line per finished run that ended badly (diverged, limit_cycle or failed), in run order:
+/// "run <id> (<axis> = <value>, ...): <why_in_words>", the bounds from each run's
+/// simulator.divergence. Empty when every run is clean.
+std::vector<std::string> bad_run_lines(const Spec& spec,
+                                       const std::map<std::size_t, nlohmann::json>& records);
+/// Prints bad_run_lines on stderr, at most `cap` of them and then "and N more".
+void print_bad_runs(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
+                    std::size_t cap = 20);
+
 /// Values for a "workspace_samples" axis: {"count": N, "seed": S, "wrench_box": [6] (default
 /// 0), "orientation_rad": [3] (default 0)}: N seeded positions from the feasible workspace of the
 /// base scenario's robot, each a JSON [x, y, z].

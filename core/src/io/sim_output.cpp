@@ -1,7 +1,9 @@
 #include "cdpr/io/sim_output.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
+#include <vector>
 
 #include "cdpr/io/atomic_file.hpp"
 
@@ -60,6 +62,8 @@ nlohmann::json metrics_to_json(const SimResult& r) {
   j["max_tension_N"] = M.max_tension_N;
   j["time_below_min_s"] = M.time_below_min_s;
   j["td_infeasible_steps"] = M.td_infeasible_steps;
+  // Only when some step was infeasible, so that clean runs keep their records.
+  if (M.td_infeasible_steps > 0) j["td_first_infeasible_s"] = M.td_first_infeasible_s;
   if (M.td_rate_limit_dropped >= 0) j["td_rate_limit_dropped"] = M.td_rate_limit_dropped;
   j["max_internal_force_N"] = M.max_internal_force_N;
   j["rms_internal_force_N"] = M.rms_internal_force_N;
@@ -100,6 +104,89 @@ nlohmann::json metrics_to_json(const SimResult& r) {
                     {"tail_rms_rotation_rad", V.tail_rms_rotation_rad}};
   j["wall_s"] = r.wall_s;
   return j;
+}
+
+namespace {
+
+// A time as the sentence shows it: four significant digits, as t = 2.9 s or 3.134 s.
+std::string seconds(double t) {
+  char b[32];
+  std::snprintf(b, sizeof b, "t = %.4g s", t);
+  return b;
+}
+
+double number_or(const nlohmann::json& j, const char* key, double fallback) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
+}
+
+// A length bound in the unit a reader thinks in: 5 cm, 2 mm, 1.5 m.
+std::string length(double m) {
+  char b[32];
+  if (m >= 1.0)
+    std::snprintf(b, sizeof b, "%.4g m", m);
+  else if (m >= 0.01)
+    std::snprintf(b, sizeof b, "%.4g cm", m * 100.0);
+  else
+    std::snprintf(b, sizeof b, "%.4g mm", m * 1000.0);
+  return b;
+}
+
+}  // namespace
+
+std::string why_in_words(const nlohmann::json& m, double diverge_position_m,
+                         double diverge_rotation_rad) {
+  if (!m.is_object()) return std::string();
+  const std::string status = m.value("status", std::string("ok"));
+  std::string cls;
+  std::string reason;
+  if (m.contains("stability") && m["stability"].is_object()) {
+    cls = m["stability"].value("class", std::string());
+    reason = m["stability"].value("reason", std::string());
+  }
+  const bool diverged = status == "diverged" || cls == "diverged";
+  if (!diverged && cls != "limit_cycle") return std::string();
+  std::vector<std::string> parts;
+  const double infeasible = number_or(m, "td_infeasible_steps", 0.0);
+  if (infeasible > 0) {
+    char b[160];
+    const double t0 = number_or(m, "td_first_infeasible_s", -1.0);
+    if (t0 >= 0)
+      std::snprintf(b, sizeof b, "the tension distribution was infeasible from %s (%.0f steps)",
+                    seconds(t0).c_str(), infeasible);
+    else
+      std::snprintf(b, sizeof b, "the tension distribution was infeasible in %.0f steps",
+                    infeasible);
+    parts.push_back(b);
+  }
+  if (diverged) {
+    const std::string why = m.value("diverged_reason", reason);
+    const double t = number_or(m, "t_diverged_s", -1.0);
+    const std::string at = t >= 0 ? " at " + seconds(t) : std::string();
+    char b[160];
+    if (why == "position error above bound") {
+      parts.push_back("the position error passed " + length(diverge_position_m) + at);
+    } else if (why == "rotation error above bound") {
+      std::snprintf(b, sizeof b, "the rotation error passed %.4g rad (%.4g deg)",
+                    diverge_rotation_rad, diverge_rotation_rad * kRadToDeg);
+      parts.push_back(b + at);
+    } else if (why == "non-finite state") {
+      parts.push_back("the state became non-finite (NaN or infinite)" + at);
+    } else if (why == "no catenary equilibrium") {
+      parts.push_back("a sagging cable had no catenary equilibrium" + at);
+    } else {
+      parts.push_back((why.empty() ? std::string("it was stopped") : why) + at);
+    }
+  } else if (!reason.empty()) {
+    parts.insert(parts.begin(), reason);
+  }
+  std::string out = diverged ? "diverged: " : "limit_cycle: ";
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    out += (k == 0 ? "" : k + 1 == parts.size() ? " and " : ", ") + parts[k];
+  return out;
+}
+
+std::string why_in_words(const SimResult& r, const SimOptions& o) {
+  return why_in_words(metrics_to_json(r), o.diverge_position_m, o.diverge_rotation_rad);
 }
 
 }  // namespace cdpr

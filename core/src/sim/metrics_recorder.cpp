@@ -106,7 +106,9 @@ Vec6 MetricsRecorder::record(long k, double t, const StateVec& x, const Referenc
   for (int i = 0; i < out.tensions_N.size(); ++i)
     below |= out.tensions_N[i] < tmin_limit_[i] - kTensionTolerance_N;
   if (k < n_steps && below) M.time_below_min_s += h;
-  if (k < n_steps && (out.flags & kTdInfeasible)) ++M.td_infeasible_steps;
+  if (k < n_steps && (out.flags & kTdInfeasible)) {
+    if (M.td_infeasible_steps++ == 0) M.td_first_infeasible_s = t;
+  }
   if (k % plan_.force_every == 0 || k == n_steps) {
     const double f_int = internal_force_N(truth_, s.pose(), out, kin_true_);
     sum_f2_ += f_int * f_int;

@@ -18,6 +18,7 @@ struct Metrics {
   double min_tension_N = 0, max_tension_N = 0;        ///< commanded, over every step
   double time_below_min_s = 0;                        ///< time with some command below t_min
   long td_infeasible_steps = 0;                       ///< steps whose wrench request was infeasible
+  double td_first_infeasible_s = -1.0;  ///< the first of those steps' time; -1 when none
   /// "rate_limited" distribution: the calls whose tension_rate_limit_N no distribution could
   /// meet (answered without the limit); -1 with any other method.
   long td_rate_limit_dropped = -1;

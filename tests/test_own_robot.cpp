@@ -26,17 +26,20 @@ using nlohmann::json;
 using test::read_file;
 using test::run_cdpr;
 
-// The KNTU robot's file (studies/robots/kntu_cdrpm.json) scaled: frame half sizes (2, 2, 1.5) m,
-// cable i from the frame corner (sx, sy, sz) to the platform corner of the same signs, in the
-// KNTU order; cube of half size 0.15 m, 10 kg, inertia m (2a)^2 / 6 = 0.15 kg m^2; tensions 10
-// to 1000 N (the KNTU robot's 10 to 500 N for 5 kg, the upper bound doubled with the weight).
+// The KNTU robot's file (studies/robots/kntu_cdrpm.json) scaled to frame half sizes (2, 2, 1.5) m,
+// in its cable order, but crossed: cable i from the frame corner (sx, sy, sz) to the platform
+// corner (-sx, sy, sz), so that the two cables of each frame edge along x cross. (The KNTU
+// file's uncrossed layout, each cable to the platform corner of the same signs, resists no
+// rotation about z on a square frame: `cdpr setup` refuses it, the Jacobian rank-deficient.) cube
+// of half size 0.15 m, 10 kg, inertia m (2a)^2 / 6 = 0.15 kg m^2; tensions 10 to 1000 N (the KNTU
+// robot's 10 to 500 N for 5 kg, the upper bound doubled with the weight).
 json own_robot() {
   json cables = json::array();
   for (int sz : {-1, 1})
     for (int sy : {-1, 1})
       for (int sx : {-1, 1})
         cables.push_back({{"frame_anchor_m", {2.0 * sx, 2.0 * sy, 1.5 * sz}},
-                          {"platform_anchor_m", {0.15 * sx, 0.15 * sy, 0.15 * sz}}});
+                          {"platform_anchor_m", {-0.15 * sx, 0.15 * sy, 0.15 * sz}}});
   return {{"name", "own test robot (4 x 4 x 3 m, 10 kg cube)"},
           {"frame", {{"half_length_m", 2.0}, {"half_width_m", 2.0}, {"half_height_m", 1.5}}},
           {"platform",
@@ -90,10 +93,9 @@ TEST_F(OwnRobotTest, SetupCheckStudyAndFigures) {
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("clean"), std::string::npos) << r.out;
 
-  // The four controllers on the setup scenario, shortened to 1 s so the test stays well under
-  // a minute on a loaded machine.
-  json base = json::parse(read_file(dir_ / "scenario.json"));
-  base["simulator"]["t_end_s"] = 1.0;
+  // The four controllers on the setup scenario as written (the whole helix, about 7.4 s of
+  // simulated time: some 8 s of the test on two loaded cores).
+  const json base = json::parse(read_file(dir_ / "scenario.json"));
   const json spec = {
       {"name", "own_robot"},
       {"base", base},

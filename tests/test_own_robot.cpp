@@ -94,7 +94,7 @@ TEST_F(OwnRobotTest, SetupCheckStudyAndFigures) {
   EXPECT_NE(r.out.find("clean"), std::string::npos) << r.out;
 
   // The four controllers on the setup scenario as written (the whole helix, about 7.4 s of
-  // simulated time: some 8 s of the test on two loaded cores).
+  // simulated time: about 11 s of the test on two loaded cores).
   const json base = json::parse(read_file(dir_ / "scenario.json"));
   const json spec = {
       {"name", "own_robot"},

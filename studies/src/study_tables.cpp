@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -424,6 +425,23 @@ void write_report(const Spec& spec, std::size_t runs_finished, const std::vector
   if (spec.raw.contains("report_notes")) {
     rep << "## Assumptions and notes\n\n";
     for (const auto& n : spec.raw["report_notes"]) rep << "- " << n.get<std::string>() << "\n";
+    rep << "\n";
+  }
+  // The runs whose pre-flight (cdpr check) was not clean, by verdict: a run that ended badly
+  // may have been flagged before it started.
+  std::map<std::string, std::vector<std::size_t>> flagged;
+  for (std::size_t k = 0; k < spec.preflight.size() && k < spec.runs.size(); ++k)
+    if (spec.preflight[k] != "clean" && spec.preflight[k] != "unchecked")
+      flagged[spec.preflight[k]].push_back(spec.runs[k].id);
+  if (!flagged.empty()) {
+    rep << "## Pre-flight\n\n"
+        << "Runs whose pre-flight (`cdpr check`) was not clean, by verdict (the `preflight` "
+           "column of `runs.csv`):\n\n";
+    for (const auto& [tag, ids] : flagged) {
+      rep << "- " << tag << ": " << ids.size() << " run" << (ids.size() == 1 ? "" : "s") << " (";
+      for (std::size_t k = 0; k < ids.size() && k < 30; ++k) rep << (k ? ", " : "") << ids[k];
+      rep << (ids.size() > 30 ? ", ..." : "") << ")\n";
+    }
     rep << "\n";
   }
   if (!bad.empty()) {

@@ -163,8 +163,20 @@ struct Table {
 };
 
 // runs.csv: one line per finished run, the axis values and every metric.
-void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
-                    const std::string& out) {
+// Each run's pre-flight verdict: the one `cdpr study` computed before the runs, or (a merge of
+// shards, a spec loaded without it) computed now, once for runs.csv and REPORT.md alike.
+std::vector<std::string> preflight_tags(const Spec& spec) {
+  if (spec.preflight.size() == spec.runs.size()) return spec.preflight;
+  std::vector<std::string> tags;
+  if (spec.runs.size() > kMaxPreflightRuns)
+    tags.assign(spec.runs.size(), "unchecked");
+  else
+    for (const RunPreflight& v : preflight_runs(spec)) tags.push_back(v.tag());
+  return tags;
+}
+
+void write_runs_csv(const Spec& spec, const std::vector<std::string>& preflight,
+                    const std::map<std::size_t, nlohmann::json>& records, const std::string& out) {
   std::ostringstream csv;
   csv << "run_id";
   for (const Axis& a : spec.axes)
@@ -200,14 +212,7 @@ void write_runs_csv(const Spec& spec, const std::map<std::size_t, nlohmann::json
     for (const char* k : kEstimator) csv << ",estimator_" << k;
   // The run's pre-flight verdict (cdpr check), last so that the columns before keep their place.
   csv << ",preflight\n";
-  std::vector<std::string> verdicts = spec.preflight;
-  if (verdicts.size() != spec.runs.size()) {
-    verdicts.clear();
-    if (spec.runs.size() > kMaxPreflightRuns)
-      verdicts.assign(spec.runs.size(), "unchecked");
-    else
-      for (const RunPreflight& v : preflight_runs(spec)) verdicts.push_back(v.tag());
-  }
+  const std::vector<std::string>& verdicts = preflight;
   for (const Run& r : spec.runs) {
     auto it = records.find(r.id);
     if (it == records.end()) continue;  // not run yet (interrupted)
@@ -392,9 +397,10 @@ void write_claims(const Spec& spec, const std::vector<Claim>& claims, const std:
 }
 
 // REPORT.md: the claims, the figures, the notes, the norms in µm / deg and the ratios.
-void write_report(const Spec& spec, std::size_t runs_finished, const std::vector<Row>& rows,
-                  const Table& ratios, const std::vector<Claim>& claims,
-                  const std::vector<std::string>& bad, const std::string& out) {
+void write_report(const Spec& spec, const std::vector<std::string>& preflight,
+                  std::size_t runs_finished, const std::vector<Row>& rows, const Table& ratios,
+                  const std::vector<Claim>& claims, const std::vector<std::string>& bad,
+                  const std::string& out) {
   std::ostringstream rep;
   rep << "# Study `" << spec.name << "`\n\n";
   if (spec.raw.contains("description")) rep << spec.raw["description"].get<std::string>() << "\n\n";
@@ -430,9 +436,9 @@ void write_report(const Spec& spec, std::size_t runs_finished, const std::vector
   // The runs whose pre-flight (cdpr check) was not clean, by verdict: a run that ended badly
   // may have been flagged before it started.
   std::map<std::string, std::vector<std::size_t>> flagged;
-  for (std::size_t k = 0; k < spec.preflight.size() && k < spec.runs.size(); ++k)
-    if (spec.preflight[k] != "clean" && spec.preflight[k] != "unchecked")
-      flagged[spec.preflight[k]].push_back(spec.runs[k].id);
+  for (std::size_t k = 0; k < preflight.size() && k < spec.runs.size(); ++k)
+    if (preflight[k] != "clean" && preflight[k] != "unchecked")
+      flagged[preflight[k]].push_back(spec.runs[k].id);
   if (!flagged.empty()) {
     rep << "## Pre-flight\n\n"
         << "Runs whose pre-flight (`cdpr check`) was not clean, by verdict (the `preflight` "
@@ -518,7 +524,8 @@ void print_bad_runs(const Spec& spec, const std::map<std::size_t, nlohmann::json
 
 void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
                   const std::string& out) {
-  write_runs_csv(spec, records, out);
+  const std::vector<std::string> preflight = preflight_tags(spec);
+  write_runs_csv(spec, preflight, records, out);
   const std::vector<Row> rows = finished_rows(spec, records);
   write_norms(spec, rows, out);
   const Table ratios = ratio_table(rows);
@@ -531,7 +538,8 @@ void write_tables(const Spec& spec, const std::map<std::size_t, nlohmann::json>&
     claims = paper_claims(rows);
     write_claims(spec, claims, out);
   }
-  write_report(spec, records.size(), rows, ratios, claims, bad_run_lines(spec, records), out);
+  write_report(spec, preflight, records.size(), rows, ratios, claims, bad_run_lines(spec, records),
+               out);
 }
 
 }  // namespace cdpr::study

@@ -339,10 +339,12 @@ TEST(EstimatorScenario, BadFieldsAreNamed) {
   expect({{"estimator", "kalman"}}, {"scen.json", "simulator.control.estimator", "\"true_pose\"",
                                      "\"forward_kinematics\"", "got \"kalman\""});
   expect({{"estimator", "forward_kinematics"}, {"velocity_bandwidth_hz", 0}},
-         {"scen.json", "control.velocity_bandwidth_hz", "expected a frequency in (0, 1e7] Hz", "got 0"});
+         {"scen.json", "control.velocity_bandwidth_hz", "expected a frequency in (0, 1e7] Hz",
+          "got 0"});
   expect({{"velocity_bandwidth_hz", -5}}, {"control.velocity_bandwidth_hz", "got -5"});
-  expect({{"estimator", "forward_kinematics"}, {"velocity_damping", 0}},
-         {"scen.json", "control.velocity_damping", "expected a damping ratio in (0, 100]", "got 0"});
+  expect(
+      {{"estimator", "forward_kinematics"}, {"velocity_damping", 0}},
+      {"scen.json", "control.velocity_damping", "expected a damping ratio in (0, 100]", "got 0"});
   expect({{"velocity_damping", -0.5}}, {"control.velocity_damping", "got -0.5"});
   expect({{"mode", "sampled"},
           {"rate_hz", 1000},

@@ -1,5 +1,5 @@
-// A study under SIGINT and SIGTERM (docs/CLI.md, the study paragraphs): the process exits within 2 s of the
-// signal with status 130, the runs in flight are cancelled and not journaled, and a resume
+// A study under SIGINT and SIGTERM (docs/CLI.md, the study paragraphs): the process exits within 2
+// s of the signal with status 130, the runs in flight are cancelled and not journaled, and a resume
 // finishes the study with tables byte-identical to an uninterrupted one.
 #include <gtest/gtest.h>
 #include <sys/wait.h>

@@ -22,7 +22,8 @@ nlohmann::json provenance(const Spec& spec) {
   manifest["spec_file"] = spec.file;
   manifest["spec_hash"] = spec.hash;
   manifest["spec"] = spec.raw;
-  // Every file the runs read, by content (docs/CLI.md, the study paragraphs): what the tables belong to.
+  // Every file the runs read, by content (docs/CLI.md, the study paragraphs): what the tables
+  // belong to.
   manifest["inputs"] = journal_header(spec)["inputs"];
   manifest["git_commit"] = build_git_commit();
   manifest["libraries"] = {

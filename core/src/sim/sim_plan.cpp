@@ -78,9 +78,9 @@ double drive_limited_step(const Scenario& sc, const DriveModel& drive, const Cab
     const Term* big = &terms[0];
     for (const Term& t : terms)
       if (!(t.rate <= big->rate)) big = &t;
-    throw ConfigError("plant: " + big->field + ": the fastest drive mode (" +
-                      format_g3(rate) + " 1/s, mostly from " + big->field + " = " +
-                      big->value + ") needs an RK4 step of " + format_g3(1.0 / rate) +
+    throw ConfigError("plant: " + big->field + ": the fastest drive mode (" + format_g3(rate) +
+                      " 1/s, mostly from " + big->field + " = " + big->value +
+                      ") needs an RK4 step of " + format_g3(1.0 / rate) +
                       " s, below the floor of " + format_shortest(kMinControlPeriod_s) +
                       " s (docs/INPUT_LIMITS.md)");
   }

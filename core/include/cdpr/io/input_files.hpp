@@ -1,4 +1,5 @@
-// Which files a load read, by content: the identity of a study's inputs (docs/CLI.md, the study paragraphs).
+// Which files a load read, by content: the identity of a study's inputs (docs/CLI.md, the study
+// paragraphs).
 //
 // Every reader of an input file (JSON, trajectory CSV, identification log) goes through
 // check_input_file (cdpr/io/input_limits.hpp), which notes the file in the InputLog active on

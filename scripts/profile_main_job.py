@@ -14,6 +14,7 @@ robot, stiff cables or drums); or the control period split into RK4 steps under 
 
 import json
 import os
+import re
 import sys
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -73,8 +74,11 @@ def main():
             # The phase by its command and main argument: "cdpr study studies/paper.json".
             words = name.split()
             short = " ".join(words[:3]) if words and words[0] in ("cdpr", "python3") else name
+            short = re.sub(r"/tmp/tmp\.[^/ ]+/", "(temporary folder)/", short)
             if folder:
-                short += f" → {folder}"
+                # A scratch file of a script (mktemp -d) has a new name each run: shown as such.
+                shown = re.sub(r"^/tmp/tmp\.[^/]+/", "(temporary folder)/", folder)
+                short += f" → {shown}"
             rows.append((short, wall, cpu, os.path.join(REPO, folder) if folder else ""))
     total_cpu = sum(r[2] for r in rows) or 1.0
     total_wall = sum(r[1] for r in rows)

@@ -907,57 +907,66 @@ def joint_ratio(name, which):
 
 
 m = find(rf"the\s+four other shipped robots of `studies/robots/`, each on a helix scaled to it and on "
-         rf"{NUM} poses, [\s\S]*? Position holds on IPAnema 3, ACROBOT and IPAnema 1 \(integrated at most "
-         rf"{NUM} µm and {NUM} % below IDC, both norms\), not on the suspended CoGiRo \({NUM} µm, "
-         rf"only {NUM} % below IDC in the ∞-norm\)\. [\s\S]*? on IPAnema 3, whose cables cross \(its "
-         rf"joint loop is {NUM} to {NUM} times K_pw in rotation\), the integrated controller is "
+         rf"{NUM} poses, [\s\S]*? Position holds on all four \(integrated at most "
+         rf"{NUM} µm and {NUM} % below IDC, both norms\)\. [\s\S]*? on IPAnema 3, whose cables cross "
+         rf"\(its joint loop is {NUM} to {NUM} times K_pw in rotation\), the integrated controller is "
          rf"{NUM} % \(2-norm\) and {NUM} % \(∞-norm\) below IDC, below it at all {NUM} poses but "
-         rf"80 % below at none; on ACROBOT it is {NUM} % and {NUM} % below, the only layout where "
-         rf"the 80 % holds \(at {NUM} of the {NUM} poses where neither controller diverged; "
-         rf"[\s\S]*? on CoGiRo its orientation error is {NUM} times IDC's \(2-norm\) and over 4e-5 deg "
-         rf"\({NUM} deg\); on IPAnema 1, whose platform anchors are paired \(joint loop at most "
-         rf"{NUM} times K_pw in rotation\), {NUM} times IDC's, and with t_min = 0 its joint term "
-         rf"commands slack cables at {NUM} of the {NUM} poses\.", "verdicts on other robots")
+         rf"80 % below at none; on ACROBOT it is {NUM} % and {NUM} % below, and the 80 % holds at "
+         rf"{NUM} of the {NUM} poses where neither controller diverged [\s\S]*? on the suspended "
+         rf"CoGiRo it is {NUM} % and {NUM} % below IDC on the helix from home, yet below IDC in "
+         rf"orientation at none of its {NUM} poses\. CoGiRo runs at {NUM} s, {NUM} times the "
+         rf"integrated loop's largest stable RK4 step \({NUM} s\): [\s\S]*? On IPAnema 1, whose "
+         rf"platform anchors are paired \(joint loop at most {NUM} times K_pw in rotation\), the "
+         rf"orientation error is {NUM} times IDC's, and with t_min = 0 its joint term commands slack "
+         rf"cables at {NUM} of the {NUM} poses\.", "verdicts on other robots")
 if m is not None:
+    four = ("ipanema3", "cogiro", "acrobot", "ipanema1")
     check(m, 1, P["ipanema3"]["poses"], ROBV, what="poses per robot")
-    check(m, 2, max(H[n]["max_position_m"] for n in others), ROBV, 1e6,
-          "largest integrated max position error, IPAnema 3 / ACROBOT / IPAnema 1, µm")
-    check(m, 3, min(H[n][k] for n in others
+    check(m, 2, max(H[n]["max_position_m"] for n in four), ROBV, 1e6,
+          "largest integrated max position error of the four, µm")
+    check(m, 3, min(H[n][k] for n in four
                     for k in ("reduction_rms_position_m", "reduction_max_position_m")), ROBV,
           what="least position reduction vs IDC there, %")
-    check_true(m, all(H[n]["position_bound_holds"] for n in others)
-               and all(H[n][k] >= 80 for n in others
+    check_true(m, all(H[n]["position_bound_holds"] for n in four)
+               and all(H[n][k] >= 80 for n in four
                        for k in ("reduction_rms_position_m", "reduction_max_position_m")), ROBV,
-               "position verdicts hold on IPAnema 3, ACROBOT, IPAnema 1")
-    check(m, 4, H["cogiro"]["max_position_m"], ROBV, 1e6, what="CoGiRo max position error, µm")
-    check(m, 5, H["cogiro"]["reduction_max_position_m"], ROBV, what="CoGiRo position reduction ∞, %")
-    for g, which in ((6, "min"), (7, "max")):
+               "position verdicts hold on all four")
+    for g, which in ((4, "min"), (5, "max")):
         v, src = joint_ratio("ipanema3", which)
         check(m, g, v, src, what=f"IPAnema 3 joint loop rotation ratio, {which}")
-    check(m, 8, H["ipanema3"]["reduction_rms_rotation_deg"], ROBV, what="IPAnema 3 rotation 2, %")
-    check(m, 9, H["ipanema3"]["reduction_max_rotation_deg"], ROBV, what="IPAnema 3 rotation ∞, %")
-    check(m, 10, P["ipanema3"]["rotation_below_idc"], ROBV, what="IPAnema 3 poses below IDC")
+    check(m, 6, H["ipanema3"]["reduction_rms_rotation_deg"], ROBV, what="IPAnema 3 rotation 2, %")
+    check(m, 7, H["ipanema3"]["reduction_max_rotation_deg"], ROBV, what="IPAnema 3 rotation ∞, %")
+    check(m, 8, P["ipanema3"]["rotation_below_idc"], ROBV, what="IPAnema 3 poses below IDC")
     check_true(m, P["ipanema3"]["rotation_below_idc"] == P["ipanema3"]["both_finished"]
                == P["ipanema3"]["poses"] and P["ipanema3"]["rotation_80"] == 0, ROBV,
                "IPAnema 3: below IDC in rotation at all poses, 80 % at none")
-    check(m, 11, H["acrobot"]["reduction_rms_rotation_deg"], ROBV, what="ACROBOT rotation 2, %")
-    check(m, 12, H["acrobot"]["reduction_max_rotation_deg"], ROBV, what="ACROBOT rotation ∞, %")
-    check_true(m, [n for n in H if H[n]["reduction_rms_rotation_deg"] >= 80
-                   and H[n]["reduction_max_rotation_deg"] >= 80] == ["acrobot"], ROBV,
-               "ACROBOT is the only layout where the orientation 80 % holds")
-    check(m, 13, P["acrobot"]["rotation_80"], ROBV, what="ACROBOT poses with 80 % in rotation")
-    check(m, 14, P["acrobot"]["both_finished"], ROBV, what="ACROBOT poses neither diverged")
-    check(m, 15, H["cogiro"]["rms_rotation_deg"] / H["cogiro"]["idc_rms_rotation_deg"], ROBV,
-          what="CoGiRo rotation 2-norm, times IDC's")
-    check(m, 16, H["cogiro"]["max_rotation_deg"], ROBV, what="CoGiRo max rotation, deg")
-    check_true(m, not H["cogiro"]["rotation_bound_holds"], ROBV, "CoGiRo over 4e-5 deg")
+    check(m, 9, H["acrobot"]["reduction_rms_rotation_deg"], ROBV, what="ACROBOT rotation 2, %")
+    check(m, 10, H["acrobot"]["reduction_max_rotation_deg"], ROBV, what="ACROBOT rotation ∞, %")
+    check_true(m, sorted(n for n in H if H[n]["reduction_rms_rotation_deg"] >= 80
+                         and H[n]["reduction_max_rotation_deg"] >= 80) == ["acrobot", "cogiro"],
+               ROBV, "the orientation 80 % holds on the helix on ACROBOT and CoGiRo only")
+    check(m, 11, P["acrobot"]["rotation_80"], ROBV, what="ACROBOT poses with 80 % in rotation")
+    check(m, 12, P["acrobot"]["both_finished"], ROBV, what="ACROBOT poses neither diverged")
+    check(m, 13, H["cogiro"]["reduction_rms_rotation_deg"], ROBV, what="CoGiRo rotation 2, %")
+    check(m, 14, H["cogiro"]["reduction_max_rotation_deg"], ROBV, what="CoGiRo rotation ∞, %")
+    check(m, 15, P["cogiro"]["poses"], ROBV, what="CoGiRo poses")
+    check_true(m, P["cogiro"]["rotation_below_idc"] == 0, ROBV,
+               "CoGiRo: below IDC in orientation at none of its poses")
+    rep, rsrc = read_text("results", "robots", "cogiro", "helix", "REPORT.md")
+    check(m, 16, source_number(rep, rf"RK4 step h = (?P<v>{NUM}) s", rsrc, "CoGiRo RK4 step"),
+          rsrc, what="CoGiRo RK4 step, s")
+    check(m, 17, source_number(rep, rf"dt_s = {NUM} s: (?P<v>{NUM}) x the largest stable", rsrc,
+                               "setup's margin"), rsrc, what="setup's step margin")
+    check(m, 18, source_number(rep, rf"9 frozen poses of the path: (?P<v>{NUM}) s\)", rsrc,
+                               "largest stable RK4 step"), rsrc,
+          what="CoGiRo largest stable RK4 step, s")
     v, src = joint_ratio("ipanema1", "max")
-    check(m, 17, v, src, what="IPAnema 1 joint loop rotation ratio, max")
-    check(m, 18, H["ipanema1"]["rms_rotation_deg"] / H["ipanema1"]["idc_rms_rotation_deg"], ROBV,
+    check(m, 19, v, src, what="IPAnema 1 joint loop rotation ratio, max")
+    check(m, 20, H["ipanema1"]["rms_rotation_deg"] / H["ipanema1"]["idc_rms_rotation_deg"], ROBV,
           what="IPAnema 1 rotation 2-norm, times IDC's")
-    check(m, 19, P["ipanema1"]["limit_cycle_integrated"], ROBV,
+    check(m, 21, P["ipanema1"]["limit_cycle_integrated"], ROBV,
           what="IPAnema 1 poses where the integrated controller commands slack")
-    check(m, 20, P["ipanema1"]["poses"], ROBV, what="IPAnema 1 poses")
+    check(m, 22, P["ipanema1"]["poses"], ROBV, what="IPAnema 1 poses")
 
 # ---------------------------------------------------------------- coverage
 # Numbers in these README parts must all lie inside a span some check above read.

@@ -286,6 +286,7 @@ Json import_caspr_model(const std::string& model_dir, const CasprImportOptions& 
     }
     bool have_a = false, have_b = false;
     int points = 0;
+    std::vector<std::string> links;  // of each attachment, for the refusal
     for (const XMLElement* at = child(cx, e, "attachments")->FirstChildElement(); at;
          at = at->NextSiblingElement()) {
       const std::string an = at->Name();
@@ -295,6 +296,7 @@ Json import_caspr_model(const std::string& model_dir, const CasprImportOptions& 
         // platform, the construction of the format's pulley (docs/MODEL.md §Pulleys) with
         // a_i = fixed_location and axis = cable_entry_vector.
         ++points;
+        links.push_back("0 (a pulley)");
         c.a = vec3(cx, child(cx, at, "fixed_location")) - body.home;
         c.pulley_radius = number(cx, child(cx, at, "pulley_radius"));
         c.pulley_axis = vec3(cx, child(cx, at, "cable_entry_vector"));
@@ -307,6 +309,7 @@ Json import_caspr_model(const std::string& model_dir, const CasprImportOptions& 
                            "its only pulley is a swivelling guide pulley at a fixed point)");
       ++points;
       const double link = number(cx, child(cx, at, "link"));
+      links.push_back(g(link));
       const Vec3 loc = vec3(cx, child(cx, at, "location"));
       if (link == 0.0 && !have_a) {
         c.a = loc - body.home;  // base attachments are in the world frame for either reference
@@ -317,10 +320,15 @@ Json import_caspr_model(const std::string& model_dir, const CasprImportOptions& 
         have_b = true;
       }
     }
-    if (points != 2 || !have_a || !have_b)
-      throw CasprRefusal("cable \"" + c.name + "\" has " + std::to_string(points) +
-                         " attachments: the format needs exactly one on the base (link 0) and "
-                         "one on the platform (link 1)");
+    if (points != 2 || !have_a || !have_b) {
+      std::string on;
+      for (std::size_t k = 0; k < links.size(); ++k)
+        on += (k == 0 ? "" : k + 1 == links.size() ? " and " : ", ") + links[k];
+      throw CasprRefusal("cable \"" + c.name + "\" has " + std::to_string(points) + " attachments" +
+                         (on.empty() ? "" : ", on links " + on) +
+                         ": the format needs exactly one on the base (link 0) and one on the "
+                         "platform (link 1)");
+    }
     cables.push_back(c);
   }
   const int m = static_cast<int>(cables.size());

@@ -207,6 +207,14 @@ void prepare_output(const std::string& option, const std::string& path, OutputKi
   ::unlink(probe.c_str());
 }
 
+void refuse_input_as_output(const std::string& option, const std::string& path,
+                            const std::string& input, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::equivalent(path, input, ec) && !ec)
+    throw UsageError(option + " \"" + path + "\": expected a new file, got the input " + what +
+                     " \"" + input + "\"");
+}
+
 int dispatch(int argc, char** argv) {
   if (argc < 2) {
     std::fputs(top_help().c_str(), stderr);

@@ -73,6 +73,10 @@ enum class OutputKind { File, Folder };
 /// made and `path` must not be a folder. Either way a file must be creatable in the folder
 /// (a probe file is made and removed). Throws UsageError "OPTION: ... \"PATH\": why".
 void prepare_output(const std::string& option, const std::string& path, OutputKind kind);
+/// Throws UsageError "OPTION \"PATH\": expected a new file, got the input WHAT \"INPUT\"" if the
+/// output `path` is the input file `input` (by any name), so a typo does not overwrite an input.
+void refuse_input_as_output(const std::string& option, const std::string& path,
+                            const std::string& input, const std::string& what);
 
 /// Parses argv[1..] and runs the selected command; returns the exit status. Exceptions from
 /// an action other than UsageError propagate (main reports them with status 1).

@@ -2,11 +2,11 @@
 // (cdpr/sim/preflight.hpp), a verdict per run with hints.
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cdpr/io/json_view.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/model/errors.hpp"
 #include "cdpr/studies/study.hpp"
@@ -21,15 +21,14 @@ struct CheckArgs {
   bool quiet = false;  ///< only the problem runs and the summary
 };
 
-// A spec has a "base" (and no "robot"); a scenario has a "robot".
+// A spec has a "base" (and no "robot"); a scenario has a "robot". The file is read as every
+// JSON input is (a regular file, the size and depth limits), so a FIFO does not block.
 bool is_spec(const std::string& path) {
-  std::ifstream in(path);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in, nullptr, true, true);
-  } catch (const std::exception& e) {
-    throw ConfigError(path + ": not JSON: " + e.what());
-  }
+  const nlohmann::json j = read_json_file(path);
+  if (j.is_object() && !j.contains("base") && !j.contains("robot"))
+    throw ConfigError(
+        path + ": neither a scenario (no \"robot\" field) nor a study spec (no \"base\" field)" +
+        (j.contains("cables") ? "; it looks like a robot file, which cdpr robot checks" : ""));
   return j.is_object() && j.contains("base") && !j.contains("robot");
 }
 

@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -35,6 +36,15 @@ struct RobotArgs {
 // 4 a model the format cannot represent (the reason on stderr).
 int run_import(const RobotArgs& a) {
   prepare_output("--out", a.out, OutputKind::File);
+  // The model's own XML files are inputs: writing the robot over one would destroy it.
+  std::error_code ec;  // an unreadable folder: the import's own error
+  for (const auto& e : std::filesystem::directory_iterator(a.model_dir, ec)) {
+    const std::string n = e.path().filename().string();
+    for (const std::string suffix : {"_bodies.xml", "_cables.xml"})
+      if (n.size() > suffix.size() &&
+          n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+        refuse_input_as_output("--out", a.out, e.path().string(), "model file");
+  }
   Json j;
   try {
     j = import_caspr_model(a.model_dir, a.caspr);
@@ -177,9 +187,18 @@ Action configure(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   a->import->add_option("--out", a->out, "robot file to write")->required();
-  a->import->add_option("--cable-set", a->caspr.cable_set,
-                        "cable set id (default: the model's default_cable_set)");
-  a->import->add_option("--name", a->caspr.name, "robot name (default: the folder's name)");
+  // An empty value would silently mean the default: refused.
+  const CLI::Validator non_empty(
+      [](std::string& s) {
+        return s.empty() ? std::string("expected a non-empty value, got \"\"") : "";
+      },
+      "");
+  a->import
+      ->add_option("--cable-set", a->caspr.cable_set,
+                   "cable set id (default: the model's default_cable_set)")
+      ->check(non_empty);
+  a->import->add_option("--name", a->caspr.name, "robot name (default: the folder's name)")
+      ->check(non_empty);
   a->import->add_option("--origin", a->caspr.origin,
                         "text appended to the source field, e.g. the repository and commit");
   return [a] { return run_robot(*a); };

@@ -7,6 +7,7 @@
 
 #include "cdpr/io/atomic_file.hpp"
 #include "cdpr/io/robot_json.hpp"
+#include "cdpr/model/errors.hpp"
 #include "cdpr/registry/registry.hpp"
 #include "cdpr/sim/setup.hpp"
 #include "cdpr/sim/simulation.hpp"
@@ -23,6 +24,7 @@ struct SetupArgs {
 int run_setup(const SetupArgs& a) {
   namespace fs = std::filesystem;
   prepare_output("--out", a.out, OutputKind::File);
+  refuse_input_as_output("--out", a.out, a.robot, "robot file");
   if (!controller_registry().find(a.controller))
     throw UsageError("--controller: expected one of " + controller_registry().choices() +
                      ", got \"" + a.controller + "\"");
@@ -34,7 +36,12 @@ int run_setup(const SetupArgs& a) {
   SetupOptions opt;
   opt.controller = a.controller;
   opt.trajectory = a.trajectory;
-  const SetupResult s = setup_scenario(robot, rel, out_dir.string(), opt);
+  SetupResult s;
+  try {
+    s = setup_scenario(robot, rel, out_dir.string(), opt);
+  } catch (const ConfigError& e) {
+    throw ConfigError(a.robot + ": " + e.what());  // "setup: no helix ... fits": whose robot
+  }
   write_file_atomic(a.out, s.scenario.dump(2) + "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!a.quiet) {

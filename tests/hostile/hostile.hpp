@@ -41,6 +41,7 @@ std::vector<Case> study_cases();     // cases_study.cpp: study specs and damaged
 std::vector<Case> csv_cases();       // cases_csv.cpp: trajectory CSVs and identification logs
 std::vector<Case> option_cases();    // cases_options.cpp: command-line options of every command
 std::vector<Case> analysis_cases();  // cases_analysis.cpp: stability and workspace options
+std::vector<Case> setup_cases();     // cases_setup.cpp: setup, check and CASPR import
 
 inline const std::string kRobotFile =
     std::string(CDPR_SOURCE_DIR) + "/studies/robots/kntu_cdrpm.json";

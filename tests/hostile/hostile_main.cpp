@@ -16,7 +16,7 @@ using cdpr::test::read_file;
 std::vector<Case> cases() {
   std::vector<Case> all;
   for (auto area : {json_cases, robot_cases, scenario_cases, study_cases, csv_cases, option_cases,
-                    analysis_cases})
+                    analysis_cases, setup_cases})
     for (Case& c : area()) all.push_back(std::move(c));
   return all;
 }

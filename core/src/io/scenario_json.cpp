@@ -19,7 +19,14 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
 }
 
 RobotModel robot_from_field(const JsonView& v, const std::string& base_dir) {
-  if (v.raw().is_string()) return load_robot(resolve(base_dir, v.raw().get<std::string>()));
+  if (v.raw().is_string()) {
+    const std::string path = resolve(base_dir, v.raw().get<std::string>());
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec))
+      v.fail(path + ": cannot open file (no such robot file; a relative path is from the " +
+             "scenario's folder)");
+    return load_robot(path);
+  }
   if (v.raw().is_object()) return robot_from_json(v.raw(), v.file() + ": " + v.path());
   v.fail("expected a robot file name or a robot object, got " + describe_json(v.raw()));
 }

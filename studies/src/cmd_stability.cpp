@@ -240,6 +240,24 @@ int run_stability(const StabilityArgs& a) {
     e["unstable_mode"] = {{"frequency_hz", b.below.dominant.frequency_hz},
                           {"dof", dof_name(b.below.dominant.dof)},
                           {"modulus", std::abs(b.below.dominant.z)}};
+    // What the verdict covers (docs/MODEL.md §Whole-loop stability): the state's size, its
+    // assumptions, and where the linearisation cannot be trusted, the reason instead of a number.
+    const SampledAnalysis probe = analyse_sampled(sc, sc.sim.rate_hz, opt);
+    e["loop_states"] = probe.states;
+    e["whole_loop"] = opt.whole_loop;
+    e["notes"] = probe.notes;
+    const std::string& untrusted = !b.untrusted.empty() ? b.untrusted : probe.untrusted;
+    e["untrusted"] = untrusted.empty() ? nlohmann::json() : nlohmann::json(untrusted);
+    if (!untrusted.empty()) {
+      e["spectral_radius_above"] = nullptr;
+      e["spectral_radius_below"] = nullptr;
+    }
+    for (const std::string& n : probe.notes)
+      std::fprintf(stderr, "stability: %s: note: %s\n", name.c_str(), n.c_str());
+    if (!untrusted.empty())
+      std::fprintf(stderr,
+                   "stability: %s: no spectral radius: the linearisation cannot be trusted, %s\n",
+                   name.c_str(), untrusted.c_str());
     e["continuous"] = {{"max_real_part_per_s", c.max_real_part},
                        {"rk4_max_step_s", c.rk4_max_step_s},
                        {"worst_pose", c.worst_pose}};
@@ -296,7 +314,9 @@ int run_stability(const StabilityArgs& a) {
     e["wall_s"] = wall;
     doc["controllers"].push_back(e);
     char rate[32], mode[48];
-    if (b.found)
+    if (!untrusted.empty())
+      std::snprintf(rate, sizeof rate, "%s", "untrusted");
+    else if (b.found)
       std::snprintf(rate, sizeof rate, "%.4g", b.min_stable_rate_hz);
     else
       std::snprintf(rate, sizeof rate, "%s", b.stable_at_max ? "< bracket" : "none");

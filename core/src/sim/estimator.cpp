@@ -39,6 +39,18 @@ const Vec6& LowPassDifferentiator::update(const Vec6& du) {
   return y1_;
 }
 
+void LowPassDifferentiator::save_state(double* out) const {
+  Vec6::Map(out) = du1_;
+  Vec6::Map(out + 6) = y1_;
+  Vec6::Map(out + 12) = y2_;
+}
+
+void LowPassDifferentiator::load_state(const double* in) {
+  du1_ = Eigen::Map<const Vec6>(in);
+  y1_ = Eigen::Map<const Vec6>(in + 6);
+  y2_ = Eigen::Map<const Vec6>(in + 12);
+}
+
 PoseEstimator::PoseEstimator(const RobotModel& model, const SimOptions& options)
     : model_(&model),
       filter_(options.velocity_bandwidth_hz, options.velocity_damping, 1.0 / options.rate_hz),
@@ -114,6 +126,19 @@ void PoseEstimator::evaluate(Measurement& y, const Pose& truth) {
   y.twist = JtJ.ldlt().solve(rhs);
   y.kinematics = &kin_;
   y.kinematics_model = model_;
+}
+
+void PoseEstimator::save_loop_state(const Pose& about, double* out) const {
+  Vec3::Map(out) = estimate_.p_world - about.p_world;
+  Vec3::Map(out + 3) = log_so3(estimate_.R_world_platform * about.R_world_platform.transpose());
+  filter_.save_state(out + 6);
+}
+
+void PoseEstimator::load_loop_state(const Pose& about, const double* in) {
+  estimate_.p_world = about.p_world + Eigen::Map<const Vec3>(in);
+  estimate_.R_world_platform = exp_so3(Eigen::Map<const Vec3>(in + 3)) * about.R_world_platform;
+  filter_.load_state(in + 6);
+  first_ = false;
 }
 
 EstimatorStats PoseEstimator::stats() const {

@@ -134,6 +134,12 @@ void SimRun::prestretch() {
 
 bool SimRun::iterate() {
   const double t = static_cast<double>(k) * plan.h_s;
+  StateVec x_prev;
+  integrate(t, x_prev);
+  return finish_iteration(t, x_prev);
+}
+
+void SimRun::integrate(double t, StateVec& x_prev) {
   // The command at the step start: sampled control takes a new (noisy) sample here; the
   // host's command holds over the step in either mode.
   if (o.sampled) {
@@ -142,7 +148,7 @@ bool SimRun::iterate() {
     first = external_out;
     apply(first.tensions_N);
   }
-  const StateVec x_prev = x;
+  x_prev = x;
   if (k < plan.n_steps) {
     capture = true;
     if (o.sampled || external)
@@ -156,7 +162,106 @@ bool SimRun::iterate() {
   } else if (!o.sampled && !external) {
     first = command_at(t, x_prev, z);
   }
-  return finish_iteration(t, x_prev);
+}
+
+namespace {
+
+// A pose as 6 free coordinates about `about`, and back.
+void pose_coords(const Pose& p, const Pose& about, double* d) {
+  Vec3::Map(d) = p.p_world - about.p_world;
+  Vec3::Map(d + 3) = log_so3(p.R_world_platform * about.R_world_platform.transpose());
+}
+Pose pose_from(const Pose& about, const double* d) {
+  Pose p;
+  p.p_world = about.p_world + Eigen::Map<const Vec3>(d);
+  p.R_world_platform = exp_so3(Eigen::Map<const Vec3>(d + 3)) * about.R_world_platform;
+  return p;
+}
+
+}  // namespace
+
+bool SimRun::controller_exposed() const {
+  return ctrl->state_interface() == Controller::StateInterface::Exposed;
+}
+
+int SimRun::loop_state_size() const {
+  return 12 + static_cast<int>(z.size()) + (drives.active() ? m : 0) +
+         (estimate ? PoseEstimator::kLoopStates : 0) + delay * (12 + 2 * m) +
+         (controller_exposed() ? ctrl->loop_state_size() : 0);
+}
+
+void SimRun::save_loop_state(const Pose& about, double* d) const {
+  const PlantState s = unpack(x);
+  pose_coords(s.pose(), about, d);
+  Vec6::Map(d + 6) = s.twist();
+  d += 12;
+  for (Eigen::Index i = 0; i < z.size(); ++i) *d++ = z[i];
+  if (drives.active())
+    for (int i = 0; i < m; ++i) *d++ = applied[i];
+  if (estimate) {
+    estimator.save_loop_state(about, d);
+    d += PoseEstimator::kLoopStates;
+  }
+  const long slots = static_cast<long>(ring.size());
+  for (int j = 0; j < delay; ++j) {  // sample_index - 1 - j: the newest first
+    const Measurement& s_j = ring[static_cast<std::size_t>((sample_index - 1 - j) % slots)];
+    pose_coords(s_j.pose, about, d);
+    Vec6::Map(d + 6) = s_j.twist;
+    Eigen::VectorXd::Map(d + 12, m) = s_j.L;
+    Eigen::VectorXd::Map(d + 12 + m, m) = s_j.Ldot;
+    d += 12 + 2 * m;
+  }
+  if (controller_exposed()) ctrl->save_loop_state(d);
+}
+
+void SimRun::load_loop_state(const Pose& about, const double* d) {
+  PlantState s;
+  const Pose p = pose_from(about, d);
+  s.p_world = p.p_world;
+  s.q_world_platform = Quat(p.R_world_platform);
+  s.v_world = Eigen::Map<const Vec3>(d + 6);
+  s.w_world = Eigen::Map<const Vec3>(d + 9);
+  x = pack(s);
+  d += 12;
+  for (Eigen::Index i = 0; i < z.size(); ++i) z[i] = *d++;
+  if (drives.active())
+    for (int i = 0; i < m; ++i) applied[i] = *d++;
+  if (estimate) {
+    estimator.load_loop_state(about, d);
+    d += PoseEstimator::kLoopStates;
+  }
+  // The next sample is index `delay` (its slot is the oldest pending one's, which it replaces
+  // after that one is shown), k the first step of the second period.
+  sample_index = delay;
+  const long slots = static_cast<long>(ring.size());
+  for (int j = 0; j < delay; ++j) {
+    Measurement& s_j = ring[static_cast<std::size_t>((sample_index - 1 - j) % slots)];
+    s_j.pose = pose_from(about, d);
+    s_j.twist = Eigen::Map<const Vec6>(d + 6);
+    s_j.L = Eigen::Map<const Eigen::VectorXd>(d + 12, m);
+    s_j.Ldot = Eigen::Map<const Eigen::VectorXd>(d + 12 + m, m);
+    d += 12 + 2 * m;
+  }
+  k = plan.steps_per_sample;
+  sampled_k = -1;
+  status = StepStatus::Running;
+  ctrl->reset();
+  if (controller_exposed()) ctrl->load_loop_state(d);
+  ctrl->set_clock(static_cast<double>(k) * plan.h_s - 1.0 / o.rate_hz);
+}
+
+void SimRun::prime_for_analysis() {
+  take_sample(0.0);
+  first = ctrl->compute(*seen, refs.at(0.0));
+  held = first.tensions_N;
+  apply(held);
+  for (Measurement& s : ring) s = y;
+}
+
+void SimRun::period_map() {
+  StateVec x_prev;
+  for (int i = 0; i < plan.steps_per_sample; ++i, ++k)
+    integrate(static_cast<double>(k) * plan.h_s, x_prev);
 }
 
 bool SimRun::finish_iteration(double t, const StateVec& x_prev) {

@@ -63,6 +63,28 @@ struct SimRun {
   bool finish_iteration(double t, const StateVec& x_prev);
   /// One pass of the loop at index k (sampled or continuous), then ++k; false when it stopped.
   bool iterate();
+  /// The command at step k's start and the RK4 step (no metrics); the state before it in x_prev.
+  void integrate(double t, StateVec& x_prev);
+
+  // --- the whole-loop linearisation (stability.cpp; docs/MODEL.md §Whole-loop stability) ---
+  // Sampled control only. The loop's state between two samples, in coordinates about the pose
+  // `about` (a pose as dp and log(R R_about^T), so that every coordinate is free): the plant
+  // (12), the drums (drives.state_size()), the last applied tensions (m, elastic cables: the
+  // encoders read the stretch under them), the estimator (PoseEstimator::kLoopStates), the d
+  // pending samples, newest first (pose 6, twist 6, L m, Ldot m each) and the controller's
+  // exposed states. Noise, quantisation and the run's metrics play no part.
+  int loop_state_size() const;
+  void save_loop_state(const Pose& about, double* out) const;
+  /// Sets every state; the next period_map() starts with a sample, and the controller integrates
+  /// its states over one period as in a run.
+  void load_loop_state(const Pose& about, const double* in);
+  /// Takes the sample at t = 0 and makes every pending sample equal to it: the operating point
+  /// of a frozen reference (the loop at rest, the delay line full).
+  void prime_for_analysis();
+  /// One control period from the loaded state: sample, command, the RK4 steps.
+  void period_map();
+  /// Whether the controller's states are part of the loop state (StateInterface::Exposed).
+  bool controller_exposed() const;
   void finalise();
 
   // --- the sampled loop (sampled_loop.cpp) ---

@@ -14,13 +14,17 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
+#include <random>
 
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/model/errors.hpp"
 #include "cdpr/model/so3.hpp"
 #include "measure.hpp"
+#include "sim_plan.hpp"
+#include "simulator_run.hpp"
 
 namespace cdpr {
 
@@ -193,6 +197,9 @@ Mode dominant_mode(const Eigen::EigenSolver<Eigen::MatrixXd>& es, double period_
 struct PoseResult {
   double rho = 0.0;
   Mode mode;
+  /// The distribution's active set (or the guard) switches within the differences' step: the
+  /// map has a kink at the operating point, and this pose gives no verdict.
+  bool switching = false;
 };
 
 PoseResult analyse_pose(Loop& loop, const FrozenPose& f, double period_s, int k, int delay,
@@ -218,6 +225,196 @@ PoseResult analyse_pose(Loop& loop, const FrozenPose& f, double period_s, int k,
   return r;
 }
 
+// --- The whole loop (docs/MODEL.md §Whole-loop stability) ---
+
+// What makes a linearisation of this loop meaningless whatever the pose: empty if none.
+std::string static_limit(const Scenario& sc, const ControllerConfig& cfg,
+                         const std::vector<FrozenPose>& poses) {
+  const DriveModel drive = resolve_drive_model(*sc.plant_robot, sc.plant);
+  if (drive.sag)
+    return "the catenary (sagging) cable model: its cable forces come from an iterative "
+           "equilibrium per cable, which central differences do not linearise reliably";
+  if (cfg.tension_distribution == "rate_limited")
+    return "controller.tension_distribution \"rate_limited\" carries the last tensions from call "
+           "to "
+           "call and switches its limit on and off";
+  const double q = sc.sim.encoder_resolution_m;
+  if (q > 0.0) {
+    // The largest change of a cable length along the path: quantisation is "small" below 1e-3
+    // of it, where the quantiser is close to a unit gain plus noise.
+    KinematicsData kin(*sc.plant_robot);
+    inverse_kinematics(*sc.plant_robot, poses.front().pose, kin);
+    const VecM L0 = kin.L;
+    double excursion = 0.0;
+    for (const FrozenPose& f : poses) {
+      inverse_kinematics(*sc.plant_robot, f.pose, kin);
+      excursion = std::max(excursion, (kin.L - L0).cwiseAbs().maxCoeff());
+    }
+    if (!(q <= 1e-3 * excursion))
+      return "simulator.encoder_resolution_m " + format_shortest(q) +
+             " m is large against the motion (the cables' largest length change along the path "
+             "is " +
+             format_shortest(excursion) + " m; a linearisation needs a quantum below 1e-3 of it)";
+  }
+  return {};
+}
+
+// The frozen run: the scenario held at one pose of its path at `rate_hz`, without noise,
+// quantisation, disturbance, initial offset or metrics of interest.
+Scenario frozen_scenario(const Scenario& sc, const ControllerConfig& cfg, const FrozenPose& f,
+                         double rate_hz, int delay) {
+  Scenario fz = sc;
+  fz.controller = cfg;
+  fz.trajectory = make_hold(f.pose, 0.0);
+  fz.plant.disturbance = DisturbanceSpec{};
+  SimOptions& o = fz.sim;
+  o.sampled = true;
+  o.rate_hz = rate_hz;
+  o.delay_samples = delay;
+  o.t_end_s = 3.0 / rate_hz;
+  o.log_rate_hz = 0.0;
+  o.noise_length_m = o.noise_position_m = o.noise_rotation_rad = 0.0;
+  o.encoder_resolution_m = 0.0;
+  o.offset_position_m.setZero();
+  o.offset_rotation_rad.setZero();
+  o.linear_analysis = false;
+  o.progress = false;
+  o.check_interference = false;
+  return fz;
+}
+
+// The command's discrete signature: which cables the distribution put on a bound, whether it was
+// feasible, and with a tension guard whether the guard acted (the bound flags after t_j). A
+// linearisation is only valid where it does not change. Without a guard the bound flags only
+// report, and the command is smooth through them.
+std::uint64_t td_signature(const ControlOutput& out, const TensionBounds& b, bool guard) {
+  std::uint64_t s = out.flags & (kTdInfeasible | kTdDegenerate | kGuardInfeasible);
+  if (guard) s |= out.flags & (kBelowMin | kAboveMax);
+  const VecM& t = out.td_tensions_N;
+  for (Eigen::Index i = 0; i < t.size() && i < b.lo.size(); ++i) {
+    const double tol = 1e-9 * (1.0 + std::abs(b.lo[i]) + std::abs(b.hi[i]));
+    if (std::abs(t[i] - b.lo[i]) <= tol) s |= std::uint64_t{1} << (8 + i);
+    if (std::abs(t[i] - b.hi[i]) <= tol) s |= std::uint64_t{1} << (8 + kMaxCables + i);
+  }
+  return s;
+}
+
+PoseResult analyse_pose_whole(const Scenario& sc, const ControllerConfig& cfg, const FrozenPose& f,
+                              double rate_hz, int delay, double eps, double radius_m,
+                              std::string& untrusted, int& states) {
+  const Scenario fz = frozen_scenario(sc, cfg, f, rate_hz, delay);
+  const detail::SimPlan plan = detail::plan_simulation(fz);
+  detail::SimRun run(fz, plan);
+  run.prime_for_analysis();
+  const int n = run.loop_state_size();
+  states = n;
+  Eigen::VectorXd z0(n), z(n), fp(n), fm(n);
+  run.save_loop_state(f.pose, z0.data());
+  // Slack at the operating point: the clipping max(0, u) has a kink there.
+  if (sc.plant.slack_cables && run.held.size() > 0 && run.held.minCoeff() < 0.0) {
+    Eigen::Index i = 0;
+    run.held.minCoeff(&i);
+    untrusted = "cable " + std::to_string(i + 1) + " (cables[" + std::to_string(i) +
+                "]) is slack at the operating point (commanded " + format_shortest(run.held[i]) +
+                " N): the clipping to 0 has a kink there";
+    return {};
+  }
+  const TensionBounds& bounds = sc.controller_robot->tension_bounds();
+  const bool guard = cfg.guard != TensionGuard::None;
+  // A step relative to each coordinate's size: the drums' lengths are metres, not offsets.
+  Eigen::VectorXd scale(n);
+  for (int j = 0; j < n; ++j) scale[j] = std::max(1.0, std::abs(z0[j]));
+  const auto signature_at = [&](const Eigen::VectorXd& zc) {
+    run.load_loop_state(f.pose, zc.data());
+    run.period_map();
+    return td_signature(run.first, bounds, guard);
+  };
+  // The central-difference Jacobian about zc with steps step * scale; false if the signature
+  // changes within them (a kink of the distribution or the guard).
+  Eigen::MatrixXd A(n, n);
+  const auto jacobian_at = [&](const Eigen::VectorXd& zc, double step) {
+    const std::uint64_t sig = signature_at(zc);
+    for (int j = 0; j < n; ++j) {
+      const double h = step * scale[j];
+      for (int sgn = 1; sgn >= -1; sgn -= 2) {
+        z = zc;
+        z[j] += sgn * h;
+        run.load_loop_state(f.pose, z.data());
+        run.period_map();
+        run.save_loop_state(f.pose, (sgn > 0 ? fp : fm).data());
+        if (td_signature(run.first, bounds, guard) != sig) return false;
+      }
+      A.col(j) = (fp - fm) / (2.0 * h);
+    }
+    return true;
+  };
+  PoseResult r;
+  r.rho = -1.0;
+  const auto take = [&] {
+    if (!A.allFinite()) {
+      r.rho = std::numeric_limits<double>::infinity();
+      return;
+    }
+    const Eigen::EigenSolver<Eigen::MatrixXd> es(A);
+    const Mode mode = dominant_mode(es, 1.0 / rate_hz, radius_m);
+    if (std::abs(mode.z) > r.rho) {
+      r.rho = std::abs(mode.z);
+      r.mode = mode;
+    }
+  };
+  if (jacobian_at(z0, eps)) {
+    take();
+    return r;
+  }
+  // The active set switches at the operating point itself (typically a symmetric pose, where
+  // several cables sit on t_min at a degenerate vertex of the distribution): the one-period map
+  // is piecewise smooth there. Each piece it meets is linearised about a point inside it,
+  // z0 + 10 eps d for a seeded random direction d, with steps of eps / 100, and the verdict is
+  // the worst piece's. That is the usual test of a piecewise-linear map, not a proof: switching
+  // between stable pieces can still be unstable, and the note says the pose was treated so.
+  r.switching = true;
+  std::mt19937_64 rng(0x5eed + static_cast<std::uint64_t>(f.t_s * 1e6));
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  constexpr int kPieces = 4, kTries = 12;
+  int pieces = 0;
+  for (int t = 0; t < kTries && pieces < kPieces; ++t) {
+    Eigen::VectorXd d(n);
+    for (int j = 0; j < n; ++j) d[j] = gauss(rng);
+    d /= d.cwiseAbs().maxCoeff();
+    if (!jacobian_at(z0 + 10.0 * eps * scale.cwiseProduct(d), eps / 100.0)) continue;
+    take();
+    ++pieces;
+  }
+  if (pieces == 0)
+    untrusted =
+        "the tension distribution's active set (or the guard) switches within every "
+        "linearisation step tried: the command is not differentiable there";
+  return r;
+}
+
+std::vector<std::string> loop_notes(const Scenario& sc, const ControllerConfig& cfg) {
+  std::vector<std::string> notes;
+  const std::unique_ptr<Controller> c = make_controller(*sc.controller_robot, cfg);
+  if (c->state_interface() == Controller::StateInterface::Undeclared)
+    notes.push_back("controller \"" + cfg.type +
+                    "\" does not declare its states (Controller::state_interface): analysed as "
+                    "stateless, so states it keeps between calls are left out of the verdict");
+  if (const char* a = c->loop_state_assumption()) notes.emplace_back(a);
+  return notes;
+}
+
+// An upper bound of the one-period map's state size, for the cost estimate before any work.
+double loop_states_bound(const Scenario& sc, int delay, bool whole) {
+  if (!whole) return kN * (1.0 + delay);
+  const DriveModel drive = resolve_drive_model(*sc.plant_robot, sc.plant);
+  const double m = sc.plant_robot->num_cables();
+  const double drum = drive.winch ? 2.0 * m : 0.0, stretch = drive.elastic ? m : 0.0;
+  const double est =
+      sc.sim.estimator == EstimatorKind::ForwardKinematics ? PoseEstimator::kLoopStates : 0.0;
+  constexpr double kControllerStates = 24.0;  // the largest of the built-in laws (idc_eso)
+  return kN + drum + stretch + est + delay * (kN + 2.0 * m) + kControllerStates;
+}
+
 double end_of_path_s(const Scenario& sc) { return sc.trajectory->duration_s(); }
 
 int delay_of(const Scenario& sc, const StabilityOptions& opt) {
@@ -238,7 +435,7 @@ void check_scenario(const Scenario& sc, const StabilityOptions& opt) {
 
 SampledAnalysis analyse_with(const Scenario& sc, const ControllerConfig& cfg,
                              const std::vector<FrozenPose>& poses, double rate_hz, int delay,
-                             double eps) {
+                             double eps, bool whole) {
   check_rate(rate_hz);
   SampledAnalysis a;
   a.rate_hz = rate_hz;
@@ -247,14 +444,49 @@ SampledAnalysis analyse_with(const Scenario& sc, const ControllerConfig& cfg,
   Loop loop(sc, cfg);
   const double radius = loop.platform_radius_m();
   a.spectral_radius = -1.0;
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    const PoseResult r = analyse_pose(loop, poses[i], a.period_s, a.substeps, delay, eps, radius);
+  a.states = kN * (1 + delay);
+  std::vector<double> switching;  // the path times of the poses whose active set switches
+  if (whole) {
+    a.notes = loop_notes(sc, cfg);
+    a.untrusted = static_limit(sc, cfg, poses);
+  }
+  for (std::size_t i = 0; i < poses.size() && a.untrusted.empty(); ++i) {
+    std::string why;
+    const PoseResult r =
+        whole ? analyse_pose_whole(sc, cfg, poses[i], rate_hz, delay, eps, radius, why, a.states)
+              : analyse_pose(loop, poses[i], a.period_s, a.substeps, delay, eps, radius);
+    char at[48];
+    std::snprintf(at, sizeof at, "at t = %.3g s of the path: ", poses[i].t_s);
+    if (!why.empty()) {
+      a.untrusted = at + why;
+      break;
+    }
+    if (r.switching) switching.push_back(poses[i].t_s);
     if (r.rho > a.spectral_radius) {
       a.spectral_radius = r.rho;
       a.worst_pose = static_cast<int>(i);
       a.worst_t_s = poses[i].t_s;
       a.dominant = r.mode;
     }
+  }
+  if (!switching.empty() && a.untrusted.empty()) {
+    std::string list;
+    for (double t : switching) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%s%.3g", list.empty() ? "" : ", ", t);
+      list += buf;
+    }
+    a.notes.push_back("at t = " + list +
+                      " s the tension distribution's active set switches at the operating point "
+                      "(a degenerate vertex, typical of a symmetric pose): the map is piecewise "
+                      "smooth there, and the spectral radius is the worst of the pieces met "
+                      "around it (docs/MODEL.md §Whole-loop stability)");
+  }
+  if (!a.untrusted.empty()) a.spectral_radius = std::numeric_limits<double>::quiet_NaN();
+  if (whole && a.untrusted.empty() && !poses.empty()) {
+    // The substeps of the run as planned (a winch may shorten the step below dt_s).
+    const Scenario fz = frozen_scenario(sc, cfg, poses.front(), rate_hz, delay);
+    a.substeps = detail::plan_simulation(fz).steps_per_sample;
   }
   return a;
 }
@@ -281,7 +513,7 @@ std::vector<FrozenPose> frozen_poses(const Scenario& sc, int count) {
 SampledAnalysis analyse_sampled(const Scenario& sc, double rate_hz, const StabilityOptions& opt) {
   check_scenario(sc, opt);
   return analyse_with(sc, analysed_config(sc, opt), frozen_poses(sc, opt.poses), rate_hz,
-                      delay_of(sc, opt), opt.fd_step);
+                      delay_of(sc, opt), opt.fd_step, opt.whole_loop);
 }
 
 double rk4_max_stable_step(std::complex<double> lambda) {
@@ -361,9 +593,14 @@ RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt) {
   RateBoundary b;
   auto at = [&](double rate) {
     ++b.evaluations;
-    return analyse_with(sc, cfg, poses, rate, delay, opt.fd_step);
+    return analyse_with(sc, cfg, poses, rate, delay, opt.fd_step, opt.whole_loop);
   };
   SampledAnalysis hi = at(opt.rate_max_hz);
+  if (!hi.untrusted.empty()) {
+    b.untrusted = hi.untrusted;
+    b.below = hi;
+    return b;
+  }
   if (!(hi.spectral_radius < 1.0)) {
     b.stable_at_max = false;
     b.below = hi;
@@ -375,6 +612,11 @@ RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt) {
   bool bracketed = false;
   for (double r = opt.rate_max_hz / factor; r >= opt.rate_min_hz * (1 - 1e-12); r /= factor) {
     SampledAnalysis a = at(r);
+    if (!a.untrusted.empty()) {
+      b.untrusted = a.untrusted;
+      b.above = hi;
+      return b;
+    }
     if (!(a.spectral_radius < 1.0)) {
       lo = a;
       bracketed = true;
@@ -387,6 +629,10 @@ RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt) {
   if (!bracketed) return b;  // stable down to the bracket's bottom
   while (hi.rate_hz / lo.rate_hz - 1.0 > opt.rel_tol) {
     SampledAnalysis mid = at(std::sqrt(hi.rate_hz * lo.rate_hz));
+    if (!mid.untrusted.empty()) {
+      b.untrusted = mid.untrusted;
+      return b;
+    }
     (mid.spectral_radius < 1.0 ? hi : lo) = mid;
   }
   b.found = true;
@@ -406,13 +652,21 @@ double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
   ControllerConfig base = sc.controller;
   base.gain_scale_auto = false;
   base.gain_scale *= opt.gain_scale;
+  {
+    // A law's own discrete parts (an observer) do not scale with the gains: one unstable at
+    // this period is named, not searched for down to a vanishing gain scale.
+    std::string why;
+    if (!make_controller(*sc.controller_robot, base)->check_period(1.0 / rate_hz, &why))
+      throw ConfigError("controller: " + why);
+  }
   const std::vector<FrozenPose> poses = frozen_poses(sc, opt.poses);
   const int delay = delay_of(sc, opt);
   // The search's cost grows as 1/rate (the period map integrates one period in steps of dt_s):
   // its worst case is refused up front (docs/INPUT_LIMITS.md) rather than run for minutes.
   const double evals =
       41.0 + std::ceil(std::log2(std::log(2.0) / std::log1p(opt.rel_tol)));  // halvings, bisection
-  const double cost = evals * static_cast<double>(poses.size()) * 2.0 * kN * (1.0 + delay) *
+  const double cost = evals * static_cast<double>(poses.size()) * 2.0 *
+                      loop_states_bound(sc, delay, opt.whole_loop) *
                       substeps_for(1.0 / rate_hz, sc.sim.dt_s);
   if (!(cost <= kMaxAutoGainSteps))
     throw ConfigError("controller: gain_scale \"auto\": the search at control.rate_hz " +
@@ -423,7 +677,13 @@ double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
   auto rho = [&](double s) {
     ControllerConfig c = base;
     c.gain_scale *= s;
-    return analyse_with(sc, c, poses, rate_hz, delay, opt.fd_step).spectral_radius;
+    const SampledAnalysis a =
+        analyse_with(sc, c, poses, rate_hz, delay, opt.fd_step, opt.whole_loop);
+    if (!a.untrusted.empty())
+      throw ConfigError(
+          "controller: gain_scale \"auto\": the loop's linearisation cannot be trusted, " +
+          a.untrusted + " (give a numeric gain_scale)");
+    return a.spectral_radius;
   };
   // s* by bisection on log s: stable at s_lo, unstable at s_hi. Scales above `margin` are not
   // searched: the rule never raises the gains above the scenario's.

@@ -168,6 +168,30 @@ class Controller {
   /// says the layout), for logs and tests. Empty for a static law.
   const Eigen::VectorXd& internal_state() const { return state_; }
 
+  /// The whole-loop stability analysis (docs/MODEL.md §Whole-loop stability) linearises the
+  /// sampled loop by central differences of one control period about a frozen operating point,
+  /// so it must be able to set every number that compute() carries from one call to the next.
+  /// A law says how through this interface:
+  ///   Stateless   compute() is a function of (y, ref) alone;
+  ///   Exposed     its states are the loop_state_size() numbers of save/load_loop_state();
+  ///   Undeclared  unknown (the default, e.g. a user's law that predates the interface): the
+  ///               analysis treats it as stateless and warns that it does.
+  /// The analysis calls reset(), then load_loop_state(), then set_clock(t - T), then compute()
+  /// at t: the law integrates its states over T as in a run.
+  enum class StateInterface { Undeclared, Stateless, Exposed };
+  virtual StateInterface state_interface() const { return StateInterface::Undeclared; }
+  virtual int loop_state_size() const { return 0; }
+  /// Writes the loop_state_size() numbers (all that a later compute() reads of earlier calls).
+  virtual void save_loop_state(double* out) const { (void)out; }
+  /// Sets them, and marks the law as past its first call (no initialisation on the next one).
+  virtual void load_loop_state(const double* in) { (void)in; }
+  /// What the analysis assumes of states the law does not expose (e.g. "parameter estimates
+  /// frozen"), or nullptr.
+  virtual const char* loop_state_assumption() const { return nullptr; }
+  /// The clock of advance_clock(): the next call at ref.t_s > t_prev_s integrates its states over
+  /// ref.t_s - t_prev_s.
+  void set_clock(double t_prev_s) { t_prev_s_ = t_prev_s; }
+
   const ControllerConfig& config() const { return config_; }
   const RobotModel& model() const { return *model_; }
   /// Cable lengths and Jacobian at the last desired pose (from the controller's model).

@@ -29,6 +29,10 @@ class LowPassDifferentiator {
   /// One sample: du = u_k - u_{k-1}; returns the rate estimate y_k.
   const Vec6& update(const Vec6& du);
   const Vec6& output() const { return y1_; }
+  /// The whole-loop stability analysis' view of the state: du_{k-1}, y_{k-1}, y_{k-2} (18).
+  static constexpr int kStates = 18;
+  void save_state(double* out) const;
+  void load_state(const double* in);
 
  private:
   double b_ = 0, a1_ = 0, a2_ = 0;  // normalised by the leading denominator coefficient
@@ -57,6 +61,14 @@ class PoseEstimator {
   const FkOptions& fk_options() const { return fk_; }
   /// The statistics of every solve since reset().
   EstimatorStats stats() const;
+  /// Sampled control, for the whole-loop stability analysis (docs/MODEL.md §Whole-loop
+  /// stability): the states a sample carries to the next, the last estimate as a pose error
+  /// about `about` (dp, log(R R_about^T): it is both the solve's warm start and the pose the
+  /// next increment is taken from) and the differentiator's 18 (24 in all). load marks the
+  /// estimator as past its first sample.
+  static constexpr int kLoopStates = 6 + LowPassDifferentiator::kStates;
+  void save_loop_state(const Pose& about, double* out) const;
+  void load_loop_state(const Pose& about, const double* in);
 
  private:
   // The FK solve from the previous estimate; returns the new estimate (or the held one).

@@ -2,12 +2,14 @@
 //
 // Sampled control: the zero-order-hold loop over one control period T, linearised about a
 // frozen reference (a pose of the path held still, twist and acceleration zero). The state of
-// the one-period map is the pose error and twist (12 numbers: dp, dphi, v, w in the world
-// frame) plus, with a measurement delay of d samples, the d pending measured states. Its
-// Jacobian is taken by central differences of the simulator's own nonlinear step (the same
-// plant, cable model, RK4 sub-steps h = T/k and slack clipping), so the linear verdict and the
-// simulation describe the same discrete system. The loop is stable when the spectral radius is
-// below 1 at every frozen pose.
+// the one-period map is the whole loop's (docs/MODEL.md §Whole-loop stability): the pose error
+// and twist (12 numbers: dp, dphi, v, w in the world frame), the drums and the stretch of
+// elastic cables, the pose estimator's warm start and velocity filter, the d pending samples of
+// a measurement delay and the controller's own states (Controller::state_interface). Its
+// Jacobian is taken by central differences of the simulator's own period (the same SimRun code:
+// plant, drives, RK4 sub-steps h = T/k, estimator, delay line, controller), so the linear
+// verdict and the simulation describe the same discrete system. The loop is stable when the
+// spectral radius is below 1 at every frozen pose.
 //
 // Continuous control: the eigenvalues of the closed loop's Jacobian (controller evaluated at the
 // state), and from them the largest RK4 step h with |R(h lambda)| <= 1 for every eigenvalue,
@@ -30,6 +32,11 @@ struct StabilityOptions {
   double fd_step = 1e-7;     ///< central-difference step on each state coordinate (m, rad, /s)
   double gain_scale = 1.0;   ///< multiplies the scenario's gain scale
   int delay_samples = -1;    ///< < 0: the scenario's simulator.control.delay_samples
+  /// true: the whole loop (docs/MODEL.md §Whole-loop stability): plant, drums and elastic
+  /// cables, the estimator, the delay line of measurements and the controller's states.
+  /// false: the plant and a stateless controller only (12 coordinates and d delayed states,
+  /// the analysis of releases before the whole-loop one), for comparison.
+  bool whole_loop = true;
 };
 
 /// The dominant mode of a one-period map (the eigenvalue of largest modulus).
@@ -57,6 +64,14 @@ struct SampledAnalysis {
   int worst_pose = 0;            ///< index into the frozen poses
   double worst_t_s = 0.0;        ///< its time on the path
   Mode dominant;                 ///< at the worst pose
+  int states = 0;                ///< size of the one-period map's state
+  /// Non-empty: why the linearisation cannot be trusted here (spectral_radius is then NaN):
+  /// a catenary plant, a distribution that carries state or whose active set changes at the
+  /// operating point, quantisation large against the motion, slack cables at the operating point.
+  std::string untrusted;
+  /// What the verdict assumes: a controller analysed as stateless because it does not declare
+  /// its states (Controller::state_interface), frozen adaptive parameters.
+  std::vector<std::string> notes;
 };
 
 /// The sampled loop at `rate_hz` (h_max = the scenario's simulator.dt_s). Throws ConfigError
@@ -83,6 +98,7 @@ struct RateBoundary {
   SampledAnalysis above;            ///< at min_stable_rate_hz
   SampledAnalysis below;            ///< at the highest rate found unstable
   int evaluations = 0;              ///< one-period Jacobians computed
+  std::string untrusted;            ///< as SampledAnalysis::untrusted (then nothing was found)
 };
 /// The lowest stable ZOH rate: a scan of 8 rates per decade from rate_max_hz down to the first
 /// unstable one, then bisection (geometric) in that bracket to rel_tol.
@@ -95,7 +111,9 @@ inline constexpr double kMaxAutoGainSteps = 1e7;
 /// The gain rule of docs/MODEL.md §Stability: s = min(1, s* / margin), s* the gain scale at
 /// which the sampled loop at `rate_hz` reaches spectral radius 1 (a gain margin of `margin`,
 /// 2 = 6 dB). Every gain of the controller (K_pw, K_vw, K_pj, K_vj) is scaled together, so
-/// the paper's ratios are kept. Throws ConfigError if the loop is unstable at every scale.
+/// the paper's ratios are kept. Throws ConfigError if the loop is unstable at every scale, or if
+/// its linearisation cannot be trusted (SampledAnalysis::untrusted): "auto" is then refused with
+/// the reason.
 double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
                        const StabilityOptions& opt = {});
 

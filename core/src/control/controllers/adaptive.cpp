@@ -85,6 +85,13 @@ class AdaptiveController final : public Controller {
     state_ = theta0_;
     rate_.setZero();
   }
+  // Loop states: none. The analysis holds the parameter estimates at theta0 (reset() before
+  // each period it linearises leaves the adaptation rate 0): the adaptation is slow against the
+  // loop's modes, and with it the frozen loop is the composite PD + feedforward of the law.
+  StateInterface state_interface() const override { return StateInterface::Exposed; }
+  const char* loop_state_assumption() const override {
+    return "adaptive: parameter estimates frozen at the model's values";
+  }
   const ControlOutput& compute(const Measurement& y, const Reference& ref) override {
     begin_step(y, ref, /*uses_pose=*/true);
     const double dt = advance_clock(ref);

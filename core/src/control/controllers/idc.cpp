@@ -8,6 +8,7 @@ namespace {
 class IdcController final : public Controller {
  public:
   IdcController(const RobotModel& m, const ControllerConfig& c) : Controller(m, c) {}
+  StateInterface state_interface() const override { return StateInterface::Stateless; }
   const ControlOutput& compute(const Measurement& y, const Reference& ref) override {
     begin_step(y, ref, /*uses_pose=*/true);
     Vec6 F = gravity_wrench(y, ref, true);

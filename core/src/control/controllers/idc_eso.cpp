@@ -92,6 +92,23 @@ class IdcEsoController final : public Controller {
     state_.setZero();
     started_ = false;
   }
+  // Loop states: p^, d^ about C, the last innovation and the last known wrench about C (24).
+  // state_'s d^ about G is recomputed from them at the next call.
+  StateInterface state_interface() const override { return StateInterface::Exposed; }
+  int loop_state_size() const override { return 24; }
+  void save_loop_state(double* out) const override {
+    Vec6::Map(out) = state_.head<6>();
+    Vec6::Map(out + 6) = d_c_;
+    Vec6::Map(out + 12) = innovation_;
+    Vec6::Map(out + 18) = u_c_;
+  }
+  void load_loop_state(const double* in) override {
+    state_.head<6>() = Eigen::Map<const Vec6>(in);
+    d_c_ = Eigen::Map<const Vec6>(in + 6);
+    innovation_ = Eigen::Map<const Vec6>(in + 12);
+    u_c_ = Eigen::Map<const Vec6>(in + 18);
+    started_ = true;
+  }
   bool check_period(double T, std::string* why) const override {
     const double rho =
         largest_root(-(2.0 - T * gains_.l1), 1.0 - T * gains_.l1 + T * T * gains_.l2);

@@ -45,6 +45,15 @@ class IdcIntegralController final : public Controller {
     state_.setZero();
     frozen_ = false;
   }
+  // Loop states: z (6). The anti-windup freeze and clamp are taken as inactive (their switching
+  // is no part of a linearisation); the analysis flags an infeasible distribution.
+  StateInterface state_interface() const override { return StateInterface::Exposed; }
+  int loop_state_size() const override { return 6; }
+  void save_loop_state(double* out) const override { Vec6::Map(out) = state_.head<6>(); }
+  void load_loop_state(const double* in) override {
+    state_.head<6>() = Eigen::Map<const Vec6>(in);
+    frozen_ = false;
+  }
   const ControlOutput& compute(const Measurement& y, const Reference& ref) override {
     begin_step(y, ref, /*uses_pose=*/true);
     const double dt = advance_clock(ref);

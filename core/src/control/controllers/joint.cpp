@@ -8,6 +8,7 @@ namespace {
 class JointController final : public Controller {
  public:
   JointController(const RobotModel& m, const ControllerConfig& c) : Controller(m, c) {}
+  StateInterface state_interface() const override { return StateInterface::Stateless; }
   const ControlOutput& compute(const Measurement& y, const Reference& ref) override {
     begin_step(y, ref, /*uses_pose=*/false);
     distribute(gravity_wrench(y, ref, false));

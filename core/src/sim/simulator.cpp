@@ -178,10 +178,28 @@ Pose pose_from(const Pose& about, const double* d) {
   return p;
 }
 
+// The ring slot of the sample taken j + 1 samples before `next` (a non-negative modulo: after
+// prime_for_analysis() fewer samples than slots have been taken).
+std::size_t pending_slot(long next, int j, long slots) {
+  return static_cast<std::size_t>(((next - 1 - j) % slots + slots) % slots);
+}
+
 }  // namespace
 
 bool SimRun::controller_exposed() const {
   return ctrl->state_interface() == Controller::StateInterface::Exposed;
+}
+
+std::vector<std::pair<std::string, int>> SimRun::loop_state_blocks() const {
+  std::vector<std::pair<std::string, int>> b{{"plant", 12}};
+  if (z.size() > 0) b.emplace_back("drums", static_cast<int>(z.size()));
+  if (drives.active()) b.emplace_back("stretch tensions", m);
+  if (estimate) b.emplace_back("estimator", PoseEstimator::kLoopStates);
+  for (int j = 0; j < delay; ++j)
+    b.emplace_back("pending sample " + std::to_string(j + 1), 12 + 2 * m);
+  if (controller_exposed() && ctrl->loop_state_size() > 0)
+    b.emplace_back("controller", ctrl->loop_state_size());
+  return b;
 }
 
 int SimRun::loop_state_size() const {
@@ -204,7 +222,7 @@ void SimRun::save_loop_state(const Pose& about, double* d) const {
   }
   const long slots = static_cast<long>(ring.size());
   for (int j = 0; j < delay; ++j) {  // sample_index - 1 - j: the newest first
-    const Measurement& s_j = ring[static_cast<std::size_t>((sample_index - 1 - j) % slots)];
+    const Measurement& s_j = ring[pending_slot(sample_index, j, slots)];
     pose_coords(s_j.pose, about, d);
     Vec6::Map(d + 6) = s_j.twist;
     Eigen::VectorXd::Map(d + 12, m) = s_j.L;
@@ -235,7 +253,7 @@ void SimRun::load_loop_state(const Pose& about, const double* d) {
   sample_index = delay;
   const long slots = static_cast<long>(ring.size());
   for (int j = 0; j < delay; ++j) {
-    Measurement& s_j = ring[static_cast<std::size_t>((sample_index - 1 - j) % slots)];
+    Measurement& s_j = ring[pending_slot(sample_index, j, slots)];
     s_j.pose = pose_from(about, d);
     s_j.twist = Eigen::Map<const Vec6>(d + 6);
     s_j.L = Eigen::Map<const Eigen::VectorXd>(d + 12, m);
@@ -256,6 +274,7 @@ void SimRun::prime_for_analysis() {
   held = first.tensions_N;
   apply(held);
   for (Measurement& s : ring) s = y;
+  sample_index = delay;  // as load_loop_state() leaves it
 }
 
 void SimRun::period_map() {

@@ -74,6 +74,8 @@ struct SimRun {
   // pending samples, newest first (pose 6, twist 6, L m, Ldot m each) and the controller's
   // exposed states. Noise, quantisation and the run's metrics play no part.
   int loop_state_size() const;
+  /// The blocks of that state, in order: (name, size).
+  std::vector<std::pair<std::string, int>> loop_state_blocks() const;
   void save_loop_state(const Pose& about, double* out) const;
   /// Sets every state; the next period_map() starts with a sample, and the controller integrates
   /// its states over one period as in a run.

@@ -301,7 +301,8 @@ std::uint64_t td_signature(const ControlOutput& out, const TensionBounds& b, boo
 
 PoseResult analyse_pose_whole(const Scenario& sc, const ControllerConfig& cfg, const FrozenPose& f,
                               double rate_hz, int delay, double eps, double radius_m,
-                              std::string& untrusted, int& states) {
+                              std::string& untrusted, int& states,
+                              LoopLinearisation* out = nullptr) {
   const Scenario fz = frozen_scenario(sc, cfg, f, rate_hz, delay);
   const detail::SimPlan plan = detail::plan_simulation(fz);
   detail::SimRun run(fz, plan);
@@ -310,6 +311,14 @@ PoseResult analyse_pose_whole(const Scenario& sc, const ControllerConfig& cfg, c
   states = n;
   Eigen::VectorXd z0(n), z(n), fp(n), fm(n);
   run.save_loop_state(f.pose, z0.data());
+  if (out) {
+    out->z0 = z0;
+    int offset = 0;
+    for (const auto& [name, size] : run.loop_state_blocks()) {
+      out->blocks.push_back({name, offset, size});
+      offset += size;
+    }
+  }
   // Slack at the operating point: the clipping max(0, u) has a kink there.
   if (sc.plant.slack_cables && run.held.size() > 0 && run.held.minCoeff() < 0.0) {
     Eigen::Index i = 0;
@@ -360,6 +369,7 @@ PoseResult analyse_pose_whole(const Scenario& sc, const ControllerConfig& cfg, c
     if (std::abs(mode.z) > r.rho) {
       r.rho = std::abs(mode.z);
       r.mode = mode;
+      if (out) out->A = A;
     }
   };
   if (jacobian_at(z0, eps)) {
@@ -642,6 +652,101 @@ RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt) {
   return b;
 }
 
+LoopLinearisation linearise_loop(const Scenario& sc, double rate_hz, const FrozenPose& pose,
+                                 const StabilityOptions& opt) {
+  check_scenario(sc, opt);
+  check_rate(rate_hz);
+  const ControllerConfig cfg = analysed_config(sc, opt);
+  LoopLinearisation out;
+  out.untrusted = static_limit(sc, cfg, {pose});
+  if (!out.untrusted.empty()) return out;
+  Loop loop(sc, cfg);
+  int states = 0;
+  const PoseResult r = analyse_pose_whole(sc, cfg, pose, rate_hz, delay_of(sc, opt), opt.fd_step,
+                                          loop.platform_radius_m(), out.untrusted, states, &out);
+  out.spectral_radius = out.untrusted.empty() ? r.rho : std::numeric_limits<double>::quiet_NaN();
+  out.switching = r.switching;
+  return out;
+}
+
+std::vector<Eigen::VectorXd> loop_periods(const Scenario& sc, double rate_hz,
+                                          const FrozenPose& pose, const Eigen::VectorXd& z,
+                                          int periods, const StabilityOptions& opt) {
+  check_scenario(sc, opt);
+  check_rate(rate_hz);
+  Scenario fz = frozen_scenario(sc, analysed_config(sc, opt), pose, rate_hz, delay_of(sc, opt));
+  fz.sim.t_end_s = (periods + 3.0) / rate_hz;
+  const detail::SimPlan plan = detail::plan_simulation(fz);
+  detail::SimRun run(fz, plan);
+  run.prime_for_analysis();
+  if (z.size() != run.loop_state_size())
+    throw ConfigError("loop_periods: z: expected " + std::to_string(run.loop_state_size()) +
+                      " numbers (the loop state of linearise_loop), got " +
+                      std::to_string(z.size()));
+  run.load_loop_state(pose.pose, z.data());
+  std::vector<Eigen::VectorXd> out;
+  // The simulator's own steps (Simulator::step: iterate() over one period, with its metrics
+  // and divergence checks), not the analysis' period_map().
+  for (int p = 0; p < periods; ++p) {
+    bool go = true;
+    for (int i = 0; i < plan.steps_per_sample && go; ++i) go = run.iterate();
+    if (!go && run.status == StepStatus::Diverged) break;
+    Eigen::VectorXd zk(z.size());
+    run.save_loop_state(pose.pose, zk.data());
+    out.push_back(zk);
+  }
+  return out;
+}
+
+GainBoundary boundary_gain_scale(const Scenario& sc, double rate_hz, double s_max,
+                                 const StabilityOptions& opt) {
+  check_scenario(sc, opt);
+  check_rate(rate_hz);
+  ControllerConfig base = sc.controller;
+  base.gain_scale_auto = false;
+  base.gain_scale *= opt.gain_scale;
+  const std::vector<FrozenPose> poses = frozen_poses(sc, opt.poses);
+  const int delay = delay_of(sc, opt);
+  GainBoundary g;
+  auto stable = [&](double s) {
+    ControllerConfig c = base;
+    c.gain_scale *= s;
+    ++g.evaluations;
+    const SampledAnalysis a =
+        analyse_with(sc, c, poses, rate_hz, delay, opt.fd_step, opt.whole_loop);
+    if (!a.untrusted.empty())
+      throw ConfigError(
+          "controller: gain_scale \"auto\": the loop's linearisation cannot be trusted, " +
+          a.untrusted + " (give a numeric gain_scale)");
+    return a.spectral_radius < 1.0;
+  };
+  // Stable at s_lo, unstable at s_hi, by halving from s_max, then bisection on log s.
+  double s_hi = s_max;
+  if (stable(s_hi)) {
+    g.stable_at_max = true;
+    g.stable_scale = s_max;
+    return g;
+  }
+  double s_lo = s_hi;
+  for (int i = 0; i < 40; ++i) {
+    s_lo /= 2.0;
+    if (stable(s_lo)) break;
+    s_hi = s_lo;
+    if (i == 39) {
+      g.unstable_scale = s_lo;
+      return g;
+    }
+  }
+  while (s_hi / s_lo - 1.0 > opt.rel_tol) {
+    const double mid = std::sqrt(s_hi * s_lo);
+    (stable(mid) ? s_lo : s_hi) = mid;
+  }
+  g.found = true;
+  g.stable_scale = s_lo;
+  g.unstable_scale = s_hi;
+  return g;
+}
+
 double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
                        const StabilityOptions& opt) {
   check_scenario(sc, opt);
@@ -674,35 +779,14 @@ double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
                       " s may take " + format_shortest(cost) + " RK4 steps, more than " +
                       format_shortest(kMaxAutoGainSteps) +
                       " (raise rate_hz or dt_s, or give a numeric gain_scale)");
-  auto rho = [&](double s) {
-    ControllerConfig c = base;
-    c.gain_scale *= s;
-    const SampledAnalysis a =
-        analyse_with(sc, c, poses, rate_hz, delay, opt.fd_step, opt.whole_loop);
-    if (!a.untrusted.empty())
-      throw ConfigError(
-          "controller: gain_scale \"auto\": the loop's linearisation cannot be trusted, " +
-          a.untrusted + " (give a numeric gain_scale)");
-    return a.spectral_radius;
-  };
-  // s* by bisection on log s: stable at s_lo, unstable at s_hi. Scales above `margin` are not
-  // searched: the rule never raises the gains above the scenario's.
-  double s_hi = margin;
-  if (rho(s_hi) < 1.0) return 1.0;
-  double s_lo = s_hi;
-  for (int i = 0; i < 40; ++i) {
-    s_lo /= 2.0;
-    if (rho(s_lo) < 1.0) break;
-    s_hi = s_lo;
-    if (i == 39)
-      throw ConfigError("controller: gain_scale \"auto\": the loop at " + format_shortest(rate_hz) +
-                        " Hz is unstable down to a scale of " + format_shortest(s_lo));
-  }
-  while (s_hi / s_lo - 1.0 > opt.rel_tol) {
-    const double mid = std::sqrt(s_hi * s_lo);
-    (rho(mid) < 1.0 ? s_lo : s_hi) = mid;
-  }
-  return std::min(1.0, s_lo / margin);
+  // s*: scales above `margin` are not searched, the rule never raises the gains above the
+  // scenario's.
+  const GainBoundary g = boundary_gain_scale(sc, rate_hz, margin, opt);
+  if (g.stable_at_max) return 1.0;
+  if (!g.found)
+    throw ConfigError("controller: gain_scale \"auto\": the loop at " + format_shortest(rate_hz) +
+                      " Hz is unstable down to a scale of " + format_shortest(g.unstable_scale));
+  return std::min(1.0, g.stable_scale / margin);
 }
 
 }  // namespace cdpr

@@ -104,6 +104,51 @@ struct RateBoundary {
 /// unstable one, then bisection (geometric) in that bracket to rel_tol.
 RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt = {});
 
+/// One block of the whole loop's state (docs/MODEL.md §Whole-loop stability): "plant" (dp, dphi,
+/// v, w), "drums" (l, ldot per cable), "stretch tensions" (the last applied, N), "estimator" (the
+/// last estimate as dp, dphi; the velocity filter's du_{k-1}, y_{k-1}, y_{k-2}), "pending
+/// sample j" (pose, twist, L, Ldot; j = 1 the newest) and "controller" (its exposed states).
+struct LoopBlock {
+  std::string name;
+  int offset = 0;
+  int size = 0;
+};
+
+/// The whole sampled loop's one-period map linearised at one frozen pose, for a user's own
+/// analysis: z_{k+1} - z0 = A (z_k - z0) to first order.
+struct LoopLinearisation {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd z0;             ///< the operating point, in the blocks' coordinates
+  std::vector<LoopBlock> blocks;  ///< the layout of z
+  double spectral_radius = 0.0;
+  /// The distribution's active set switches at the operating point: A is the worst piece's.
+  bool switching = false;
+  std::string untrusted;  ///< non-empty: A is not meaningful (see SampledAnalysis::untrusted)
+};
+/// At `rate_hz`, the gains and delay of `sc` and `opt` (opt.whole_loop is ignored: always the
+/// whole loop). Throws ConfigError on a bad scenario or rate.
+LoopLinearisation linearise_loop(const Scenario& sc, double rate_hz, const FrozenPose& pose,
+                                 const StabilityOptions& opt = {});
+/// The nonlinear loop itself, frozen at `pose`: `periods` control periods of the simulator's own
+/// steps from the loop state z (LoopLinearisation's coordinates), the state after each. Shorter
+/// if the run diverges.
+std::vector<Eigen::VectorXd> loop_periods(const Scenario& sc, double rate_hz,
+                                          const FrozenPose& pose, const Eigen::VectorXd& z,
+                                          int periods, const StabilityOptions& opt = {});
+
+/// Where the sampled loop's spectral radius crosses 1 as every gain is scaled by s.
+struct GainBoundary {
+  bool found = false;  ///< false: stable at s_max, or unstable down to 2^-40 s_max
+  bool stable_at_max = false;
+  double stable_scale = 0.0;    ///< the largest scale found stable (to rel_tol)
+  double unstable_scale = 0.0;  ///< the smallest scale found unstable
+  int evaluations = 0;
+};
+/// The boundary scale s* below `s_max` (relative to the scenario's gain scale) by bisection on
+/// log s. Throws ConfigError if the linearisation cannot be trusted.
+GainBoundary boundary_gain_scale(const Scenario& sc, double rate_hz, double s_max,
+                                 const StabilityOptions& opt = {});
+
 /// The largest worst-case cost of the gain_scale "auto" search, in RK4 steps (about 10 s):
 /// evaluations x poses x 24 (1 + delay) x ceil(period / dt_s) (docs/INPUT_LIMITS.md).
 inline constexpr double kMaxAutoGainSteps = 1e7;

@@ -100,6 +100,14 @@ int run_simulate(const SimulateArgs& a) {
     std::printf("%s\n", why.c_str());
   if (!r.stability.reason.empty())
     std::printf("stability: %s (%s)\n", to_string(r.stability.cls), r.stability.reason.c_str());
+  if (std::isfinite(r.spectral_radius))
+    std::printf("linear analysis: spectral radius %.6f of the whole loop at %.4g Hz\n",
+                r.spectral_radius, sc.sim.rate_hz);
+  if (!r.linear_analysis_untrusted.empty())
+    std::printf("linear analysis: no spectral radius: the linearisation cannot be trusted, %s\n",
+                r.linear_analysis_untrusted.c_str());
+  for (const std::string& n : r.linear_analysis_notes)
+    std::printf("linear analysis: note: %s\n", n.c_str());
   if (const EstimatorStats& E = r.estimator; E.calls > 0)
     std::printf(
         "estimator: pose error rms %.3e m, %.3e deg, max %.3e m, %.3e deg; FK %.3g us mean, "

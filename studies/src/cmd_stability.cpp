@@ -47,11 +47,12 @@ constexpr double kMaxLinearisations = 1e6;
 constexpr double kMaxPlantSteps = 1e7, kMaxPlantStepsForced = 1e10;
 constexpr double kSecondsPerStep = 1.5e-6;  // measured: a linearisation's RK4 step
 
-// Plant steps of one linearisation at `rate_hz` over `poses` frozen poses: 12 (1 + delay)
-// coordinates, two period maps each (central differences), ceil(T/dt) RK4 steps each.
-double linearisation_steps(double rate_hz, double dt_s, int poses, int delay) {
+// Plant steps of one linearisation at `rate_hz` over `poses` frozen poses: `states`
+// coordinates (loop_state_size_bound), two period maps each (central differences), ceil(T/dt)
+// RK4 steps each.
+double linearisation_steps(double rate_hz, double dt_s, int poses, double states) {
   const double k = std::max(1.0, std::ceil(1.0 / (rate_hz * dt_s) - 1e-9));
-  return static_cast<double>(poses) * 24.0 * (1.0 + delay) * k;
+  return static_cast<double>(poses) * 2.0 * states * k;
 }
 
 struct WorkEstimate {
@@ -70,8 +71,8 @@ std::string approx(double x) {
 
 // The work of one controller. The boundary search is counted as its scan from 1 MHz down to
 // 1 kHz and 7 bisection steps there (a loop stable below 1 kHz costs more).
-WorkEstimate estimate_work(const StabilityArgs& a, double dt_s, int delay) {
-  auto lin = [&](double r) { return linearisation_steps(r, dt_s, a.poses, delay); };
+WorkEstimate estimate_work(const StabilityArgs& a, double dt_s, double states) {
+  auto lin = [&](double r) { return linearisation_steps(r, dt_s, a.poses, states); };
   double boundary = 7.0 * lin(1e3);
   for (double r = kMaxRate_Hz; r >= 1e3 * (1 - 1e-12); r /= std::pow(10.0, 1.0 / 8.0))
     boundary += lin(r);
@@ -169,7 +170,8 @@ int run_stability(const StabilityArgs& a) {
   StabilityOptions opt;
   opt.poses = a.poses;
   // The work, before any: a step far below the paper's makes every linearisation long.
-  const WorkEstimate w = estimate_work(a, loaded.sim.dt_s, loaded.sim.delay_samples);
+  const double states = loop_state_size_bound(loaded, loaded.sim.delay_samples);
+  const WorkEstimate w = estimate_work(a, loaded.sim.dt_s, states);
   const double limit = a.force ? kMaxPlantStepsForced : kMaxPlantSteps;
   if (!(w.total() <= limit))
     throw ConfigError(a.scenario + ": simulator.dt_s: " + format_shortest(loaded.sim.dt_s) +
@@ -209,7 +211,7 @@ int run_stability(const StabilityArgs& a) {
     if (!a.quiet) bar.update(total > 0.0 ? done / total : 1.0, what);
   };
   const auto lin = [&](double r) {
-    return linearisation_steps(r, loaded.sim.dt_s, a.poses, loaded.sim.delay_samples);
+    return linearisation_steps(r, loaded.sim.dt_s, a.poses, states);
   };
   for (const std::string& name : names) {
     what = "(" + name + ", controller " +

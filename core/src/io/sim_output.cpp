@@ -73,6 +73,9 @@ nlohmann::json metrics_to_json(const SimResult& r) {
   j["substeps_per_sample"] = r.substeps_per_sample;
   j["gain_scale"] = r.gain_scale;
   if (std::isfinite(r.spectral_radius)) j["spectral_radius"] = r.spectral_radius;
+  if (!r.linear_analysis_untrusted.empty())
+    j["linear_analysis_untrusted"] = r.linear_analysis_untrusted;
+  if (!r.linear_analysis_notes.empty()) j["linear_analysis_notes"] = r.linear_analysis_notes;
   if (r.interference.checked > 0)
     j["interference"] = {{"checked_steps", r.interference.checked},
                          {"steps", r.interference.samples},

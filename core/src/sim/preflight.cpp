@@ -165,7 +165,7 @@ StepCheck check_step(const Scenario& sc) {
     const double period = 1.0 / sc.sim.rate_hz;
     const double substeps = std::ceil(period / sc.sim.dt_s - 1e-9);
     const int delay = std::max(0, sc.sim.delay_samples);
-    const double cost = opt.poses * 24.0 * (1 + delay) * substeps;
+    const double cost = opt.poses * 2.0 * loop_state_size_bound(sc, delay) * substeps;
     if (cost > kPreflightMaxSampledSteps) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "sampled-loop analysis skipped (%.3g RK4 steps, above %.3g)",
@@ -176,7 +176,10 @@ StepCheck check_step(const Scenario& sc) {
     const SampledAnalysis a = analyse_sampled(sc, sc.sim.rate_hz, opt);
     s.analysed = true;
     s.spectral_radius = a.spectral_radius;
-    if (!(a.spectral_radius < 1.0)) {
+    if (!a.untrusted.empty()) {
+      s.analysed = false;
+      s.note = "no sampled-loop verdict: the linearisation cannot be trusted, " + a.untrusted;
+    } else if (!(a.spectral_radius < 1.0)) {
       s.ok = false;
       char buf[200];
       std::snprintf(buf, sizeof buf,

@@ -153,7 +153,12 @@ SimPlan plan_simulation(const Scenario& sc) {
   if (o.linear_analysis && o.sampled) {
     Scenario fixed = sc;
     fixed.controller = p.cfg;
-    p.spectral_radius = analyse_sampled(fixed, o.rate_hz).spectral_radius;
+    const SampledAnalysis a = analyse_sampled(fixed, o.rate_hz);
+    p.spectral_radius = a.spectral_radius;
+    p.linear_analysis_untrusted = a.untrusted;
+    p.linear_analysis_notes = a.notes;
+  } else if (sc.controller.gain_scale_auto && o.sampled) {
+    p.linear_analysis_notes = linearisation_notes(sc);
   }
   return p;
 }

@@ -54,6 +54,8 @@ SimRun::SimRun(const Scenario& scenario, const SimPlan& p)
       wall0(std::chrono::steady_clock::now()),
       progress(o.progress ? std::make_unique<Progress>("simulate") : nullptr) {
   r.spectral_radius = plan.spectral_radius;
+  r.linear_analysis_untrusted = plan.linear_analysis_untrusted;
+  r.linear_analysis_notes = plan.linear_analysis_notes;
   y.L.setZero(m);
   y.Ldot.setZero(m);
   // The pose estimator (docs/MODEL.md §State estimation) on the controller's model. In

@@ -416,14 +416,34 @@ std::vector<std::string> loop_notes(const Scenario& sc, const ControllerConfig& 
 // An upper bound of the one-period map's state size, for the cost estimate before any work.
 double loop_states_bound(const Scenario& sc, int delay, bool whole) {
   if (!whole) return kN * (1.0 + delay);
+  return loop_state_size_bound(sc, delay);
+}
+
+}  // namespace
+
+std::vector<std::string> linearisation_notes(const Scenario& sc) {
+  ControllerConfig cfg = sc.controller;
+  cfg.gain_scale_auto = false;
+  return loop_notes(sc, cfg);
+}
+
+double loop_state_size_bound(const Scenario& sc, int delay) {
   const DriveModel drive = resolve_drive_model(*sc.plant_robot, sc.plant);
   const double m = sc.plant_robot->num_cables();
   const double drum = drive.winch ? 2.0 * m : 0.0, stretch = drive.elastic ? m : 0.0;
   const double est =
       sc.sim.estimator == EstimatorKind::ForwardKinematics ? PoseEstimator::kLoopStates : 0.0;
-  constexpr double kControllerStates = 24.0;  // the largest of the built-in laws (idc_eso)
-  return kN + drum + stretch + est + delay * (kN + 2.0 * m) + kControllerStates;
+  double ctrl = 0.0;
+  try {
+    const std::unique_ptr<Controller> c = make_controller(*sc.controller_robot, sc.controller);
+    if (c->state_interface() == Controller::StateInterface::Exposed) ctrl = c->loop_state_size();
+  } catch (const ConfigError&) {
+    ctrl = 24.0;  // the largest of the built-in laws (idc_eso); the analysis will say what is wrong
+  }
+  return kN + drum + stretch + est + delay * (kN + 2.0 * m) + ctrl;
 }
+
+namespace {
 
 double end_of_path_s(const Scenario& sc) { return sc.trajectory->duration_s(); }
 

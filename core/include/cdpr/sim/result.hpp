@@ -113,6 +113,11 @@ struct SimResult {
   /// With SimOptions::linear_analysis and sampled control: the linearised spectral radius of
   /// the one-period map at this rate (worst over the frozen poses); NaN otherwise.
   double spectral_radius = std::numeric_limits<double>::quiet_NaN();
+  /// Why that spectral radius is not given (the linearisation cannot be trusted), or empty.
+  std::string linear_analysis_untrusted;
+  /// What the linear analysis behind spectral_radius or gain_scale "auto" assumed (a controller
+  /// analysed as stateless, frozen adaptive parameters, piecewise-smooth poses).
+  std::vector<std::string> linear_analysis_notes;
   /// With SimOptions::check_interference: the steps checked, those with any interference, and
   /// the smallest distance between two cables' centre lines over the run (m; NaN when off).
   struct Interference {

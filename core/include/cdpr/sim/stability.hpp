@@ -149,6 +149,14 @@ struct GainBoundary {
 GainBoundary boundary_gain_scale(const Scenario& sc, double rate_hz, double s_max,
                                  const StabilityOptions& opt = {});
 
+/// What a linear analysis of this scenario's loop assumes whatever the pose: a controller that
+/// does not declare its states, frozen adaptive parameters (SampledAnalysis::notes).
+std::vector<std::string> linearisation_notes(const Scenario& sc);
+
+/// The whole loop's state size (12 + drums + stretch + estimator + delay (12 + 2m) + the
+/// controller's exposed states), for work estimates before any analysis.
+double loop_state_size_bound(const Scenario& sc, int delay_samples);
+
 /// The largest worst-case cost of the gain_scale "auto" search, in RK4 steps (about 10 s):
 /// evaluations x poses x 24 (1 + delay) x ceil(period / dt_s) (docs/INPUT_LIMITS.md).
 inline constexpr double kMaxAutoGainSteps = 1e7;

@@ -213,3 +213,20 @@ TEST(WholeLoop, UntrustedLinearisationsSayWhyAndRefuseAuto) {
     }
   }
 }
+
+TEST(WholeLoop, StretchCompensatedForwardKinematicsIsUnbiased) {
+  // Ideal drive on elastic cables: the encoders read the unstretched length L EA / (EA + t) under
+  // the applied tension t, so l (1 + t/EA) is the cable length L itself and forward kinematics on
+  // it is the true pose; on l alone it is off by the stretch (~t L / EA, a few 1e-4 m).
+  nlohmann::json j = hold("integrated", 1000.0, 0, 0.01);
+  j["simulator"]["control"]["estimator"] = "forward_kinematics";
+  j["simulator"]["t_end_s"] = 0.3;
+  j["plant"] = {{"cable_model", "elastic"}, {"cable_EA_N", 2e5}, {"cable_damping_N_s", 100.0}};
+  j["controller"]["stretch_compensation_EA_N"] = 2e5;
+  const SimResult on = simulate(make(j));
+  j["controller"]["stretch_compensation_EA_N"] = 0.0;
+  const SimResult off = simulate(make(j));
+  ASSERT_GT(on.estimator.calls, 100);
+  EXPECT_LT(on.estimator.max_position_m, 1e-8);
+  EXPECT_GT(off.estimator.max_position_m, 1e-5);
+}

@@ -51,7 +51,7 @@ struct ValidateArgs {
   bool quiet = false;
 };
 
-const std::vector<std::string> kControllers = {"joint",  "workspace",    "idc",     "integrated",
+const std::vector<std::string> kControllers = {"joint",   "workspace",    "idc",     "integrated",
                                                "idc_eso", "idc_integral", "adaptive"};
 
 // WireX's IPAnema winch and a 2 mm steel rope, as in studies/sensitivity_winch_inertia.json: the
@@ -235,7 +235,8 @@ int run_validate(const ValidateArgs& a) {
         for (double r : a.rates) combos.push_back({ctl, "", d, bw, r});
   for (Combo& c : combos) c.estimator = estimator_name(c);
   // Every variant is read once before any work, so that a bad input is refused at once.
-  for (const Combo& c : combos) (void)variant(base, a.scenario, dir.empty() ? "." : dir, c, a.delay);
+  for (const Combo& c : combos)
+    (void)variant(base, a.scenario, dir.empty() ? "." : dir, c, a.delay);
 
   std::vector<Row> rows(combos.size());
   Progress bar("stability-validate");
@@ -258,9 +259,9 @@ int run_validate(const ValidateArgs& a) {
     {
       ++done;
       if (!a.quiet)
-        bar.update(static_cast<double>(done) / static_cast<double>(combos.size()),
-                   "(" + std::to_string(done) + " of " + std::to_string(combos.size()) +
-                       " combinations)");
+        bar.update(
+            static_cast<double>(done) / static_cast<double>(combos.size()),
+            "(" + std::to_string(done) + " of " + std::to_string(combos.size()) + " combinations)");
     }
   }
   if (!a.quiet) bar.finish();
@@ -295,22 +296,25 @@ int run_validate(const ValidateArgs& a) {
         << (b ? std::to_string(r.below.periods) : "") << ","
         << (b ? (r.agrees ? "true" : "false") : "") << "," << csv_quote(r.notes) << ","
         << g4(r.wall_s) << "\n";
-    nlohmann::json e = {{"controller", r.c.controller},
-                        {"estimator", r.c.estimator},
-                        {"velocity_bandwidth_hz", r.c.bandwidth_hz > 0 ? nlohmann::json(r.c.bandwidth_hz)
-                                                                       : nlohmann::json()},
-                        {"drive", r.c.drive},
-                        {"rate_hz", r.c.rate_hz},
-                        {"outcome", r.outcome},
-                        {"wall_s", r.wall_s}};
+    nlohmann::json e = {
+        {"controller", r.c.controller},
+        {"estimator", r.c.estimator},
+        {"velocity_bandwidth_hz",
+         r.c.bandwidth_hz > 0 ? nlohmann::json(r.c.bandwidth_hz) : nlohmann::json()},
+        {"drive", r.c.drive},
+        {"rate_hz", r.c.rate_hz},
+        {"outcome", r.outcome},
+        {"wall_s", r.wall_s}};
     if (b) {
       e["boundary_gain_scale"] = r.s_star;
       e["rho_at_0.95"] = r.rho_below;
       e["rho_at_1.05"] = r.rho_above;
       e["loop_states"] = r.states;
       e["agrees"] = r.agrees;
-      e["sim_below"] = {{"stable", r.below.stable}, {"class", r.below.cls},
-                        {"early", r.below.early},   {"late", r.below.late},
+      e["sim_below"] = {{"stable", r.below.stable},
+                        {"class", r.below.cls},
+                        {"early", r.below.early},
+                        {"late", r.below.late},
                         {"periods", r.below.periods}};
       e["sim_above"] = {{"stable", r.above.stable},
                         {"class", r.above.cls},
@@ -322,23 +326,27 @@ int run_validate(const ValidateArgs& a) {
     }
     doc["rows"].push_back(e);
   }
-  doc["summary"] = {{"combinations", rows.size()},     {"boundaries", boundaries},
-                    {"agree", agree},                   {"stable_at_every_scale", none_stable},
-                    {"unstable_at_every_scale", none_unstable}, {"refused", refused}};
+  doc["summary"] = {{"combinations", rows.size()},
+                    {"boundaries", boundaries},
+                    {"agree", agree},
+                    {"stable_at_every_scale", none_stable},
+                    {"unstable_at_every_scale", none_unstable},
+                    {"refused", refused}};
   std::filesystem::create_directories(a.out);
   write_file_atomic(a.out + "/validation.csv", csv.str());
   write_file_atomic(a.out + "/validation.json", doc.dump(2) + "\n");
-  std::printf("stability-validate: %zu combinations: %d with a boundary, %d of them bracketed by "
-              "the simulations (stable at 0.95 s*, not at 1.05 s*); %d stable at every scale up "
-              "to %g, %d unstable at every scale, %d refused\n",
-              rows.size(), boundaries, agree, none_stable, a.s_max, none_unstable, refused);
+  std::printf(
+      "stability-validate: %zu combinations: %d with a boundary, %d of them bracketed by "
+      "the simulations (stable at 0.95 s*, not at 1.05 s*); %d stable at every scale up "
+      "to %g, %d unstable at every scale, %d refused\n",
+      rows.size(), boundaries, agree, none_stable, a.s_max, none_unstable, refused);
   for (const Row& r : rows)
     if (r.outcome == "boundary" && !r.agrees)
-      std::printf("  disagrees: %s, %s, %s, %g Hz: s* = %.4g, simulated %s at 0.95 s*, %s at 1.05 "
-                  "s*\n",
-                  r.c.controller.c_str(), r.c.estimator.c_str(), r.c.drive.c_str(), r.c.rate_hz,
-                  r.s_star, r.below.stable ? "stable" : "not stable",
-                  r.above.stable ? "stable" : "not stable");
+      std::printf(
+          "  disagrees: %s, %s, %s, %g Hz: s* = %.4g, simulated %s at 0.95 s*, %s at 1.05 "
+          "s*\n",
+          r.c.controller.c_str(), r.c.estimator.c_str(), r.c.drive.c_str(), r.c.rate_hz, r.s_star,
+          r.below.stable ? "stable" : "not stable", r.above.stable ? "stable" : "not stable");
   std::printf("wrote %s/validation.csv and validation.json\n", a.out.c_str());
   return 0;
 }
@@ -383,8 +391,7 @@ Action configure(CLI::App& app) {
 }
 
 const CommandRegistrar reg(
-    {"stability-validate",
-     "does the whole-loop linear stability verdict predict the simulation?",
+    {"stability-validate", "does the whole-loop linear stability verdict predict the simulation?",
      "cdpr stability-validate SCENARIO.json --out DIR [--controller NAME]... [options]",
      "For each controller x estimator (true pose, forward kinematics at each --bandwidths) x "
      "drive (--drives) x rate (--rates), with --delay samples of delay: the boundary gain scale "

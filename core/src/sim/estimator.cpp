@@ -99,9 +99,11 @@ const Pose& PoseEstimator::solve(const VecM& lengths_m, const Pose& truth) {
   return estimate_;
 }
 
-void PoseEstimator::sample(Measurement& y, const Pose& truth) {
+void PoseEstimator::sample(Measurement& y, const Pose& truth) { sample(y, y.L, truth); }
+
+void PoseEstimator::sample(Measurement& y, const VecM& lengths_m, const Pose& truth) {
   const Pose previous = estimate_;
-  const Pose& x = solve(y.L, truth);
+  const Pose& x = solve(lengths_m, truth);
   y.pose = x;
   // The first sample keeps the filter at the reference twist: the step from the reference pose
   // to the first estimate (an initial offset, a model bias) is no motion.

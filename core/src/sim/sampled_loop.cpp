@@ -26,7 +26,19 @@ void SimRun::take_sample(double t) {
     if (o.encoder_resolution_m > 0)
       y.L[i] = o.encoder_resolution_m * std::round(y.L[i] / o.encoder_resolution_m);
   }
-  if (estimate) estimator.sample(y, s.pose());
+  if (estimate) {
+    // Elastic cables: the encoders count the unstretched length, so forward kinematics on them
+    // is biased by the stretch (with a 2e5 N rope under 50 N, 0.4 mm a metre). With the joint
+    // loop's stretch compensation set, the estimator compensates the same way, with the tensions
+    // applied over the last period: l (1 + t/EA) (docs/MODEL.md §State estimation).
+    const double EA = plan.cfg.stretch_compensation_EA_N;
+    if (drives.active() && EA > 0.0) {
+      fk_lengths = y.L.cwiseProduct((1.0 + applied.cwiseMax(0.0).array() / EA).matrix());
+      estimator.sample(y, fk_lengths, s.pose());
+    } else {
+      estimator.sample(y, s.pose());
+    }
+  }
   const std::size_t slots = ring.size();
   ring[static_cast<std::size_t>(sample_index) % slots] = y;
   const long shown = std::max(0L, sample_index - delay);  // before d samples: the first

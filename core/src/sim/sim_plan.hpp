@@ -20,8 +20,8 @@ struct SimPlan {
   ControllerConfig cfg;      ///< the scenario's, with the "auto" gain scale resolved
   DriveModel drive;          ///< the plant's cables and winches
   double spectral_radius = std::numeric_limits<double>::quiet_NaN();  ///< linear_analysis
-  std::string linear_analysis_untrusted;                                ///< its reason, if none
-  std::vector<std::string> linear_analysis_notes;                       ///< its assumptions
+  std::string linear_analysis_untrusted;                              ///< its reason, if none
+  std::vector<std::string> linear_analysis_notes;                     ///< its assumptions
 };
 
 /// Validates the scenario and plans the run. Throws ConfigError (naming the field) when the

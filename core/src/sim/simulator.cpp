@@ -77,7 +77,7 @@ SimRun::SimRun(const Scenario& scenario, const SimPlan& p)
   // forces and the reference's cable acceleration the winch feeds forward.
   z.resize(drives.state_size());
   for (VecM* v : {&held, &applied, &cable_tension, &motor_force, &lddot_ref, &tension_at_start,
-                  &L_true, &Ldot_true})
+                  &L_true, &Ldot_true, &fk_lengths})
     v->setZero(m);
   first.tensions_N.setZero(m);  // commanded_tensions() before the first step
   external_out.tensions_N.setZero(m);

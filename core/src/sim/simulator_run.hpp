@@ -138,6 +138,7 @@ struct SimRun {
   std::normal_distribution<double> gauss{0.0, 1.0};
   StateVec x;
   DriveStateVec z;
+  VecM fk_lengths;  ///< the estimator's stretch-compensated lengths (elastic cables)
   VecM held, applied, cable_tension, motor_force, lddot_ref, tension_at_start, L_true, Ldot_true;
   ControlOutput first;   ///< the command at the start of each step, for the metrics
   bool capture = false;  ///< the first RK4 stage of a step is the command at the step start

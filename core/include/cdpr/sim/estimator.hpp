@@ -53,6 +53,9 @@ class PoseEstimator {
   /// Sampled control: y.pose from y.L, y.twist from the differentiator. `truth` (the plant's
   /// pose) only feeds the error statistics.
   void sample(Measurement& y, const Pose& truth);
+  /// The same with the pose solved from `lengths_m` instead of y.L (elastic cables: the encoder
+  /// lengths with the stretch compensated, l (1 + t/EA)); y.L is left as measured.
+  void sample(Measurement& y, const VecM& lengths_m, const Pose& truth);
   /// Continuous control (every RK4 stage): y.pose from y.L and the least-squares twist
   /// y.twist = J(x_hat)^+ y.Ldot, no filter state; y.kinematics is set to the model's
   /// kinematics at the estimate.

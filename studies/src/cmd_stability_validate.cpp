@@ -86,6 +86,7 @@ struct Row {
   int states = 0;
   SimVerdict below, above;
   bool agrees = false;
+  bool marginal = false;  ///< |ln rho| < 2e-4 at both scales: too slow for the simulation to tell
   std::string notes;
   double wall_s = 0.0;
 };
@@ -194,6 +195,10 @@ Row run_combo(const nlohmann::json& base, const std::string& source, const std::
       row.below = simulate_held(sc, worst, 0.95 * row.s_star, n);
       row.above = simulate_held(sc, worst, 1.05 * row.s_star, n);
       row.agrees = row.below.stable && !row.above.stable;
+      // A mode whose |rho - 1| is below 2e-4 on both sides grows or decays by less than e^4 in
+      // the longest run: the simulation cannot decide there, and the row says so.
+      row.marginal = std::max(std::abs(std::log(row.rho_below)),
+                              std::abs(std::log(row.rho_above))) < 4.0 / 20000.0;
     }
   } catch (const std::exception& e) {
     row.outcome = std::string("refused: ") + e.what();
@@ -271,17 +276,18 @@ int run_validate(const ValidateArgs& a) {
   csv << "controller,estimator,drive,rate_hz,outcome,boundary_gain_scale,rho_at_0.95,"
          "rho_at_1.05,loop_states,worst_t_s,sim_below_stable,sim_below_class,sim_below_early,"
          "sim_below_late,sim_above_stable,sim_above_class,sim_above_early,sim_above_late,"
-         "periods,agrees,notes,wall_s\n";
+         "periods,agrees,marginal,notes,wall_s\n";
   nlohmann::json doc;
   doc["scenario"] = a.scenario;
   doc["delay_samples"] = a.delay;
   doc["poses"] = a.poses;
   doc["rows"] = nlohmann::json::array();
-  int boundaries = 0, agree = 0, none_stable = 0, none_unstable = 0, refused = 0;
+  int boundaries = 0, agree = 0, none_stable = 0, none_unstable = 0, refused = 0, marginal = 0;
   for (const Row& r : rows) {
     const bool b = r.outcome == "boundary";
     boundaries += b;
     agree += b && r.agrees;
+    marginal += b && r.marginal && !r.agrees;
     none_stable += r.outcome == "stable at every scale";
     none_unstable += r.outcome == "unstable at every scale";
     refused += r.outcome.rfind("refused", 0) == 0;
@@ -294,7 +300,8 @@ int run_validate(const ValidateArgs& a) {
         << (b ? (r.above.stable ? "true" : "false") : "") << "," << (b ? r.above.cls : "") << ","
         << (b ? g4(r.above.early) : "") << "," << (b ? g4(r.above.late) : "") << ","
         << (b ? std::to_string(r.below.periods) : "") << ","
-        << (b ? (r.agrees ? "true" : "false") : "") << "," << csv_quote(r.notes) << ","
+        << (b ? (r.agrees ? "true" : "false") : "") << ","
+        << (b ? (r.marginal ? "true" : "false") : "") << "," << csv_quote(r.notes) << ","
         << g4(r.wall_s) << "\n";
     nlohmann::json e = {
         {"controller", r.c.controller},
@@ -311,6 +318,7 @@ int run_validate(const ValidateArgs& a) {
       e["rho_at_1.05"] = r.rho_above;
       e["loop_states"] = r.states;
       e["agrees"] = r.agrees;
+      e["marginal"] = r.marginal;
       e["sim_below"] = {{"stable", r.below.stable},
                         {"class", r.below.cls},
                         {"early", r.below.early},
@@ -331,7 +339,8 @@ int run_validate(const ValidateArgs& a) {
                     {"agree", agree},
                     {"stable_at_every_scale", none_stable},
                     {"unstable_at_every_scale", none_unstable},
-                    {"refused", refused}};
+                    {"refused", refused},
+                    {"marginal_disagreements", marginal}};
   std::filesystem::create_directories(a.out);
   write_file_atomic(a.out + "/validation.csv", csv.str());
   write_file_atomic(a.out + "/validation.json", doc.dump(2) + "\n");

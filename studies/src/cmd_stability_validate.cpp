@@ -352,9 +352,10 @@ int run_validate(const ValidateArgs& a) {
   for (const Row& r : rows)
     if (r.outcome == "boundary" && !r.agrees)
       std::printf(
-          "  disagrees: %s, %s, %s, %g Hz: s* = %.4g, simulated %s at 0.95 s*, %s at 1.05 "
+          "  disagrees%s: %s, %s, %s, %g Hz: s* = %.4g, simulated %s at 0.95 s*, %s at 1.05 "
           "s*\n",
-          r.c.controller.c_str(), r.c.estimator.c_str(), r.c.drive.c_str(), r.c.rate_hz, r.s_star,
+          r.marginal ? " (marginal: |rho - 1| < 2e-4)" : "", r.c.controller.c_str(),
+          r.c.estimator.c_str(), r.c.drive.c_str(), r.c.rate_hz, r.s_star,
           r.below.stable ? "stable" : "not stable", r.above.stable ? "stable" : "not stable");
   std::printf("wrote %s/validation.csv and validation.json\n", a.out.c_str());
   return 0;

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -23,6 +24,7 @@
 #include "cdpr/model/so3.hpp"
 #include "cdpr/sim/simulation.hpp"
 #include "cdpr/sim/stability.hpp"
+#include "cli_util.hpp"
 
 using namespace cdpr;
 
@@ -229,4 +231,32 @@ TEST(WholeLoop, StretchCompensatedForwardKinematicsIsUnbiased) {
   ASSERT_GT(on.estimator.calls, 100);
   EXPECT_LT(on.estimator.max_position_m, 1e-8);
   EXPECT_GT(off.estimator.max_position_m, 1e-5);
+}
+
+// The validation of results/stability/whole_loop/ at one rate: at 1 kHz with one sample of delay
+// and the pose from the encoders (100 Hz filter), the whole loop's boundary gain scale is
+// bracketed by simulations at 0.95 and 1.05 times it, for IDC and the integrated controller, on
+// the true pose as well.
+TEST(WholeLoop, TheBoundaryIsBracketedBySimulationAtOneRate) {
+  const std::filesystem::path dir = cdpr::test::process_temp_path("whole_loop_validation");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const cdpr::test::CliResult r = cdpr::test::run_cdpr(
+      "stability-validate '" + std::string(CDPR_SOURCE_DIR) +
+          "/studies/scenarios/paper_helix.json' --out v --controller idc --controller integrated "
+          "--rates 1000 --bandwidths 100 --drives ideal --quiet",
+      dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json doc =
+      nlohmann::json::parse(cdpr::test::read_file(dir / "v/validation.json"));
+  EXPECT_EQ(doc["summary"]["combinations"], 4);
+  EXPECT_EQ(doc["summary"]["boundaries"], 4);
+  EXPECT_EQ(doc["summary"]["agree"], 4) << r.out;
+  for (const auto& row : doc["rows"]) {
+    // The estimator's states are in the loop when it is: 12 + 24 + (12 + 16).
+    EXPECT_EQ(row["loop_states"], row["estimator"] == "true_pose" ? 40 : 64) << row.dump();
+    EXPECT_LT(row["rho_at_0.95"].get<double>(), 1.0);
+    EXPECT_GT(row["rho_at_1.05"].get<double>(), 1.0);
+  }
+  std::filesystem::remove_all(dir);
 }

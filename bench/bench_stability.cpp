@@ -67,4 +67,42 @@ void BM_AutoGainScale1kHz(benchmark::State& st) {
 }
 BENCHMARK(BM_AutoGainScale1kHz)->Unit(benchmark::kMillisecond);
 
+// The whole loop with the estimator (issue of the whole-loop analysis, docs/MODEL.md §Whole-loop
+// stability): 1 kHz, one sample of delay, forward kinematics with a 100 Hz velocity filter:
+// 12 + 24 + 28 = 64 states (idc, integrated) and 88 with the observer (idc_eso), gain scale
+// 0.01. What `cdpr stability` costs for one controller: the lowest stable rate plus one
+// analysis at the scenario's rate (the curve and the map are options). Target: < 2 s.
+Scenario with_estimator(const std::string& type) {
+  Scenario sc = paper(type);
+  sc.sim.sampled = true;
+  sc.sim.rate_hz = 1000.0;
+  sc.sim.delay_samples = 1;
+  sc.sim.estimator = EstimatorKind::ForwardKinematics;
+  sc.sim.velocity_bandwidth_hz = 100.0;
+  // The paper's gains are unstable at every rate through a 100 Hz filter (its derivative action
+  // is far faster than the filter); the gain rule's scale at 1 kHz is below 0.01.
+  sc.controller.gain_scale = 0.01;
+  return sc;
+}
+
+void BM_WholeLoopStabilityFk(benchmark::State& st, const std::string& type) {
+  const Scenario sc = with_estimator(type);
+  for (auto _ : st) {
+    const RateBoundary b = min_stable_rate(sc);
+    const SampledAnalysis a = analyse_sampled(sc, 1000.0);
+    benchmark::DoNotOptimize(b.min_stable_rate_hz);
+    st.counters["evaluations"] = b.evaluations + 1;
+    st.counters["states"] = a.states;
+  }
+}
+BENCHMARK_CAPTURE(BM_WholeLoopStabilityFk, idc, std::string("idc"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_WholeLoopStabilityFk, idc_eso, std::string("idc_eso"))
+    ->Unit(benchmark::kMillisecond);
+
+void BM_WholeLoopAutoGainFk(benchmark::State& st) {
+  const Scenario sc = with_estimator("idc");
+  for (auto _ : st) benchmark::DoNotOptimize(auto_gain_scale(sc, 1000.0, 2.0));
+}
+BENCHMARK(BM_WholeLoopAutoGainFk)->Unit(benchmark::kMillisecond);
+
 }  // namespace

@@ -7,8 +7,10 @@
 // held still at the worst frozen pose from a 1e-6 offset, at 0.95 s* and 1.05 s*. The simulated
 // verdict is the growth of the pose error between two windows of the run, [0.2 N, 0.4 N) and
 // [0.8 N, N] periods: stable if the later window's largest error is below the earlier one's and
-// the run neither diverged nor went into a limit cycle. N = 4 / |ln rho| of the linear verdict
-// nearer 1 (the time for its mode to grow or decay by e^4), within [400, 20000] periods.
+// the run neither diverged nor went into a limit cycle, nor grew anywhere to 100 times its first
+// error (an unstable mode that saturates into a bounded oscillation before the windows). N = 4 /
+// |ln rho| of the linear verdict nearer 1 (the time for its mode to grow or decay by e^4), within
+// [400, 20000] periods.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -75,6 +77,7 @@ struct Combo {
 struct SimVerdict {
   bool stable = false;
   double early = 0.0, late = 0.0;  ///< the windows' largest error (m, a rotation at the radius)
+  double start = 0.0, peak = 0.0;  ///< the error at the first period and the run's largest
   std::string cls;                 ///< the run's stability class
   long periods = 0;
 };
@@ -152,7 +155,12 @@ SimVerdict simulate_held(Scenario sc, const Pose& pose, double scale, long perio
   v.early = window_max(0.2, 0.4);
   v.late = window_max(0.8, 1.0);
   const bool diverged = r.status == RunStatus::Diverged;
-  v.stable = !diverged && r.stability.cls == StabilityClass::Stable && v.late < v.early;
+  // An unstable mode may grow into a bounded nonlinear oscillation (millimetres, tensions on
+  // their bounds) before the windows: growth by 100 times the start's error counts as unstable.
+  v.start = e.empty() ? 0.0 : e.front();
+  v.peak = e.empty() ? 0.0 : *std::max_element(e.begin(), e.end());
+  v.stable = !diverged && r.stability.cls == StabilityClass::Stable && v.late < v.early &&
+             !(v.peak > 100.0 * v.start);
   if (diverged) v.late = std::numeric_limits<double>::infinity();
   return v;
 }
@@ -319,15 +327,17 @@ int run_validate(const ValidateArgs& a) {
       e["loop_states"] = r.states;
       e["agrees"] = r.agrees;
       e["marginal"] = r.marginal;
-      e["sim_below"] = {{"stable", r.below.stable},
-                        {"class", r.below.cls},
-                        {"early", r.below.early},
-                        {"late", r.below.late},
+      e["sim_below"] = {{"stable", r.below.stable},  {"class", r.below.cls},
+                        {"early", r.below.early},    {"late", r.below.late},
+                        {"start", r.below.start},    {"peak", r.below.peak},
                         {"periods", r.below.periods}};
       e["sim_above"] = {{"stable", r.above.stable},
                         {"class", r.above.cls},
                         {"early", r.above.early},
                         {"late", std::isfinite(r.above.late) ? nlohmann::json(r.above.late)
+                                                             : nlohmann::json("inf")},
+                        {"start", r.above.start},
+                        {"peak", std::isfinite(r.above.peak) ? nlohmann::json(r.above.peak)
                                                              : nlohmann::json("inf")},
                         {"periods", r.above.periods}};
       e["notes"] = r.notes;

@@ -51,6 +51,12 @@ if ((PAPER_ONLY == 0)); then
   build/studies/cdpr stability studies/scenarios/paper_helix.json --out results/stability \
     --map-scales 0.01 0.02 0.05 0.1 0.2 0.5 1 2
   "$PY" plots/stability_plots.py results/stability
+  # Whole-loop stability (docs/MODEL.md §Whole-loop stability): the linear boundary gain scale
+  # of every controller x estimator x drive x rate, checked by held simulations at 0.95 and 1.05
+  # times it. About 4 min on 2 cores.
+  build/studies/cdpr stability-validate studies/scenarios/paper_helix.json \
+    --out results/stability/whole_loop --threads "$THREADS"
+  "$PY" plots/whole_loop_plots.py results/stability/whole_loop
   "$PY" plots/stability_plots.py --realistic results/realistic_rates results/realistic_rates_poses
   # Every shipped robot (docs/ROBOTS.md §Studies on every robot): its 3-D view at home, the
   # four controllers on a helix scaled to it (with the paper's claims) and the 50-pose sweep,

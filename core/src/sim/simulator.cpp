@@ -54,6 +54,8 @@ SimRun::SimRun(const Scenario& scenario, const SimPlan& p)
       wall0(std::chrono::steady_clock::now()),
       progress(o.progress ? std::make_unique<Progress>("simulate") : nullptr) {
   r.spectral_radius = plan.spectral_radius;
+  r.linear_analysis_untrusted = plan.linear_analysis_untrusted;
+  r.linear_analysis_notes = plan.linear_analysis_notes;
   y.L.setZero(m);
   y.Ldot.setZero(m);
   // The pose estimator (docs/MODEL.md §State estimation) on the controller's model. In
@@ -75,7 +77,7 @@ SimRun::SimRun(const Scenario& scenario, const SimPlan& p)
   // forces and the reference's cable acceleration the winch feeds forward.
   z.resize(drives.state_size());
   for (VecM* v : {&held, &applied, &cable_tension, &motor_force, &lddot_ref, &tension_at_start,
-                  &L_true, &Ldot_true})
+                  &L_true, &Ldot_true, &fk_lengths})
     v->setZero(m);
   first.tensions_N.setZero(m);  // commanded_tensions() before the first step
   external_out.tensions_N.setZero(m);
@@ -134,6 +136,12 @@ void SimRun::prestretch() {
 
 bool SimRun::iterate() {
   const double t = static_cast<double>(k) * plan.h_s;
+  StateVec x_prev;
+  integrate(t, x_prev);
+  return finish_iteration(t, x_prev);
+}
+
+void SimRun::integrate(double t, StateVec& x_prev) {
   // The command at the step start: sampled control takes a new (noisy) sample here; the
   // host's command holds over the step in either mode.
   if (o.sampled) {
@@ -142,7 +150,7 @@ bool SimRun::iterate() {
     first = external_out;
     apply(first.tensions_N);
   }
-  const StateVec x_prev = x;
+  x_prev = x;
   if (k < plan.n_steps) {
     capture = true;
     if (o.sampled || external)
@@ -156,7 +164,125 @@ bool SimRun::iterate() {
   } else if (!o.sampled && !external) {
     first = command_at(t, x_prev, z);
   }
-  return finish_iteration(t, x_prev);
+}
+
+namespace {
+
+// A pose as 6 free coordinates about `about`, and back.
+void pose_coords(const Pose& p, const Pose& about, double* d) {
+  Vec3::Map(d) = p.p_world - about.p_world;
+  Vec3::Map(d + 3) = log_so3(p.R_world_platform * about.R_world_platform.transpose());
+}
+Pose pose_from(const Pose& about, const double* d) {
+  Pose p;
+  p.p_world = about.p_world + Eigen::Map<const Vec3>(d);
+  p.R_world_platform = exp_so3(Eigen::Map<const Vec3>(d + 3)) * about.R_world_platform;
+  return p;
+}
+
+// The ring slot of the sample taken j + 1 samples before `next` (a non-negative modulo: after
+// prime_for_analysis() fewer samples than slots have been taken).
+std::size_t pending_slot(long next, int j, long slots) {
+  return static_cast<std::size_t>(((next - 1 - j) % slots + slots) % slots);
+}
+
+}  // namespace
+
+bool SimRun::controller_exposed() const {
+  return ctrl->state_interface() == Controller::StateInterface::Exposed;
+}
+
+std::vector<std::pair<std::string, int>> SimRun::loop_state_blocks() const {
+  std::vector<std::pair<std::string, int>> b{{"plant", 12}};
+  if (z.size() > 0) b.emplace_back("drums", static_cast<int>(z.size()));
+  if (drives.active()) b.emplace_back("stretch tensions", m);
+  if (estimate) b.emplace_back("estimator", PoseEstimator::kLoopStates);
+  for (int j = 0; j < delay; ++j)
+    b.emplace_back("pending sample " + std::to_string(j + 1), 12 + 2 * m);
+  if (controller_exposed() && ctrl->loop_state_size() > 0)
+    b.emplace_back("controller", ctrl->loop_state_size());
+  return b;
+}
+
+int SimRun::loop_state_size() const {
+  return 12 + static_cast<int>(z.size()) + (drives.active() ? m : 0) +
+         (estimate ? PoseEstimator::kLoopStates : 0) + delay * (12 + 2 * m) +
+         (controller_exposed() ? ctrl->loop_state_size() : 0);
+}
+
+void SimRun::save_loop_state(const Pose& about, double* d) const {
+  const PlantState s = unpack(x);
+  pose_coords(s.pose(), about, d);
+  Vec6::Map(d + 6) = s.twist();
+  d += 12;
+  for (Eigen::Index i = 0; i < z.size(); ++i) *d++ = z[i];
+  if (drives.active())
+    for (int i = 0; i < m; ++i) *d++ = applied[i];
+  if (estimate) {
+    estimator.save_loop_state(about, d);
+    d += PoseEstimator::kLoopStates;
+  }
+  const long slots = static_cast<long>(ring.size());
+  for (int j = 0; j < delay; ++j) {  // sample_index - 1 - j: the newest first
+    const Measurement& s_j = ring[pending_slot(sample_index, j, slots)];
+    pose_coords(s_j.pose, about, d);
+    Vec6::Map(d + 6) = s_j.twist;
+    Eigen::VectorXd::Map(d + 12, m) = s_j.L;
+    Eigen::VectorXd::Map(d + 12 + m, m) = s_j.Ldot;
+    d += 12 + 2 * m;
+  }
+  if (controller_exposed()) ctrl->save_loop_state(d);
+}
+
+void SimRun::load_loop_state(const Pose& about, const double* d) {
+  PlantState s;
+  const Pose p = pose_from(about, d);
+  s.p_world = p.p_world;
+  s.q_world_platform = Quat(p.R_world_platform);
+  s.v_world = Eigen::Map<const Vec3>(d + 6);
+  s.w_world = Eigen::Map<const Vec3>(d + 9);
+  x = pack(s);
+  d += 12;
+  for (Eigen::Index i = 0; i < z.size(); ++i) z[i] = *d++;
+  if (drives.active())
+    for (int i = 0; i < m; ++i) applied[i] = *d++;
+  if (estimate) {
+    estimator.load_loop_state(about, d);
+    d += PoseEstimator::kLoopStates;
+  }
+  // The next sample is index `delay` (its slot is the oldest pending one's, which it replaces
+  // after that one is shown), k the first step of the second period.
+  sample_index = delay;
+  const long slots = static_cast<long>(ring.size());
+  for (int j = 0; j < delay; ++j) {
+    Measurement& s_j = ring[pending_slot(sample_index, j, slots)];
+    s_j.pose = pose_from(about, d);
+    s_j.twist = Eigen::Map<const Vec6>(d + 6);
+    s_j.L = Eigen::Map<const Eigen::VectorXd>(d + 12, m);
+    s_j.Ldot = Eigen::Map<const Eigen::VectorXd>(d + 12 + m, m);
+    d += 12 + 2 * m;
+  }
+  k = plan.steps_per_sample;
+  sampled_k = -1;
+  status = StepStatus::Running;
+  ctrl->reset();
+  if (controller_exposed()) ctrl->load_loop_state(d);
+  ctrl->set_clock(static_cast<double>(k) * plan.h_s - 1.0 / o.rate_hz);
+}
+
+void SimRun::prime_for_analysis() {
+  take_sample(0.0);
+  first = ctrl->compute(*seen, refs.at(0.0));
+  held = first.tensions_N;
+  apply(held);
+  for (Measurement& s : ring) s = y;
+  sample_index = delay;  // as load_loop_state() leaves it
+}
+
+void SimRun::period_map() {
+  StateVec x_prev;
+  for (int i = 0; i < plan.steps_per_sample; ++i, ++k)
+    integrate(static_cast<double>(k) * plan.h_s, x_prev);
 }
 
 bool SimRun::finish_iteration(double t, const StateVec& x_prev) {

@@ -29,6 +29,10 @@ class LowPassDifferentiator {
   /// One sample: du = u_k - u_{k-1}; returns the rate estimate y_k.
   const Vec6& update(const Vec6& du);
   const Vec6& output() const { return y1_; }
+  /// The whole-loop stability analysis' view of the state: du_{k-1}, y_{k-1}, y_{k-2} (18).
+  static constexpr int kStates = 18;
+  void save_state(double* out) const;
+  void load_state(const double* in);
 
  private:
   double b_ = 0, a1_ = 0, a2_ = 0;  // normalised by the leading denominator coefficient
@@ -49,6 +53,9 @@ class PoseEstimator {
   /// Sampled control: y.pose from y.L, y.twist from the differentiator. `truth` (the plant's
   /// pose) only feeds the error statistics.
   void sample(Measurement& y, const Pose& truth);
+  /// The same with the pose solved from `lengths_m` instead of y.L (elastic cables: the encoder
+  /// lengths with the stretch compensated, l (1 + t/EA)); y.L is left as measured.
+  void sample(Measurement& y, const VecM& lengths_m, const Pose& truth);
   /// Continuous control (every RK4 stage): y.pose from y.L and the least-squares twist
   /// y.twist = J(x_hat)^+ y.Ldot, no filter state; y.kinematics is set to the model's
   /// kinematics at the estimate.
@@ -57,6 +64,14 @@ class PoseEstimator {
   const FkOptions& fk_options() const { return fk_; }
   /// The statistics of every solve since reset().
   EstimatorStats stats() const;
+  /// Sampled control, for the whole-loop stability analysis (docs/MODEL.md §Whole-loop
+  /// stability): the states a sample carries to the next, the last estimate as a pose error
+  /// about `about` (dp, log(R R_about^T): it is both the solve's warm start and the pose the
+  /// next increment is taken from) and the differentiator's 18 (24 in all). load marks the
+  /// estimator as past its first sample.
+  static constexpr int kLoopStates = 6 + LowPassDifferentiator::kStates;
+  void save_loop_state(const Pose& about, double* out) const;
+  void load_loop_state(const Pose& about, const double* in);
 
  private:
   // The FK solve from the previous estimate; returns the new estimate (or the held one).

@@ -46,6 +46,9 @@ target_link_libraries(test_hostile PRIVATE GTest::gtest GTest::gtest_main nlohma
 add_dependencies(test_hostile cdpr)
 target_compile_options(test_hostile PRIVATE ${CDPR_WARNINGS})
 target_compile_definitions(test_hostile PRIVATE CDPR_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CDPR_CLI="$<TARGET_FILE:cdpr>")
+if(CDPR_SANITIZE)
+  target_compile_definitions(test_hostile PRIVATE CDPR_SANITIZED=1)
+endif()
 gtest_discover_tests(test_hostile DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # The plot scripts, on a small synthetic study (Debian's system Python has matplotlib).
@@ -60,7 +63,13 @@ endforeach()
 add_test(NAME readme COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_numbers.py)
 
 # Every ```sh command block of README.md and docs/TUTORIAL.md runs and succeeds.
-add_test(NAME readme_commands COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_commands.py ${CMAKE_BINARY_DIR})
+# A build without the Python module (the sanitizer build) skips the blocks that import it.
+if(CDPR_PYTHON_ENABLED)
+  set(cdpr_readme_python "")
+else()
+  set(cdpr_readme_python --skip-python)
+endif()
+add_test(NAME readme_commands COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme/test_readme_commands.py ${CMAKE_BINARY_DIR} ${cdpr_readme_python})
 set_tests_properties(readme_commands PROPERTIES TIMEOUT 900)
 
 # results/VERDICTS.md is what scripts/verdicts.py makes of the committed study outputs.

@@ -43,8 +43,16 @@ TEST_P(HostileInput, EndsInAClearError) {
   if (HasFatalFailure()) return;
   // The hang guard: `timeout` ends a run after 20 s with status 124.
   const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-  const std::string cmd = "cd '" + dir_.string() + "' && timeout 20 '" + CDPR_CLI + "' " + c.args +
-                          " >'" + out.string() + "' 2>'" + err.string() + "'";
+  // Under the sanitizers the code runs 3 to 10 times slower: the limits that prove "refused
+  // before any heavy work" scale with it.
+#ifdef CDPR_SANITIZED
+  constexpr double kSlowdown = 6.0;
+#else
+  constexpr double kSlowdown = 1.0;
+#endif
+  const std::string cmd = "cd '" + dir_.string() + "' && timeout " +
+                          std::to_string(static_cast<int>(20 * kSlowdown)) + " '" + CDPR_CLI +
+                          "' " + c.args + " >'" + out.string() + "' 2>'" + err.string() + "'";
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = std::system(cmd.c_str());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -56,7 +64,7 @@ TEST_P(HostileInput, EndsInAClearError) {
                        << stderr_text;  // the shell reports a signal as 128 + n
   EXPECT_EQ(code, c.code) << c.args << "\nstdout: " << read_file(out).substr(0, 500)
                           << "\nstderr: " << stderr_text.substr(0, 2000);
-  EXPECT_LT(wall, 10.0) << c.args;
+  EXPECT_LT(wall, 10.0 * kSlowdown) << c.args;
   const std::string first = stderr_text.substr(0, stderr_text.find('\n'));
   for (const std::string& e : c.first_line)
     EXPECT_NE(first.find(e), std::string::npos)

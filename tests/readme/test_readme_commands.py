@@ -1,14 +1,15 @@
 #!/usr/bin/python3
 """Every command block of README.md and docs/TUTORIAL.md runs and succeeds (CTest "readme_commands").
 
-    /usr/bin/python3 tests/readme/test_readme_commands.py BUILD_DIR
+    /usr/bin/python3 tests/readme/test_readme_commands.py BUILD_DIR [--skip-python]
 
 A command block is a fenced block marked ```sh; each of its lines (a trailing comment dropped,
 a line ending in a backslash joined with the next) runs with bash from the repository's root.
 `build/` in a command is BUILD_DIR and `/tmp/cdpr-tour` is a fresh temporary folder, so the
 commands write nowhere else. Blocks without the `sh` mark (the quick start's two whole jobs,
 code in other languages) are not run. Exits non-zero naming the file, line, command and its
-output when a command fails.
+output when a command fails. --skip-python skips the blocks that import the Python module (a
+build without it, such as the sanitizer build).
 """
 
 import os
@@ -46,9 +47,12 @@ def commands(path):
 
 
 def main():
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    skip_python = "--skip-python" in args
+    args = [a for a in args if a != "--skip-python"]
+    if len(args) != 1:
         raise SystemExit(__doc__)
-    build = os.path.abspath(sys.argv[1])
+    build = os.path.abspath(args[0])
     tmp = tempfile.mkdtemp(prefix="cdpr-tour-")
     failures, ran = [], 0
     try:
@@ -56,6 +60,10 @@ def main():
             if not os.path.exists(os.path.join(REPO, doc)):
                 continue
             for n, cmd in commands(doc):
+                # A build without the Python module (CDPR_PYTHON off, the sanitizer build).
+                if skip_python and ("import cdpr" in cmd or "examples/python/" in cmd):
+                    print(f"skip {doc}:{n}: {cmd} (no Python module in this build)")
+                    continue
                 run = re.sub(r"(?<![\w/.-])build/", build + "/", cmd).replace("/tmp/cdpr-tour", tmp)
                 env = dict(os.environ, PYTHONPATH=os.path.join(build, "python"))
                 r = subprocess.run(["bash", "-c", "set -o pipefail; " + run], cwd=REPO, env=env,

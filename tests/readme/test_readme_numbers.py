@@ -382,29 +382,85 @@ check(m, 7, real_spec["base"]["simulator"]["control"]["encoder_resolution_m"], R
 check_true(m, real_spec["base"]["simulator"]["control"]["delay_samples"] == 1, REAL_MAN,
            "one sample of delay")
 m = find(rf"stays below IDC in position \(helix\s+ratio {NUM}, {NUM}, {NUM}; below it at every pose "
-         rf"where both are stable, {NUM} to {NUM} of {NUM}\)\s+but hardly in orientation \({NUM}, "
+         rf"where both are stable, {NUM} of {NUM} at every rate\)\s+but hardly in orientation \({NUM}, "
          rf"{NUM}, {NUM}; below it at {NUM} to {NUM} % of the poses\), and\s+its helix error at "
          rf"{NUM} kHz is {NUM} µm, far from the paper's {NUM} µm", "realistic rates ranking")
 if m:
     for g, hz in zip((1, 2, 3), real_rates):
         check(m, g, float(rank[hz]["helix_ratio_max_position"]), RANK, what=f"helix ratio, position, {hz} Hz")
     both = [float(rank[hz]["poses_both_stable"]) for hz in real_rates]
-    check(m, 4, min(both), RANK, what="fewest poses where both are stable")
-    check(m, 5, max(both), RANK, what="most poses where both are stable")
-    check(m, 6, float(rank[real_rates[0]]["poses_total"]), RANK, what="poses")
+    check(m, 4, min(both), RANK, what="poses where both are stable")
+    check_true(m, min(both) == max(both), RANK, "as many poses where both are stable at every rate")
+    check(m, 5, float(rank[real_rates[0]]["poses_total"]), RANK, what="poses")
     check_true(m, all(float(rank[hz]["poses_fraction_integrated_below_idc_position"]) == 1.0
                       for hz in real_rates), RANK, "integrated below IDC at every pose, position")
-    for g, hz in zip((7, 8, 9), real_rates):
+    for g, hz in zip((6, 7, 8), real_rates):
         check(m, g, float(rank[hz]["helix_ratio_max_rotation"]), RANK, what=f"helix ratio, rotation, {hz} Hz")
     fr = [100 * float(rank[hz]["poses_fraction_integrated_below_idc_rotation"]) for hz in real_rates]
-    check(m, 10, min(fr), RANK, what="lowest % of poses integrated below IDC, rotation")
-    check(m, 11, max(fr), RANK, what="highest % of poses integrated below IDC, rotation")
-    check(m, 12, real_rates[0], RANK, 1e-3, "rate of the quoted error, kHz")
+    check(m, 9, min(fr), RANK, what="lowest % of poses integrated below IDC, rotation")
+    check(m, 10, max(fr), RANK, what="highest % of poses integrated below IDC, rotation")
+    check(m, 11, real_rates[0], RANK, 1e-3, "rate of the quoted error, kHz")
     e1 = [r_ for r_ in real_runs if r_["controller"] == "integrated"
           and float(r_["simulator.control.rate_hz"]) == real_rates[0]]
-    check(m, 13, float(e1[0]["max_position_m"]) if e1 else None, REAL_RUNS, 1e6,
+    check(m, 12, float(e1[0]["max_position_m"]) if e1 else None, REAL_RUNS, 1e6,
           "integrated max position error at the lowest rate, µm")
-    check(m, 14, BOUND_P_UM, "results/paper/claims.csv", what="the paper's position bound, µm")
+    check(m, 13, BOUND_P_UM, "results/paper/claims.csv", what="the paper's position bound, µm")
+WL = "results/stability/whole_loop/validation.json"
+with open(os.path.join(REPO, WL), encoding="utf-8") as f:
+    wl_rows = json.load(f)["rows"]
+m = find(rf"the boundary gain scale it finds is bracketed by held\s+simulations at {NUM} and {NUM} "
+         rf"times it in {NUM} of {NUM} combinations on the ideal drive and {NUM} of\s+{NUM} on the "
+         rf"winch \({NUM}, {NUM} and {NUM} kHz, one sample of delay, the true pose or forward "
+         rf"kinematics\s+with a {NUM}, {NUM} or {NUM} Hz velocity filter\)\. [\s\S]*?; {NUM} "
+         rf"combinations \(the observer and the adaptive law\s+with forward kinematics on the "
+         rf"winch\) are unstable at every gain scale searched\. The filter\s+is what costs: on the "
+         rf"ideal drive at {NUM} kHz the workspace PD's boundary falls from {NUM} with\s+the true "
+         rf"pose to {NUM} through a {NUM} Hz filter\.", "whole-loop validation")
+if m:
+    check(m, 1, 0.95, WL, what="lower bracket")
+    check(m, 2, 1.05, WL, what="upper bracket")
+    for g, drive in ((3, "ideal"), (5, "winch")):
+        b = [r_ for r_ in wl_rows if r_["drive"] == drive and r_["outcome"] == "boundary"]
+        check(m, g, sum(1 for r_ in b if r_["agrees"]), WL, what=f"{drive}: bracketed")
+        check(m, g + 1, len(b), WL, what=f"{drive}: combinations with a boundary")
+    rates = sorted({r_["rate_hz"] for r_ in wl_rows})
+    for g, r in zip((7, 8, 9), rates):
+        check(m, g, r, WL, 1e-3, "rate, kHz")
+    bws = sorted({r_["velocity_bandwidth_hz"] for r_ in wl_rows if r_["velocity_bandwidth_hz"]})
+    for g, b in zip((10, 11, 12), bws):
+        check(m, g, b, WL, what="filter bandwidth, Hz")
+    miss = [r_ for r_ in wl_rows if r_["outcome"] == "boundary" and not r_["agrees"]]
+    check_true(m, all(r_["sim_below"]["stable"] == r_["sim_above"]["stable"] for r_ in miss)
+               and all(r_["drive"] == "winch" or (r_["controller"] == "integrated"
+                       and r_["estimator"] != "true_pose" and r_["rate_hz"] > 1000)
+                       for r_ in miss), WL, "the misses: winch, or integrated with FK above 1 kHz")
+    none = [r_ for r_ in wl_rows if r_["outcome"] == "unstable at every scale"]
+    check(m, 13, len(none), WL, what="unstable at every scale")
+    check_true(m, {(r_["controller"], r_["drive"]) for r_ in none} == {("idc_eso", "winch"),
+               ("adaptive", "winch")} and all(r_["estimator"] != "true_pose" for r_ in none), WL,
+               "those are the observer and the adaptive law with FK on the winch")
+    def wl(est):
+        return [r_ for r_ in wl_rows if r_["controller"] == "workspace" and r_["drive"] == "ideal"
+                and r_["rate_hz"] == 1000 and r_["estimator"] == est][0]["boundary_gain_scale"]
+    check(m, 14, 1000, WL, 1e-3, "rate of the filter comparison, kHz")
+    check(m, 15, wl("true_pose"), WL, what="workspace boundary, true pose")
+    check(m, 16, wl("fk_50Hz"), WL, what="workspace boundary, 50 Hz filter")
+    check(m, 17, 50, WL, what="that filter, Hz")
+
+REAL_POSES_RUNS = "results/realistic_rates_poses/runs.csv"
+with open(os.path.join(REPO, REAL_POSES_RUNS), encoding="utf-8") as f:
+    real_pose_runs = list(csv.DictReader(f))
+m = find(rf"At {NUM} of the {NUM} start poses\s+the helix passes a pose where gravity alone needs a "
+         rf"negative tension, and `gain_scale:\s+\"auto\"` is refused there with that reason",
+         "auto refused at slack poses")
+if m:
+    refused = {r_["trajectory.p0_m"] for r_ in real_pose_runs
+               if r_["status"] == "failed" and "slack at the operating point" in r_["error"]}
+    failed_any = {r_["trajectory.p0_m"] for r_ in real_pose_runs if r_["status"] == "failed"}
+    check(m, 1, len(refused), REAL_POSES_RUNS, what="start poses where auto is refused (slack)")
+    check(m, 2, len({r_["trajectory.p0_m"] for r_ in real_pose_runs}), REAL_POSES_RUNS,
+          what="start poses")
+    check_true(m, refused == failed_any, REAL_POSES_RUNS, "every refusal is the slack one")
 m = find(r"The workspace PD's\s+\"diverged\" runs there are lag beyond the 5 cm bound, not instability "
          r"\(spectral radius\s+below 1\)", "workspace lag")
 if m:
@@ -651,9 +707,10 @@ if m:
                "studies/robustness_noise.json", "gain_scale auto")
 m = find(rf"every controller lands between\s+{NUM} and {NUM} µm, so the gains, not the law, decide. With "
          rf"the pose from the encoders through\s+forward kinematics, the cascade variants stay within "
-         rf"{NUM} % of their true-pose error up to\s+{NUM} µm of encoder noise; a workspace law alone "
-         rf"then triples or worse \(IDC \+{NUM} %, adaptive\s+\+{NUM} %\) and commands negative "
-         rf"tensions", "robustness: estimator")
+         rf"{NUM} % of their true-pose error up to\s+{NUM} µm of encoder noise; "
+         rf"the workspace laws alone lose {NUM} % \(IDC\), {NUM} % \(integral\), {NUM} % \(the\s+observer and adaptation\), "
+         rf"at the gains the whole-loop rule gives it through the\s+filter, {NUM} of the paper's where "
+         rf"the true pose allows {NUM}\.", "robustness: estimator")
 if m:
     true = [float(r_["rms_position_m"]) for r_ in noise_r
             if r_["simulator.control.estimator"] == "true_pose" and r_["status"] == "ok"]
@@ -673,13 +730,16 @@ if m:
     check(m, 3, max(extra), NOISE, 100.0, "largest extra error of a cascade variant, %")
     alone = [c for c in {r_["controller"] for r_ in noise_r} if c not in cascade]
     x_alone = {c: nrms(c, "forward_kinematics", sig) / nrms(c, "true_pose", sig) - 1 for c in alone}
-    check_true(m, min(x_alone.values()) >= 1.0, NOISE, "every workspace law alone at least triples")
     check(m, 5, x_alone.get("idc"), NOISE, 100.0, "IDC's extra error, %")
-    check(m, 6, x_alone.get("adaptive"), NOISE, 100.0, "adaptive's extra error, %")
-    neg = [float(r_["min_tension_N"]) < 0 for r_ in noise_r if r_["controller"] in alone and
-           r_["simulator.control.estimator"] == "forward_kinematics" and
-           float(r_["simulator.control.noise_length_m"]) == sig]
-    check_true(m, bool(neg) and all(neg), NOISE, "the laws alone command negative tensions")
+    check(m, 6, x_alone.get("idc_integral"), NOISE, 100.0, "integral's extra error, %")
+    check(m, 7, x_alone.get("adaptive"), NOISE, 100.0, "adaptive's extra error, %")
+    check(m, 7, x_alone.get("idc_eso"), NOISE, 100.0, "the observer's extra error, %")
+    def gscale(est):
+        rs = [float(r_["gain_scale"]) for r_ in noise_r if r_["controller"] == "idc"
+              and r_["simulator.control.estimator"] == est]
+        return rs[0] if rs and max(rs) - min(rs) < 1e-3 * max(rs) else None
+    check(m, 8, gscale("forward_kinematics"), NOISE, what="IDC's gain scale through the filter")
+    check(m, 9, gscale("true_pose"), NOISE, what="IDC's gain scale on the true pose")
 
 # ---------------------------------------------------------------- identification
 ident, IDENT = read_norms(os.path.join("identification", "study"))

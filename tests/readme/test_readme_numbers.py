@@ -709,7 +709,7 @@ m = find(rf"every controller lands between\s+{NUM} and {NUM} µm, so the gains, 
          rf"the pose from the encoders through\s+forward kinematics, the cascade variants stay within "
          rf"{NUM} % of their true-pose error up to\s+{NUM} µm of encoder noise; "
          rf"the workspace laws alone lose {NUM} % \(IDC\), {NUM} % \(integral\), {NUM} % \(the\s+observer and adaptation\), "
-         rf"at the gains the whole-loop rule gives it through the\s+filter, {NUM} of the paper's where "
+         rf"at the gains the whole-loop rule gives them through the\s+filter, {NUM} of the paper's where "
          rf"the true pose allows {NUM}\.", "robustness: estimator")
 if m:
     true = [float(r_["rms_position_m"]) for r_ in noise_r

@@ -435,7 +435,10 @@ double loop_state_size_bound(const Scenario& sc, int delay) {
       sc.sim.estimator == EstimatorKind::ForwardKinematics ? PoseEstimator::kLoopStates : 0.0;
   double ctrl = 0.0;
   try {
-    const std::unique_ptr<Controller> c = make_controller(*sc.controller_robot, sc.controller);
+    ControllerConfig cfg = sc.controller;  // the law's states do not depend on its gains
+    cfg.gain_scale_auto = false;
+    cfg.gain_scale = 1.0;
+    const std::unique_ptr<Controller> c = make_controller(*sc.controller_robot, cfg);
     if (c->state_interface() == Controller::StateInterface::Exposed) ctrl = c->loop_state_size();
   } catch (const ConfigError&) {
     ctrl = 24.0;  // the largest of the built-in laws (idc_eso); the analysis will say what is wrong

@@ -25,6 +25,7 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
+matplotlib.rcParams["svg.hashsalt"] = "cdpr"  # reproducible SVG ids
 import matplotlib.pyplot as plt  # noqa: E402
 
 

@@ -18,17 +18,6 @@ std::function<void(const fs::path&)> heavy(const json& simulator) {
   };
 }
 
-/// robot.json, scen.json, a regular file "afile" and a folder "adir".
-std::function<void(const fs::path&)> with_obstacles(
-    std::vector<std::pair<std::string, std::string>> more = {}) {
-  more.emplace_back("scen.json", scenario());
-  more.emplace_back("afile", "not a folder\n");
-  return [more](const fs::path& d) {
-    files(more)(d);
-    fs::create_directories(d / "adir");
-  };
-}
-
 std::string many_scales(int n) {
   std::string s = "--map-scales";
   for (int k = 0; k < n; ++k) s += " 1";

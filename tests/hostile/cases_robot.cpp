@@ -5,21 +5,6 @@ namespace cdpr::hostile {
 
 namespace {
 
-// The CASPR model tests/data/caspr/MACARM copied into the case folder as m/, its bodies and
-// cables text edited by `edit` (an empty text: that file left out).
-std::function<void(const fs::path&)> caspr_model(
-    std::function<void(std::string& bodies, std::string& cables)> edit) {
-  return [edit](const fs::path& d) {
-    const fs::path src = fs::path(CDPR_SOURCE_DIR) / "tests/data/caspr/MACARM";
-    std::string bodies = read_file(src / "MACARM_bodies.xml");
-    std::string cables = read_file(src / "MACARM_cables.xml");
-    edit(bodies, cables);
-    fs::create_directories(d / "m");
-    if (!bodies.empty()) write(d / "m/MACARM_bodies.xml", bodies);
-    if (!cables.empty()) write(d / "m/MACARM_cables.xml", cables);
-  };
-}
-
 void replace_first(std::string& s, const std::string& from, const std::string& to) {
   s.replace(s.find(from), from.size(), to);
 }

@@ -6,17 +6,6 @@ namespace cdpr::hostile {
 
 namespace {
 
-// robot.json, scen.json, a regular file "afile" and a folder "adir", plus `more`.
-std::function<void(const fs::path&)> with_obstacles(
-    std::vector<std::pair<std::string, std::string>> more = {}) {
-  more.emplace_back("scen.json", scenario());
-  more.emplace_back("afile", "not a folder\n");
-  return [more](const fs::path& d) {
-    files(more)(d);
-    fs::create_directories(d / "adir");
-  };
-}
-
 // The real robot with its frame and frame anchors scaled by `k` (no path of the helix's shape
 // fits a frame that large within the tension bounds).
 std::string robot_scaled(double k) {
@@ -27,23 +16,7 @@ std::string robot_scaled(double k) {
   return r.dump(2);
 }
 
-// The CASPR model tests/data/caspr/MACARM copied into the case folder as m/, its bodies and
-// cables text edited by `edit` (an empty text: that file left out).
-std::function<void(const fs::path&)> caspr_model(
-    std::function<void(std::string& bodies, std::string& cables)> edit) {
-  return [edit](const fs::path& d) {
-    const fs::path src = fs::path(CDPR_SOURCE_DIR) / "tests/data/caspr/MACARM";
-    std::string bodies = read_file(src / "MACARM_bodies.xml");
-    std::string cables = read_file(src / "MACARM_cables.xml");
-    edit(bodies, cables);
-    fs::create_directories(d / "m");
-    if (!bodies.empty()) write(d / "m/MACARM_bodies.xml", bodies);
-    if (!cables.empty()) write(d / "m/MACARM_cables.xml", cables);
-    write(d / "afile", "not a folder\n");
-  };
-}
-
-std::function<void(const fs::path&)> caspr_model() {
+std::function<void(const fs::path&)> unedited_caspr_model() {
   return caspr_model([](std::string&, std::string&) {});
 }
 
@@ -260,33 +233,33 @@ std::vector<Case> setup_cases() {
 
       // `cdpr robot import --from caspr`: the command line.
       {"CasprImportNoFrom",
-       caspr_model(),
+       unedited_caspr_model(),
        "robot import m --out r.json",
        {"--from", "required"},
        kUsageError},
       {"CasprImportNoOut",
-       caspr_model(),
+       unedited_caspr_model(),
        "robot import --from caspr m",
        {"--out", "required"},
        kUsageError},
       {"CasprImportNoModelDir",
-       caspr_model(),
+       unedited_caspr_model(),
        "robot import --from caspr --out r.json",
        {"MODEL_DIR", "required"},
        kUsageError},
       {"CasprImportUnknownOption",
-       caspr_model(),
+       unedited_caspr_model(),
        kImport + " --scale 2",
        {"not expected", "--scale"},
        kUsageError},
       // An empty value silently meant the default.
       {"CasprImportNameEmpty",
-       caspr_model(),
+       unedited_caspr_model(),
        kImport + " --name ''",
        {"--name", "non-empty", "got \"\""},
        kUsageError},
       {"CasprImportCableSetEmpty",
-       caspr_model(),
+       unedited_caspr_model(),
        kImport + " --cable-set ''",
        {"--cable-set", "non-empty", "got \"\""},
        kUsageError},
@@ -297,7 +270,7 @@ std::vector<Case> setup_cases() {
        {"MODEL_DIR", "absent", "does not exist"},
        kUsageError},
       {"CasprImportFolderIsFile",
-       caspr_model(),
+       unedited_caspr_model(),
        "robot import --from caspr afile --out r.json",
        {"MODEL_DIR", "afile", "file"},
        kUsageError},
@@ -311,19 +284,19 @@ std::vector<Case> setup_cases() {
        {"m", "expected one *_bodies.xml file, found 0"}},
       {"CasprImportTwoBodiesFiles",
        [](const fs::path& d) {
-         caspr_model()(d);
+         unedited_caspr_model()(d);
          fs::copy_file(d / "m/MACARM_bodies.xml", d / "m/OTHER_bodies.xml");
        },
        kImport,
        {"m", "expected one *_bodies.xml file, found 2"}},
       // --out: checked before the model is read; the model's own files are inputs.
       {"CasprImportOutIsModelFile",
-       caspr_model(),
+       unedited_caspr_model(),
        "robot import --from caspr m --out m/MACARM_bodies.xml",
        {"--out", "\"m/MACARM_bodies.xml\"", "expected a new file", "the input model file"},
        kUsageError},
       {"CasprImportOutIsFolder",
-       caspr_model(),
+       unedited_caspr_model(),
        "robot import --from caspr m --out m",
        {"--out", "\"m\"", "expected a file", "existing folder"},
        kUsageError},

@@ -143,4 +143,32 @@ inline std::function<void(const fs::path&)> sim_with(const json& simulator) {
 /// The `cdpr simulate` command line the scenario cases run on scen.json.
 inline const std::string kSim = "simulate scen.json --no-log --quiet --out o ";
 
+/// robot.json, scen.json, a regular file "afile" and a folder "adir", plus `more`: the
+/// obstacles of the --out cases.
+inline std::function<void(const fs::path&)> with_obstacles(
+    std::vector<std::pair<std::string, std::string>> more = {}) {
+  more.emplace_back("scen.json", scenario());
+  more.emplace_back("afile", "not a folder\n");
+  return [more](const fs::path& d) {
+    files(more)(d);
+    fs::create_directories(d / "adir");
+  };
+}
+
+/// The CASPR model tests/data/caspr/MACARM copied into the case folder as m/, its bodies and
+/// cables text edited by `edit` (an empty text: that file left out), and a regular file "afile".
+inline std::function<void(const fs::path&)> caspr_model(
+    std::function<void(std::string& bodies, std::string& cables)> edit) {
+  return [edit](const fs::path& d) {
+    const fs::path src = fs::path(CDPR_SOURCE_DIR) / "tests/data/caspr/MACARM";
+    std::string bodies = read_file(src / "MACARM_bodies.xml");
+    std::string cables = read_file(src / "MACARM_cables.xml");
+    edit(bodies, cables);
+    fs::create_directories(d / "m");
+    if (!bodies.empty()) write(d / "m/MACARM_bodies.xml", bodies);
+    if (!cables.empty()) write(d / "m/MACARM_cables.xml", cables);
+    write(d / "afile", "not a folder\n");
+  };
+}
+
 }  // namespace cdpr::hostile

@@ -121,20 +121,54 @@ def report(doc, rows, folder):
            f"winch on a 2e5 N rope with the stretch compensated) and control rate, with "
            f"{doc.get('delay_samples', '?')} sample(s) of delay, over "
            f"{doc.get('poses', '?')} frozen poses of the paper helix: the boundary gain scale "
-           "s* of the linearised whole loop, then two simulations held still at the worst "
-           "frozen pose from a 1e-6 offset, at 0.95 s* and 1.05 s*. The verdict agrees when "
-           "the first is stable (its error decays and its class is stable) and the second is "
-           "not (its error grows, or it diverges or goes into a limit cycle).", "",
+           "s* of the linearised whole loop, then the nonlinear loop at 0.95 s* and 1.05 s*, "
+           "held still at the worst frozen pose, tested twice: the simulator itself "
+           "(`Simulator`) from a 1e-6 offset of the pose, and the simulator's own periods "
+           "(`loop_periods`) from a seeded perturbation of every loop state (1e-7 of each "
+           "coordinate's size), which excites modes that live mostly in the observer, the "
+           "filter or the drums. Each compares the largest platform speed (the first) or "
+           "loop-state increment per period (the second) between the windows [0.2 N, 0.4 N) "
+           "and [0.8 N, N] periods: speeds and increments vanish at the loop's equilibrium "
+           "wherever it settles, where the pose error would tend to the equilibrium's own "
+           "offset. A side is stable when both tests decay (and the simulator's class is "
+           "stable), unstable when either grows, diverges or goes into a limit cycle; above "
+           "s* at a pose where the distribution's active set switches, the simulator is also "
+           "started from three other offset directions. The adaptive law is simulated with "
+           "its parameters frozen (adaptation gains 0), the assumption its analysis states.", "",
            "## Summary", "",
            f"- {s.get('combinations', len(rows))} combinations; "
            f"{s.get('boundaries', '?')} with a boundary below the largest scale searched;",
            f"- {s.get('agree', '?')} of those bracketed by the simulations;",
            f"- {s.get('marginal_disagreements', 0)} disagreements at a marginal mode "
-           "(|ρ - 1| < 2e-4 at both scales: too slow for the longest run, 20000 periods, to "
-           "grow or decay by e^4);",
+           "(every side the simulation disagrees on has |ρ - 1| < 2e-4: too slow for the "
+           "longest run, 20000 periods, to grow or decay by e^4);",
            f"- {s.get('stable_at_every_scale', '?')} stable at every scale searched, "
            f"{s.get('unstable_at_every_scale', '?')} unstable at every scale, "
            f"{s.get('refused', '?')} refused (the reason in the table).", "",
+           "## Where they disagree, and why", ""]
+    other = [r for r in rows if r["outcome"] == "boundary" and not r.get("agrees")
+             and not r.get("marginal")]
+    for r in other:
+        sb, sa = r.get("sim_below", {}), r.get("sim_above", {})
+        why = ("the frozen pose is a degenerate vertex of the tension distribution, where the "
+               "verdict is the worst piece's (docs/MODEL.md §Whole-loop stability): the "
+               "switched loop the simulation follows is stable where that piece alone is not, "
+               "so the linear boundary is conservative here"
+               if "active set switches" in r.get("notes", "") and sa.get("stable")
+               else "not explained")
+        out.append(f"- {r['controller']}, {r['estimator']}, {r['drive']}, {r['rate_hz']:g} Hz: "
+                   f"ρ = {r.get('rho_at_0.95', 0):.6g} / {r.get('rho_at_1.05', 0):.6g}, simulated "
+                   f"{'stable' if sb.get('stable') else 'not stable'} / "
+                   f"{'stable' if sa.get('stable') else 'not stable'}: {why}.")
+    if not other:
+        out.append("- none beyond the marginal ones.")
+    out += ["", "Unstable at every scale: every gain scaled by s down to 2^-40 of the largest "
+            "leaves parts of a law that the scale does not reach, the extended-state "
+            "observer's own bandwidth (`idc_eso`) and the ratio Λ = K_pw / K_vw of the "
+            "adaptive law's reference acceleration (M Λ ė, a velocity feedback through the "
+            "filtered velocity), which is where those rows are.", "",
+            ]
+    out += [
            "## Every combination", "",
            "| controller | estimator | drive | rate Hz | outcome | s* | ρ at 0.95 s* | ρ at 1.05 s* "
            "| states | simulated at 0.95 s* | simulated at 1.05 s* | agrees |",
@@ -143,15 +177,17 @@ def report(doc, rows, folder):
         b = r["outcome"] == "boundary"
         sb, sa = r.get("sim_below", {}), r.get("sim_above", {})
 
-        def sim(v):
-            return f"{v.get('class', '')}, {'decays' if v.get('stable') else 'not stable'}"
+        def sim(v, lp):
+            return (f"{v.get('class', '')}, {'decays' if v.get('stable') else 'not stable'}; "
+                    f"loop {'decays' if lp.get('stable') else 'not stable'}")
         outcome = r["outcome"] if len(r["outcome"]) < 140 else r["outcome"][:137] + "..."
         out.append(
             f"| {r['controller']} | {r['estimator']} | {r['drive']} | {r['rate_hz']:g} | "
             f"{outcome.replace('|', '/')} | {g4(r.get('boundary_gain_scale')) if b else ''} | "
             f"{g4(r.get('rho_at_0.95')) if b else ''} | {g4(r.get('rho_at_1.05')) if b else ''} | "
-            f"{r.get('loop_states', '') if b else ''} | {sim(sb) if b else ''} | "
-            f"{sim(sa) if b else ''} | "
+            f"{r.get('loop_states', '') if b else ''} | "
+            f"{sim(sb, r.get('loop_below', {})) if b else ''} | "
+            f"{sim(sa, r.get('loop_above', {})) if b else ''} | "
             f"{('yes' if r.get('agrees') else ('no (marginal)' if r.get('marginal') else 'no')) if b else ''} |")
     with open(os.path.join(folder, "REPORT.md.tmp"), "w", encoding="utf-8") as f:
         f.write("\n".join(out) + "\n")

@@ -18,6 +18,10 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "cdpr/control/controller.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/model/errors.hpp"
@@ -119,6 +123,29 @@ TEST(WholeLoop, IntegralAndEstimatorStatesAreComplete) {
   EXPECT_LT(prediction_error(make(j), 2000.0, 40, 1e-6), 1e-3);
   // The integrated controller with the true pose: the plant and one pending sample.
   EXPECT_LT(prediction_error(make(hold("integrated", 4000.0, 1)), 4000.0, 40, 1e-6), 1e-3);
+}
+
+// The Jacobian's columns are shared among threads (each with its own run): the matrix must be
+// the same bits on one thread as on two, as each column starts from a reset controller.
+TEST(WholeLoop, TheLinearisationIsTheSameOnAnyThreadCount) {
+#ifdef _OPENMP
+  nlohmann::json j = hold("idc_eso", 2000.0, 1);
+  j["simulator"]["control"]["estimator"] = "forward_kinematics";
+  j["simulator"]["control"]["velocity_bandwidth_hz"] = 100.0;
+  const Scenario sc = make(j);
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const LoopLinearisation one = linearise_loop(sc, 2000.0, pose_of(sc));
+  omp_set_num_threads(2);
+  const LoopLinearisation two = linearise_loop(sc, 2000.0, pose_of(sc));
+  omp_set_num_threads(before);
+  ASSERT_EQ(one.A.rows(), two.A.rows());
+  EXPECT_TRUE(one.A.allFinite());
+  EXPECT_EQ((one.A - two.A).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(one.spectral_radius, two.spectral_radius);
+#else
+  GTEST_SKIP() << "built without OpenMP";
+#endif
 }
 
 TEST(WholeLoop, StatelessLawsGiveThePlantOnlyAnswer) {

@@ -5,8 +5,8 @@
 // drive (ideal, winch) x rate, with one sample of delay: the boundary gain scale s* of the
 // linearised whole loop (boundary_gain_scale, every gain scaled together), then two simulations
 // held still at the worst frozen pose from a 1e-6 offset, at 0.95 s* and 1.05 s*. The simulated
-// verdict is the growth of the pose error between two windows of the run, [0.2 N, 0.4 N) and
-// [0.8 N, N] periods: stable if the later window's largest error is below the earlier one's and
+// verdict is the growth of the platform's speed between two windows of the run, [0.2 N, 0.4 N) and
+// [0.8 N, N] periods: stable if the later window's largest speed is below the earlier one's and
 // the run neither diverged nor went into a limit cycle, nor grew anywhere to 100 times its first
 // error (an unstable mode that saturates into a bounded oscillation before the windows). N = 4 /
 // |ln rho| of the linear verdict nearer 1 (the time for its mode to grow or decay by e^4), within
@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -76,10 +77,16 @@ struct Combo {
 
 struct SimVerdict {
   bool stable = false;
-  double early = 0.0, late = 0.0;  ///< the windows' largest error (m, a rotation at the radius)
+  double early = 0.0, late = 0.0;  ///< the windows' largest speed (m/s, a rotation at the radius)
   double start = 0.0, peak = 0.0;  ///< the error at the first period and the run's largest
   std::string cls;                 ///< the run's stability class
   long periods = 0;
+  int direction = 0;  ///< the offset's direction (kOffsetSigns) of the run reported
+};
+
+struct LoopVerdict {
+  bool stable = false;
+  double early = 0.0, late = 0.0;
 };
 
 struct Row {
@@ -88,8 +95,9 @@ struct Row {
   double s_star = 0.0, rho_below = 0.0, rho_above = 0.0, worst_t_s = 0.0;
   int states = 0;
   SimVerdict below, above;
+  LoopVerdict loop_below, loop_above;
   bool agrees = false;
-  bool marginal = false;  ///< |ln rho| < 2e-4 at both scales: too slow for the simulation to tell
+  bool marginal = false;  ///< disagrees only on sides where |ln rho| < 2e-4: too slow to tell
   std::string notes;
   double wall_s = 0.0;
 };
@@ -99,6 +107,12 @@ Scenario variant(const nlohmann::json& base, const std::string& source, const st
   nlohmann::json j = base;
   j["controller"]["type"] = c.controller;
   j["controller"].erase("options");
+  // The analysis freezes the adaptive law's parameters (its stated assumption); the simulations
+  // check that model, so they freeze them too (gains 0).
+  if (c.controller == "adaptive") {
+    j["controller"]["adaptation_gain_mass"] = 0.0;
+    j["controller"]["adaptation_gain_inertia"] = 0.0;
+  }
   j["controller"]["gain_scale"] = 1.0;
   j["controller"].erase("gain_margin");
   nlohmann::json& ctl = j["simulator"]["control"];
@@ -123,23 +137,39 @@ double radius_of(const RobotModel& r) {
   return b.cols() > 0 && s > 0 ? s / static_cast<double>(b.cols()) : 1.0;
 }
 
-SimVerdict simulate_held(Scenario sc, const Pose& pose, double scale, long periods) {
+// The directions of the 1e-6 offset, position then rotation signs: the first is the default;
+// the others are tried above the boundary where the distribution's active set switches at the
+// pose (a piecewise map: the worst piece is met only by some perturbations).
+const double kOffsetSigns[4][6] = {{1, 1, 1, 1, 1, 1},
+                                   {-1, -1, -1, -1, -1, -1},
+                                   {1, -1, 1, -1, 1, -1},
+                                   {-1, 1, -1, 1, -1, 1}};
+
+SimVerdict simulate_held(Scenario sc, const Pose& pose, double scale, long periods,
+                         int direction = 0) {
   sc.controller.gain_scale *= scale;
   sc.trajectory = make_hold(pose, 0.0);
   sc.sim.t_end_s = static_cast<double>(periods) / sc.sim.rate_hz;
-  sc.sim.offset_position_m = Vec3::Constant(1e-6 / std::sqrt(3.0));
-  sc.sim.offset_rotation_rad = Vec3::Constant(1e-6 / std::sqrt(3.0));
+  const double* sg = kOffsetSigns[direction];
+  sc.sim.offset_position_m = Vec3(sg[0], sg[1], sg[2]) * (1e-6 / std::sqrt(3.0));
+  sc.sim.offset_rotation_rad = Vec3(sg[3], sg[4], sg[5]) * (1e-6 / std::sqrt(3.0));
   sc.sim.log_rate_hz = 0;
   sc.sim.progress = false;
   sc.sim.linear_analysis = false;
   Simulator sim(sc);
   const double radius = radius_of(*sc.plant_robot);
-  std::vector<double> e;
+  // e: the pose error; u: the platform's speed. The speed is what the windows compare: it
+  // vanishes at the loop's equilibrium wherever that settles, whereas the error tends to the
+  // equilibrium's offset from the pose (a few 1e-7 m at gain scales of 1e-3, where a slight
+  // model mismatch is hardly corrected), which would hide a slowly decaying mode.
+  std::vector<double> e, u;
   e.reserve(static_cast<std::size_t>(periods) + 1);
+  u.reserve(static_cast<std::size_t>(periods) + 1);
   while (sim.step() == StepStatus::Running) {
     const PlantState s = sim.state();
     const Vec6 err = pose_error(pose, s.pose());
     e.push_back(err.head<3>().norm() + radius * err.tail<3>().norm());
+    u.push_back(s.v_world.norm() + radius * s.w_world.norm());
   }
   SimVerdict v;
   v.periods = static_cast<long>(e.size());
@@ -149,7 +179,7 @@ SimVerdict simulate_held(Scenario sc, const Pose& pose, double scale, long perio
     const std::size_t a = static_cast<std::size_t>(from * static_cast<double>(e.size()));
     const std::size_t b = static_cast<std::size_t>(to * static_cast<double>(e.size()));
     double m = 0.0;
-    for (std::size_t k = a; k < b && k < e.size(); ++k) m = std::max(m, e[k]);
+    for (std::size_t k = a; k < b && k < u.size(); ++k) m = std::max(m, u[k]);
     return m;
   };
   v.early = window_max(0.2, 0.4);
@@ -162,6 +192,47 @@ SimVerdict simulate_held(Scenario sc, const Pose& pose, double scale, long perio
   v.stable = !diverged && r.stability.cls == StabilityClass::Stable && v.late < v.early &&
              !(v.peak > 100.0 * v.start);
   if (diverged) v.late = std::numeric_limits<double>::infinity();
+  return v;
+}
+
+// The second test: the loop's own state. The simulator's periods (loop_periods) from the
+// operating point perturbed in every loop state at once (seeded, 1e-7 of each coordinate's size),
+// so that a mode living mostly in the observer, the filter or the drums, hardly visible in the
+// platform's motion, is excited and seen. Its verdict compares the largest state increment per
+// period between the same two windows.
+LoopVerdict loop_verdict(const Scenario& sc, double rate_hz, const FrozenPose& fp, double scale,
+                         long periods, int poses) {
+  StabilityOptions o;
+  o.poses = poses;
+  o.gain_scale = scale;
+  const LoopLinearisation lin = linearise_loop(sc, rate_hz, fp, o);
+  const Eigen::Index n = lin.z0.size();
+  Eigen::VectorXd w(n), z = lin.z0;
+  std::mt19937_64 rng(0x7a11 + static_cast<std::uint64_t>(rate_hz));
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    w[j] = 1.0 / std::max(1.0, std::abs(lin.z0[j]));
+    z[j] += 1e-7 * u(rng) / w[j];
+  }
+  const std::vector<Eigen::VectorXd> zs =
+      loop_periods(sc, rate_hz, fp, z, static_cast<int>(periods), o);
+  LoopVerdict v;
+  if (static_cast<long>(zs.size()) < periods) {
+    v.late = std::numeric_limits<double>::infinity();
+    return v;  // diverged
+  }
+  std::vector<double> d(zs.size(), 0.0);
+  for (std::size_t k = 1; k < zs.size(); ++k) d[k] = (zs[k] - zs[k - 1]).cwiseProduct(w).norm();
+  const auto window_max = [&](double from, double to) {
+    double m = 0.0;
+    for (auto k = static_cast<std::size_t>(from * static_cast<double>(d.size()));
+         k < static_cast<std::size_t>(to * static_cast<double>(d.size())); ++k)
+      m = std::max(m, d[k]);
+    return m;
+  };
+  v.early = window_max(0.2, 0.4);
+  v.late = window_max(0.8, 1.0);
+  v.stable = std::isfinite(v.late) && v.late < v.early;
   return v;
 }
 
@@ -202,11 +273,25 @@ Row run_combo(const nlohmann::json& base, const std::string& source, const std::
       const long n = periods_for(row.rho_below, row.rho_above);
       row.below = simulate_held(sc, worst, 0.95 * row.s_star, n);
       row.above = simulate_held(sc, worst, 1.05 * row.s_star, n);
-      row.agrees = row.below.stable && !row.above.stable;
-      // A mode whose |rho - 1| is below 2e-4 on both sides grows or decays by less than e^4 in
-      // the longest run: the simulation cannot decide there, and the row says so.
-      row.marginal = std::max(std::abs(std::log(row.rho_below)),
-                              std::abs(std::log(row.rho_above))) < 4.0 / 20000.0;
+      const bool switching = std::any_of(ah.notes.begin(), ah.notes.end(), [](const std::string& t) {
+        return t.find("active set switches") != std::string::npos;
+      });
+      if (row.above.stable && switching)
+        for (int d = 1; d < 4 && row.above.stable; ++d) {
+          row.above = simulate_held(sc, worst, 1.05 * row.s_star, n, d);
+          row.above.direction = d;
+        }
+      const FrozenPose wp = frozen_poses(sc, a.poses)[static_cast<std::size_t>(ah.worst_pose)];
+      row.loop_below = loop_verdict(sc, c.rate_hz, wp, 0.95 * row.s_star, n, a.poses);
+      row.loop_above = loop_verdict(sc, c.rate_hz, wp, 1.05 * row.s_star, n, a.poses);
+      row.agrees = row.below.stable && row.loop_below.stable &&
+                   !(row.above.stable && row.loop_above.stable);
+      // A mode whose |rho - 1| is below 2e-4 grows or decays by less than e^4 in the longest
+      // run: where every side the simulation disagrees on is such a side, it cannot decide,
+      // and the row says so.
+      const auto slow = [](double rho) { return std::abs(std::log(rho)) < 4.0 / 20000.0; };
+      row.marginal = !row.agrees && (row.below.stable || slow(row.rho_below)) &&
+                     (!row.above.stable || slow(row.rho_above));
     }
   } catch (const std::exception& e) {
     row.outcome = std::string("refused: ") + e.what();
@@ -284,7 +369,7 @@ int run_validate(const ValidateArgs& a) {
   csv << "controller,estimator,drive,rate_hz,outcome,boundary_gain_scale,rho_at_0.95,"
          "rho_at_1.05,loop_states,worst_t_s,sim_below_stable,sim_below_class,sim_below_early,"
          "sim_below_late,sim_above_stable,sim_above_class,sim_above_early,sim_above_late,"
-         "periods,agrees,marginal,notes,wall_s\n";
+         "loop_below_stable,loop_above_stable,periods,agrees,marginal,notes,wall_s\n";
   nlohmann::json doc;
   doc["scenario"] = a.scenario;
   doc["delay_samples"] = a.delay;
@@ -307,6 +392,8 @@ int run_validate(const ValidateArgs& a) {
         << (b ? g4(r.below.early) : "") << "," << (b ? g4(r.below.late) : "") << ","
         << (b ? (r.above.stable ? "true" : "false") : "") << "," << (b ? r.above.cls : "") << ","
         << (b ? g4(r.above.early) : "") << "," << (b ? g4(r.above.late) : "") << ","
+        << (b ? (r.loop_below.stable ? "true" : "false") : "") << ","
+        << (b ? (r.loop_above.stable ? "true" : "false") : "") << ","
         << (b ? std::to_string(r.below.periods) : "") << ","
         << (b ? (r.agrees ? "true" : "false") : "") << ","
         << (b ? (r.marginal ? "true" : "false") : "") << "," << csv_quote(r.notes) << ","
@@ -340,6 +427,15 @@ int run_validate(const ValidateArgs& a) {
                         {"peak", std::isfinite(r.above.peak) ? nlohmann::json(r.above.peak)
                                                              : nlohmann::json("inf")},
                         {"periods", r.above.periods}};
+      e["sim_above"]["direction"] = r.above.direction;
+      const auto loop_json = [](const LoopVerdict& l) {
+        return nlohmann::json{
+            {"stable", l.stable},
+            {"early", l.early},
+            {"late", std::isfinite(l.late) ? nlohmann::json(l.late) : nlohmann::json("inf")}};
+      };
+      e["loop_below"] = loop_json(r.loop_below);
+      e["loop_above"] = loop_json(r.loop_above);
       e["notes"] = r.notes;
     }
     doc["rows"].push_back(e);

@@ -411,9 +411,13 @@ with open(os.path.join(REPO, WL), encoding="utf-8") as f:
 m = find(rf"the boundary gain scale it finds is bracketed by held\s+simulations at {NUM} and {NUM} "
          rf"times it in {NUM} of {NUM} combinations on the ideal drive and {NUM} of\s+{NUM} on the "
          rf"winch \({NUM}, {NUM} and {NUM} kHz, one sample of delay, the true pose or forward "
-         rf"kinematics\s+with a {NUM}, {NUM} or {NUM} Hz velocity filter\)\. [\s\S]*?; {NUM} "
-         rf"combinations \(the observer and the adaptive law\s+with forward kinematics on the "
-         rf"winch\) are unstable at every gain scale searched\. The filter\s+is what costs: on the "
+         rf"kinematics\s+with a {NUM}, {NUM} or {NUM} Hz velocity filter\)\. The misses are all on "
+         rf"the winch, at boundary gain\s+scales below {NUM} where the loop's slowest mode is "
+         rf"within {NUM} of ρ = 1 \({NUM} of them: too slow\s+for the runs to tell\) or, once "
+         rf"\(the observer with the true pose at {NUM} kHz\), [\s\S]*?\({NUM} misses then\)\. "
+         rf"{NUM} combinations \(the observer and the adaptive\s+law with forward kinematics on "
+         rf"the winch\) are unstable at every gain scale searched: [\s\S]*? The filter\s+is what "
+         rf"costs: on the "
          rf"ideal drive at {NUM} kHz the workspace PD's boundary falls from {NUM} with\s+the true "
          rf"pose to {NUM} through a {NUM} Hz filter\.", "whole-loop validation")
 if m:
@@ -430,22 +434,30 @@ if m:
     for g, b in zip((10, 11, 12), bws):
         check(m, g, b, WL, what="filter bandwidth, Hz")
     miss = [r_ for r_ in wl_rows if r_["outcome"] == "boundary" and not r_["agrees"]]
-    check_true(m, all(r_["sim_below"]["stable"] == r_["sim_above"]["stable"] for r_ in miss)
-               and all(r_["drive"] == "winch" or (r_["controller"] == "integrated"
-                       and r_["estimator"] != "true_pose" and r_["rate_hz"] > 1000)
-                       for r_ in miss), WL, "the misses: winch, or integrated with FK above 1 kHz")
+    check_true(m, all(r_["drive"] == "winch" for r_ in miss), WL, "the misses are on the winch")
+    check_true(m, all(r_["boundary_gain_scale"] < 2e-3 for r_ in miss), WL,
+               "the misses' boundary gain scales")
+    check(m, 13, 2e-3, WL, what="the misses' largest boundary gain scale")
+    check(m, 14, 2e-4, WL, what="the marginal threshold")
+    check(m, 15, sum(1 for r_ in miss if r_["marginal"]), WL, what="marginal misses")
+    odd = [r_ for r_ in miss if not r_["marginal"]]
+    check_true(m, len(odd) == 1 and odd[0]["controller"] == "idc_eso"
+               and odd[0]["estimator"] == "true_pose" and "active set switches" in odd[0]["notes"],
+               WL, "the one other miss: the observer with the true pose, at a switching pose")
+    if odd:
+        check(m, 16, odd[0]["rate_hz"], WL, 1e-3, "its rate, kHz")
     none = [r_ for r_ in wl_rows if r_["outcome"] == "unstable at every scale"]
-    check(m, 13, len(none), WL, what="unstable at every scale")
+    check(m, 18, len(none), WL, what="unstable at every scale")
     check_true(m, {(r_["controller"], r_["drive"]) for r_ in none} == {("idc_eso", "winch"),
                ("adaptive", "winch")} and all(r_["estimator"] != "true_pose" for r_ in none), WL,
                "those are the observer and the adaptive law with FK on the winch")
     def wl(est):
         return [r_ for r_ in wl_rows if r_["controller"] == "workspace" and r_["drive"] == "ideal"
                 and r_["rate_hz"] == 1000 and r_["estimator"] == est][0]["boundary_gain_scale"]
-    check(m, 14, 1000, WL, 1e-3, "rate of the filter comparison, kHz")
-    check(m, 15, wl("true_pose"), WL, what="workspace boundary, true pose")
-    check(m, 16, wl("fk_50Hz"), WL, what="workspace boundary, 50 Hz filter")
-    check(m, 17, 50, WL, what="that filter, Hz")
+    check(m, 19, 1000, WL, 1e-3, "rate of the filter comparison, kHz")
+    check(m, 20, wl("true_pose"), WL, what="workspace boundary, true pose")
+    check(m, 21, wl("fk_50Hz"), WL, what="workspace boundary, 50 Hz filter")
+    check(m, 22, 50, WL, what="that filter, Hz")
 
 REAL_POSES_RUNS = "results/realistic_rates_poses/runs.csv"
 with open(os.path.join(REPO, REAL_POSES_RUNS), encoding="utf-8") as f:

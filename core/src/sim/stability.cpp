@@ -18,6 +18,11 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "cdpr/dynamics/plant.hpp"
 #include "cdpr/model/errors.hpp"
@@ -309,7 +314,7 @@ PoseResult analyse_pose_whole(const Scenario& sc, const ControllerConfig& cfg, c
   run.prime_for_analysis();
   const int n = run.loop_state_size();
   states = n;
-  Eigen::VectorXd z0(n), z(n), fp(n), fm(n);
+  Eigen::VectorXd z0(n);
   run.save_loop_state(f.pose, z0.data());
   if (out) {
     out->z0 = z0;
@@ -339,23 +344,48 @@ PoseResult analyse_pose_whole(const Scenario& sc, const ControllerConfig& cfg, c
     return td_signature(run.first, bounds, guard);
   };
   // The central-difference Jacobian about zc with steps step * scale; false if the signature
-  // changes within them (a kink of the distribution or the guard).
+  // changes within them (a kink of the distribution or the guard). The columns are independent
+  // (load_loop_state resets the controller, its distribution workspace and warm start included),
+  // so they are shared among threads, each with its own run: the same bits on any thread count.
+  // Inside a parallel region (a study's runs, the validation's combinations) it stays serial.
   Eigen::MatrixXd A(n, n);
+  int threads = 1;
+#ifdef _OPENMP
+  if (!omp_in_parallel()) threads = std::min(omp_get_max_threads(), std::max(1, n / 8));
+#endif
+  std::vector<std::unique_ptr<detail::SimRun>> extra;
+  for (int t = 1; t < threads; ++t) {
+    extra.push_back(std::make_unique<detail::SimRun>(fz, plan));
+    extra.back()->prime_for_analysis();
+  }
   const auto jacobian_at = [&](const Eigen::VectorXd& zc, double step) {
     const std::uint64_t sig = signature_at(zc);
+    bool smooth = true;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
     for (int j = 0; j < n; ++j) {
+      int tid = 0;
+#ifdef _OPENMP
+      tid = omp_get_thread_num();
+#endif
+      detail::SimRun& r = tid == 0 ? run : *extra[static_cast<std::size_t>(tid - 1)];
+      Eigen::VectorXd zj = zc, f_plus(n), f_minus(n);
       const double h = step * scale[j];
-      for (int sgn = 1; sgn >= -1; sgn -= 2) {
-        z = zc;
-        z[j] += sgn * h;
-        run.load_loop_state(f.pose, z.data());
-        run.period_map();
-        run.save_loop_state(f.pose, (sgn > 0 ? fp : fm).data());
-        if (td_signature(run.first, bounds, guard) != sig) return false;
+      bool same = true;
+      for (int sgn = 1; sgn >= -1 && same; sgn -= 2) {
+        zj[j] = zc[j] + sgn * h;
+        r.load_loop_state(f.pose, zj.data());
+        r.period_map();
+        r.save_loop_state(f.pose, (sgn > 0 ? f_plus : f_minus).data());
+        same = td_signature(r.first, bounds, guard) == sig;
       }
-      A.col(j) = (fp - fm) / (2.0 * h);
+      if (!same) {
+#pragma omp atomic write
+        smooth = false;
+        continue;
+      }
+      A.col(j) = (f_plus - f_minus) / (2.0 * h);
     }
-    return true;
+    return smooth;
   };
   PoseResult r;
   r.rho = -1.0;

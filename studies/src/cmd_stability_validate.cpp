@@ -140,10 +140,8 @@ double radius_of(const RobotModel& r) {
 // The directions of the 1e-6 offset, position then rotation signs: the first is the default;
 // the others are tried above the boundary where the distribution's active set switches at the
 // pose (a piecewise map: the worst piece is met only by some perturbations).
-const double kOffsetSigns[4][6] = {{1, 1, 1, 1, 1, 1},
-                                   {-1, -1, -1, -1, -1, -1},
-                                   {1, -1, 1, -1, 1, -1},
-                                   {-1, 1, -1, 1, -1, 1}};
+const double kOffsetSigns[4][6] = {
+    {1, 1, 1, 1, 1, 1}, {-1, -1, -1, -1, -1, -1}, {1, -1, 1, -1, 1, -1}, {-1, 1, -1, 1, -1, 1}};
 
 SimVerdict simulate_held(Scenario sc, const Pose& pose, double scale, long periods,
                          int direction = 0) {
@@ -273,9 +271,9 @@ Row run_combo(const nlohmann::json& base, const std::string& source, const std::
       const long n = periods_for(row.rho_below, row.rho_above);
       row.below = simulate_held(sc, worst, 0.95 * row.s_star, n);
       row.above = simulate_held(sc, worst, 1.05 * row.s_star, n);
-      const bool switching = std::any_of(ah.notes.begin(), ah.notes.end(), [](const std::string& t) {
-        return t.find("active set switches") != std::string::npos;
-      });
+      const bool switching = std::any_of(
+          ah.notes.begin(), ah.notes.end(),
+          [](const std::string& t) { return t.find("active set switches") != std::string::npos; });
       if (row.above.stable && switching)
         for (int d = 1; d < 4 && row.above.stable; ++d) {
           row.above = simulate_held(sc, worst, 1.05 * row.s_star, n, d);
@@ -284,8 +282,8 @@ Row run_combo(const nlohmann::json& base, const std::string& source, const std::
       const FrozenPose wp = frozen_poses(sc, a.poses)[static_cast<std::size_t>(ah.worst_pose)];
       row.loop_below = loop_verdict(sc, c.rate_hz, wp, 0.95 * row.s_star, n, a.poses);
       row.loop_above = loop_verdict(sc, c.rate_hz, wp, 1.05 * row.s_star, n, a.poses);
-      row.agrees = row.below.stable && row.loop_below.stable &&
-                   !(row.above.stable && row.loop_above.stable);
+      row.agrees =
+          row.below.stable && row.loop_below.stable && !(row.above.stable && row.loop_above.stable);
       // A mode whose |rho - 1| is below 2e-4 grows or decays by less than e^4 in the longest
       // run: where every side the simulation disagrees on is such a side, it cannot decide,
       // and the row says so.

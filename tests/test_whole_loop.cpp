@@ -148,6 +148,47 @@ TEST(WholeLoop, TheLinearisationIsTheSameOnAnyThreadCount) {
 #endif
 }
 
+// The boundary search's contract, on laws and loops it was not tuned on: the scale it calls
+// stable is (rho < 1), the one it calls unstable is not, and they are within rel_tol of each
+// other. The search estimates the crossing from the unstable side's line in log s: it needs
+// fewer evaluations than halving to a bracket and bisecting it, which takes at least 9 (s_max,
+// one halving, 7 bisections from a factor 2 to 1 %).
+TEST(WholeLoop, TheBoundaryScaleIsBracketedToItsTolerance) {
+  std::vector<Scenario> cases;
+  {
+    nlohmann::json j = hold("idc_integral", 2000.0, 1);
+    j["simulator"]["control"]["estimator"] = "forward_kinematics";
+    j["simulator"]["control"]["velocity_bandwidth_hz"] = 100.0;
+    cases.push_back(make(j));
+  }
+  cases.push_back(make(hold("joint", 1000.0, 2)));
+  {
+    nlohmann::json j = hold("integrated", 4000.0, 1);
+    j["plant"] = {
+        {"cable_model", "elastic"},
+        {"drive", "winch"},
+        {"cable_EA_N", 2e5},
+        {"cable_damping_N_s", 100.0},
+        {"winch", {{"inertia_kg_m2", 3e-4}, {"gear_ratio", 3.0}, {"drum_radius_m", 0.1}}}};
+    cases.push_back(make(j));
+  }
+  for (const Scenario& sc : cases) {
+    StabilityOptions opt;
+    opt.poses = 1;
+    const double rate = sc.sim.rate_hz;
+    const GainBoundary g = boundary_gain_scale(sc, rate, 2.0, opt);
+    ASSERT_TRUE(g.found);
+    EXPECT_LE(g.unstable_scale / g.stable_scale, 1.0 + opt.rel_tol * (1.0 + 1e-9));
+    EXPECT_GT(g.unstable_scale, g.stable_scale);
+    StabilityOptions lo = opt, hi = opt;
+    lo.gain_scale = g.stable_scale;
+    hi.gain_scale = g.unstable_scale;
+    EXPECT_LT(analyse_sampled(sc, rate, lo).spectral_radius, 1.0);
+    EXPECT_GE(analyse_sampled(sc, rate, hi).spectral_radius, 1.0);
+    EXPECT_LE(g.evaluations, 8) << "at " << rate << " Hz";
+  }
+}
+
 TEST(WholeLoop, StatelessLawsGiveThePlantOnlyAnswer) {
   for (const char* type : {"joint", "workspace", "idc", "integrated"}) {
     for (int delay : {0, 1}) {

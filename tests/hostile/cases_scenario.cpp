@@ -118,7 +118,8 @@ std::vector<Case> scenario_cases() {
        files({{"scen.json", scenario({{"controller", {{"gain_scale", "auto"}}},
                                       {"simulator", {{"control", {{"rate_hz", 10}}}}}})}}),
        sim,
-       {"scen.json", "gain_scale \"auto\"", "10 Hz", "20736000 RK4 steps", "1e+07"}},
+       // 58 evaluations x 9 poses x 2 x 12 states x 2000 steps a period (docs/INPUT_LIMITS.md).
+       {"scen.json", "gain_scale \"auto\"", "10 Hz", "25056000 RK4 steps", "1e+07"}},
       // Elastic cables, winches and their step.
       {"PlantEAHuge",
        files({{"scen.json",

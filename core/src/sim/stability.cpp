@@ -363,6 +363,10 @@ PoseResult analyse_pose_whole(const Scenario& sc, const ControllerConfig& cfg, c
     bool smooth = true;
 #pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
     for (int j = 0; j < n; ++j) {
+      bool still = false;
+#pragma omp atomic read
+      still = smooth;
+      if (!still) continue;  // a kink met: the remaining columns are not needed
       int tid = 0;
 #ifdef _OPENMP
       tid = omp_get_thread_num();
@@ -479,6 +483,57 @@ double loop_state_size_bound(const Scenario& sc, int delay) {
 namespace {
 
 double end_of_path_s(const Scenario& sc) { return sc.trajectory->duration_s(); }
+
+// log rho for the root searches: rho = 1 is the boundary; an infinite or NaN rho (a non-finite
+// map) counts as far unstable, so that a secant through it is not taken.
+double log_rho(double rho) {
+  if (!(rho > 0.0)) return -50.0;
+  if (!std::isfinite(rho)) return std::numeric_limits<double>::infinity();
+  return std::log(rho);
+}
+
+// Narrows a bracket of the boundary rho = 1 in x (the log of a gain scale or of a rate): x_s
+// stable (y_s = log rho < 0), x_u unstable (y_u >= 0), until |x_u - x_s| <= tol. The spectral
+// radius is a maximum over modes: on the stable side it is usually another, slow mode's, nearly
+// flat, so a secant through both ends is poor. On the unstable side it is the crossing mode's,
+// and log rho is close to linear in x there: the estimate is the line through the two unstable
+// points nearest the boundary (x_u2, y_u2 the other one; NaN: none yet, then plain bisection).
+// Each estimate is followed by a probe tol / 2 across it, towards the other end, so that a good
+// estimate closes the bracket at once. Estimates are kept inside the middle 96 % of the bracket;
+// after four, bisection. `eval(x)` returns log rho at x. Where bisection alone takes 7
+// evaluations from a factor 2 to 1 %, this usually takes 2 or 3 (tests/test_whole_loop.cpp).
+template <class Eval>
+void refine_boundary(double& x_s, double& y_s, double& x_u, double& y_u, double x_u2, double y_u2,
+                     double tol, Eval&& eval) {
+  const auto take = [&](double x, double y) {
+    if (y < 0.0) {
+      x_s = x;
+      y_s = y;
+    } else {
+      x_u2 = x_u;
+      y_u2 = y_u;
+      x_u = x;
+      y_u = y;
+    }
+  };
+  for (int step = 0; std::abs(x_u - x_s) > tol; ++step) {
+    const double w = x_u - x_s;
+    double x = 0.5 * (x_s + x_u);
+    const bool line = step < 4 && std::isfinite(y_u) && std::isfinite(y_u2) &&
+                      std::isfinite(x_u2) && y_u2 > y_u && x_u2 != x_u;
+    if (line) {
+      const double root = x_u - y_u * (x_u2 - x_u) / (y_u2 - y_u);
+      x = x_s + std::clamp((root - x_s) / w, 0.02, 0.98) * w;
+    }
+    const double y = eval(x);
+    take(x, y);
+    if (!line || std::abs(x_u - x_s) <= tol) continue;
+    // The probe: across the estimate by tol / 2, on the side the boundary lies.
+    const double dir = (y < 0.0 ? 1.0 : -1.0) * (w > 0.0 ? 1.0 : -1.0);
+    const double xp = x + dir * 0.5 * tol;
+    if ((xp - x_s) * (x_u - xp) > 0.0) take(xp, eval(xp));
+  }
+}
 
 int delay_of(const Scenario& sc, const StabilityOptions& opt) {
   return opt.delay_samples >= 0 ? opt.delay_samples : sc.sim.delay_samples;
@@ -690,14 +745,25 @@ RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt) {
   b.above = hi;
   b.min_stable_rate_hz = hi.rate_hz;
   if (!bracketed) return b;  // stable down to the bracket's bottom
-  while (hi.rate_hz / lo.rate_hz - 1.0 > opt.rel_tol) {
-    SampledAnalysis mid = at(std::sqrt(hi.rate_hz * lo.rate_hz));
+  // hi (stable) and lo (unstable) narrowed on x = log rate, the analyses kept with their ends.
+  double x_s = std::log(hi.rate_hz), y_s = log_rho(hi.spectral_radius);
+  double x_u = std::log(lo.rate_hz), y_u = log_rho(lo.spectral_radius);
+  bool untrusted = false;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  refine_boundary(x_s, y_s, x_u, y_u, nan, nan, std::log1p(opt.rel_tol), [&](double x) {
+    if (untrusted) return -1.0;  // stops the search: the bracket is abandoned below
+    SampledAnalysis mid = at(std::exp(x));
     if (!mid.untrusted.empty()) {
       b.untrusted = mid.untrusted;
-      return b;
+      untrusted = true;
+      x_s = x_u = x;
+      return -1.0;
     }
-    (mid.spectral_radius < 1.0 ? hi : lo) = mid;
-  }
+    const double y = log_rho(mid.spectral_radius);
+    (y < 0.0 ? hi : lo) = mid;
+    return y;
+  });
+  if (untrusted) return b;
   b.found = true;
   b.above = hi;
   b.below = lo;
@@ -761,7 +827,8 @@ GainBoundary boundary_gain_scale(const Scenario& sc, double rate_hz, double s_ma
   const std::vector<FrozenPose> poses = frozen_poses(sc, opt.poses);
   const int delay = delay_of(sc, opt);
   GainBoundary g;
-  auto stable = [&](double s) {
+  // log rho at scale s (rho < 1: stable).
+  auto rho_at = [&](double s) {
     ControllerConfig c = base;
     c.gain_scale *= s;
     ++g.evaluations;
@@ -771,29 +838,44 @@ GainBoundary boundary_gain_scale(const Scenario& sc, double rate_hz, double s_ma
       throw ConfigError(
           "controller: gain_scale \"auto\": the loop's linearisation cannot be trusted, " +
           a.untrusted + " (give a numeric gain_scale)");
-    return a.spectral_radius < 1.0;
+    return log_rho(a.spectral_radius);
   };
-  // Stable at s_lo, unstable at s_hi, by halving from s_max, then bisection on log s.
-  double s_hi = s_max;
-  if (stable(s_hi)) {
+  // Stable at s_lo, unstable at s_hi: down from s_max by at least a factor 2 a step, further
+  // (up to 16) where the line through the last two unstable points puts the boundary beyond
+  // (overshooting it by a fifth, so that the step usually brackets it), then refine_boundary.
+  double s_hi = s_max, y_hi = rho_at(s_hi);
+  if (y_hi < 0.0) {
     g.stable_at_max = true;
     g.stable_scale = s_max;
     return g;
   }
-  double s_lo = s_hi;
-  for (int i = 0; i < 40; ++i) {
-    s_lo /= 2.0;
-    if (stable(s_lo)) break;
-    s_hi = s_lo;
-    if (i == 39) {
-      g.unstable_scale = s_lo;
+  double s_lo = s_hi, y_lo = y_hi, s_prev = 0.0, y_prev = 0.0;
+  for (int i = 0;; ++i) {
+    double factor = 2.0;
+    if (i > 0 && std::isfinite(y_hi) && std::isfinite(y_prev) && y_prev > y_hi) {
+      // x = log s; the line through (log s_prev, y_prev) and (log s_hi, y_hi) crosses 0 at
+      // log s_hi - y_hi / slope.
+      const double slope = (y_prev - y_hi) / std::log(s_prev / s_hi);
+      factor = std::clamp(std::exp(1.2 * y_hi / slope), 2.0, 16.0);
+    }
+    s_lo = s_hi / factor;
+    if (!(s_lo > s_max * std::ldexp(1.0, -40))) {
+      g.unstable_scale = s_hi;
       return g;
     }
+    y_lo = rho_at(s_lo);
+    if (y_lo < 0.0) break;
+    s_prev = s_hi;
+    y_prev = y_hi;
+    s_hi = s_lo;
+    y_hi = y_lo;
   }
-  while (s_hi / s_lo - 1.0 > opt.rel_tol) {
-    const double mid = std::sqrt(s_hi * s_lo);
-    (stable(mid) ? s_lo : s_hi) = mid;
-  }
+  double x_s = std::log(s_lo), y_s = y_lo, x_u = std::log(s_hi), y_u = y_hi;
+  const double x_u2 = s_prev > 0.0 ? std::log(s_prev) : std::numeric_limits<double>::quiet_NaN();
+  refine_boundary(x_s, y_s, x_u, y_u, x_u2, y_prev, std::log1p(opt.rel_tol),
+                  [&](double x) { return rho_at(std::exp(x)); });
+  s_lo = std::exp(x_s);
+  s_hi = std::exp(x_u);
   g.found = true;
   g.stable_scale = s_lo;
   g.unstable_scale = s_hi;
@@ -821,8 +903,9 @@ double auto_gain_scale(const Scenario& sc, double rate_hz, double margin,
   const int delay = delay_of(sc, opt);
   // The search's cost grows as 1/rate (the period map integrates one period in steps of dt_s):
   // its worst case is refused up front (docs/INPUT_LIMITS.md) rather than run for minutes.
-  const double evals =
-      41.0 + std::ceil(std::log2(std::log(2.0) / std::log1p(opt.rel_tol)));  // halvings, bisection
+  // At most 41 steps down (a factor 2 or more each), 4 line estimates with their probes, then
+  // bisection from a factor of at most 16.
+  const double evals = 41.0 + 8.0 + std::ceil(std::log2(std::log(16.0) / std::log1p(opt.rel_tol)));
   const double cost = evals * static_cast<double>(poses.size()) * 2.0 *
                       loop_states_bound(sc, delay, opt.whole_loop) *
                       substeps_for(1.0 / rate_hz, sc.sim.dt_s);

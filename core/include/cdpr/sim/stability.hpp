@@ -94,14 +94,15 @@ double rk4_max_stable_step(std::complex<double> lambda);
 struct RateBoundary {
   bool found = false;               ///< false: stable at rate_min_hz, or unstable at rate_max_hz
   bool stable_at_max = true;        ///< false: no rate in the bracket is stable
-  double min_stable_rate_hz = 0.0;  ///< the lowest stable rate, to rel_tol (bisection)
+  double min_stable_rate_hz = 0.0;  ///< the lowest stable rate, to rel_tol
   SampledAnalysis above;            ///< at min_stable_rate_hz
   SampledAnalysis below;            ///< at the highest rate found unstable
   int evaluations = 0;              ///< one-period Jacobians computed
   std::string untrusted;            ///< as SampledAnalysis::untrusted (then nothing was found)
 };
 /// The lowest stable ZOH rate: a scan of 8 rates per decade from rate_max_hz down to the first
-/// unstable one, then bisection (geometric) in that bracket to rel_tol.
+/// unstable one, then that bracket narrowed to rel_tol on log rate (line estimates from the
+/// unstable side with a probe across each, else bisection).
 RateBoundary min_stable_rate(const Scenario& sc, const StabilityOptions& opt = {});
 
 /// One block of the whole loop's state (docs/MODEL.md §Whole-loop stability): "plant" (dp, dphi,
@@ -144,8 +145,10 @@ struct GainBoundary {
   double unstable_scale = 0.0;  ///< the smallest scale found unstable
   int evaluations = 0;
 };
-/// The boundary scale s* below `s_max` (relative to the scenario's gain scale) by bisection on
-/// log s. Throws ConfigError if the linearisation cannot be trusted.
+/// The boundary scale s* below `s_max` (relative to the scenario's gain scale) on log s: steps
+/// down by a factor 2 to 16 (extrapolating the last two unstable points) to a bracket, then line
+/// estimates from the unstable side with a probe across each, else bisection, to rel_tol.
+/// Throws ConfigError if the linearisation cannot be trusted.
 GainBoundary boundary_gain_scale(const Scenario& sc, double rate_hz, double s_max,
                                  const StabilityOptions& opt = {});
 

@@ -2,18 +2,21 @@
 // (cdpr/sim/preflight.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cdpr/io/robot_json.hpp"
 #include "cdpr/io/scenario_json.hpp"
 #include "cdpr/kinematics/kinematics.hpp"
 #include "cdpr/sim/preflight.hpp"
 #include "cdpr/sim/setup.hpp"
+#include "cdpr/sim/stability.hpp"
 #include "cli_util.hpp"
 
 namespace fs = std::filesystem;
@@ -190,4 +193,46 @@ TEST_F(PreflightTest, StudyRecordsTheVerdicts) {
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("--strict"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "t" / "runs.csv"));
+}
+
+// The study's pre-flight searches a run's gain_scale "auto" once and the run reuses it: the
+// gains each run used are the rule's own for that run's scenario (auto_gain_scale, called
+// here on the scenario alone), for two laws whose scales differ.
+TEST_F(PreflightTest, StudyRunsReuseThePreflightsAutoGains) {
+  const fs::path spec = dir / "spec.json";
+  cdpr::test::write_small_study(spec, R"([{"path": "controller.type", "values": ["idc", "joint"]},
+                {"path": "controller.gain_scale", "values": ["auto"]},
+                {"path": "simulator.control", "values": [{"mode": "sampled", "rate_hz": 2000,
+                  "delay_samples": 1}]}])",
+                                "auto_once");
+  const auto r =
+      run_cdpr("study '" + spec.string() + "' --quiet --out '" + (dir / "s").string() + "'", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream csv(cdpr::test::read_file(dir / "s" / "runs.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  std::vector<std::string> cols;
+  for (std::stringstream h(header); std::getline(h, line, ',');) cols.push_back(line);
+  const auto col = std::find(cols.begin(), cols.end(), "gain_scale") - cols.begin();
+  ASSERT_LT(static_cast<std::size_t>(col), cols.size()) << header;
+  std::vector<double> used;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream l(line); std::getline(l, header, ',');) f.push_back(header);
+    ASSERT_GT(f.size(), static_cast<std::size_t>(col)) << line;
+    used.push_back(std::stod(f[static_cast<std::size_t>(col)]));
+  }
+  ASSERT_EQ(used.size(), 2u);
+  const nlohmann::json base = nlohmann::json::parse(cdpr::test::read_file(spec))["base"];
+  int k = 0;
+  for (const char* type : {"idc", "joint"}) {
+    nlohmann::json j = base;
+    j["controller"] = {{"type", type}, {"gain_scale", "auto"}};
+    j["simulator"]["control"] = {{"mode", "sampled"}, {"rate_hz", 2000}, {"delay_samples", 1}};
+    const cdpr::Scenario sc = cdpr::scenario_from_json(j, spec.string(), dir.string());
+    const double s = cdpr::auto_gain_scale(sc, 2000.0, sc.controller.gain_margin);
+    EXPECT_NEAR(used[static_cast<std::size_t>(k)], s, 1e-6 * s) << type;  // runs.csv: 7 digits
+    ++k;
+  }
+  EXPECT_NE(used[0], used[1]);
 }

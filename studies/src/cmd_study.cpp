@@ -124,6 +124,7 @@ int study_body(const StudyArgs& a) {
     std::size_t bad = 0;
     for (const auto& r : pf) {
       spec.preflight.push_back(r.tag());
+      spec.auto_gain_scales.push_back(r.checks.step.auto_gain_scale);
       bad += r.clean() ? 0 : 1;
     }
     // On stdout: stderr's first line stays the error of a study that fails.

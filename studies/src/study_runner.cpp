@@ -34,6 +34,9 @@ nlohmann::json execute_run(const Spec& spec, const Run& run, bool log, const std
   try {
     Scenario sc = scenario_from_json(run.scenario, spec.file, spec.base_dir);
     if (!log) sc.sim.log_rate_hz = 0;
+    // The pre-flight searched the "auto" gains of this very scenario already.
+    if (sc.controller.gain_scale_auto && run.id < spec.auto_gain_scales.size())
+      sc.controller.gain_scale_auto_known = spec.auto_gain_scales[run.id];
     if (spec.force) sc.sim.max_steps = kMaxStepsForced;
     Simulator sim(sc);
     if (sim.run(interrupt_flag()) == StepStatus::Cancelled)

@@ -173,7 +173,16 @@ StepCheck check_step(const Scenario& sc) {
       s.note = buf;
       return s;
     }
-    const SampledAnalysis a = analyse_sampled(sc, sc.sim.rate_hz, opt);
+    // "auto": the rule's gains, kept (StepCheck::auto_gain_scale) for the run to reuse.
+    Scenario fixed = sc;
+    if (sc.controller.gain_scale_auto) {
+      s.auto_gain_scale = std::isfinite(sc.controller.gain_scale_auto_known)
+                              ? sc.controller.gain_scale_auto_known
+                              : auto_gain_scale(sc, sc.sim.rate_hz, sc.controller.gain_margin, opt);
+      fixed.controller.gain_scale = s.auto_gain_scale;
+      fixed.controller.gain_scale_auto = false;
+    }
+    const SampledAnalysis a = analyse_sampled(fixed, sc.sim.rate_hz, opt);
     s.analysed = true;
     s.spectral_radius = a.spectral_radius;
     if (!a.untrusted.empty()) {

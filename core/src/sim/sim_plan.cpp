@@ -147,7 +147,10 @@ SimPlan plan_simulation(const Scenario& sc) {
   // control has no rate limit, so it keeps the configured gains.
   p.cfg = sc.controller;
   if (p.cfg.gain_scale_auto) {
-    p.cfg.gain_scale = o.sampled ? auto_gain_scale(sc, o.rate_hz, p.cfg.gain_margin) : 1.0;
+    const double known = p.cfg.gain_scale_auto_known;
+    p.cfg.gain_scale = !o.sampled             ? 1.0
+                       : std::isfinite(known) ? known
+                                              : auto_gain_scale(sc, o.rate_hz, p.cfg.gain_margin);
     p.cfg.gain_scale_auto = false;
   }
   if (o.linear_analysis && o.sampled) {

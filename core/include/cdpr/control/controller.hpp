@@ -11,6 +11,7 @@
 // reads a ControllerConfig from a scenario.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -66,6 +67,9 @@ struct ControllerConfig {
   double gain_scale = 1.0;
   bool gain_scale_auto = false;
   double gain_margin = 2.0;
+  /// With gain_scale_auto: the rule's answer for this very scenario when it is already known
+  /// (a study's pre-flight computed it), so that the run does not search again. NaN: search.
+  double gain_scale_auto_known = std::numeric_limits<double>::quiet_NaN();
 
   /// True if usable; otherwise `why` says which field is wrong ("field: expected ..., got
   /// ..."). Checks every field by controller_options() and the options against the entry's

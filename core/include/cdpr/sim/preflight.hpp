@@ -15,6 +15,7 @@
 //   initial offset), else the run stops at its first step.
 #pragma once
 
+#include <limits>
 #include <map>
 #include <mutex>
 #include <string>
@@ -65,7 +66,9 @@ struct StepCheck {
   double max_real_part = 0.0;    ///< continuous: > 0 is an unstable loop
   double rate_hz = 0.0;          ///< sampled
   double spectral_radius = 0.0;  ///< sampled
-  std::string note;              ///< why skipped, or the problem
+  /// gain_scale "auto": the rule's scale at the run's rate (NaN: not "auto", or not analysed)
+  double auto_gain_scale = std::numeric_limits<double>::quiet_NaN();
+  std::string note;  ///< why skipped, or the problem
 };
 StepCheck check_step(const Scenario& sc);
 

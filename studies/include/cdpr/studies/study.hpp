@@ -61,6 +61,8 @@ struct Spec {
   /// Each run's pre-flight verdict (cdpr check): "clean" or the problems' tags; empty: not
   /// computed yet (runs.csv computes it then, in its last column `preflight`).
   std::vector<std::string> preflight;
+  /// Per run, the pre-flight's gain_scale "auto" answer (NaN: none), which the run reuses.
+  std::vector<double> auto_gain_scales;
   /// Every file the runs' scenarios read (robots, trajectory CSVs, estimates), by content, in
   /// the order of their resolved paths; filled while load_spec checks the runs (validate).
   /// The journal's header and manifest.json hold them, so an edited input is another study.

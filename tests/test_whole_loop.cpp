@@ -125,8 +125,9 @@ TEST(WholeLoop, IntegralAndEstimatorStatesAreComplete) {
   EXPECT_LT(prediction_error(make(hold("integrated", 4000.0, 1)), 4000.0, 40, 1e-6), 1e-3);
 }
 
-// The Jacobian's columns are shared among threads (each with its own run): the matrix must be
-// the same bits on one thread as on two, as each column starts from a reset controller.
+// The Jacobian's columns, and an analysis' poses, are shared among threads (each with its own
+// run): the answers must be the same bits on one thread as on two, as each column starts from a
+// reset controller and the poses are read back in order.
 TEST(WholeLoop, TheLinearisationIsTheSameOnAnyThreadCount) {
 #ifdef _OPENMP
   nlohmann::json j = hold("idc_eso", 2000.0, 1);
@@ -134,11 +135,18 @@ TEST(WholeLoop, TheLinearisationIsTheSameOnAnyThreadCount) {
   j["simulator"]["control"]["velocity_bandwidth_hz"] = 100.0;
   const Scenario sc = make(j);
   const int before = omp_get_max_threads();
+  StabilityOptions three;
+  three.poses = 3;
   omp_set_num_threads(1);
   const LoopLinearisation one = linearise_loop(sc, 2000.0, pose_of(sc));
+  const SampledAnalysis serial = analyse_sampled(sc, 2000.0, three);
   omp_set_num_threads(2);
   const LoopLinearisation two = linearise_loop(sc, 2000.0, pose_of(sc));
+  const SampledAnalysis shared = analyse_sampled(sc, 2000.0, three);  // the poses shared too
   omp_set_num_threads(before);
+  EXPECT_EQ(serial.spectral_radius, shared.spectral_radius);
+  EXPECT_EQ(serial.worst_pose, shared.worst_pose);
+  EXPECT_EQ(serial.states, shared.states);
   ASSERT_EQ(one.A.rows(), two.A.rows());
   EXPECT_TRUE(one.A.allFinite());
   EXPECT_EQ((one.A - two.A).cwiseAbs().maxCoeff(), 0.0);

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <random>
@@ -176,8 +177,12 @@ void period_map(Loop& loop, const Eigen::VectorXd& z, int delay, int k, double h
   for (int j = 0; j < delay; ++j) out.segment<kN>(kN * (j + 1)) = z.segment<kN>(kN * j);
 }
 
-Mode dominant_mode(const Eigen::EigenSolver<Eigen::MatrixXd>& es, double period_s,
-                   double radius_m) {
+// The eigenvalue of largest modulus of A and the DOF its mode moves most. Eigenvalues only (the
+// Schur vectors are not accumulated: the same QR sweeps, some 2 to 3 times cheaper at n = 88),
+// then that one eigenvector by inverse iteration, (A - sigma I) v = b with sigma a hair off the
+// eigenvalue: two solves of one complex LU.
+Mode dominant_mode(const Eigen::MatrixXd& A, double period_s, double radius_m) {
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
   const auto& ev = es.eigenvalues();
   int best = 0;
   for (int i = 1; i < ev.size(); ++i)
@@ -185,11 +190,22 @@ Mode dominant_mode(const Eigen::EigenSolver<Eigen::MatrixXd>& es, double period_
   Mode m;
   m.z = ev[best];
   m.frequency_hz = std::abs(std::arg(m.z)) / (2.0 * M_PI * period_s);
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXcd M = A.cast<std::complex<double>>();
+  const std::complex<double> sigma = m.z * (1.0 + 1e-10) + 1e-12;
+  M.diagonal().array() -= sigma;
+  const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
+  Eigen::VectorXcd v = Eigen::VectorXcd::Ones(n);
+  for (int it = 0; it < 2; ++it) {
+    v = lu.solve(v);
+    const double nv = v.norm();
+    if (!(nv > 0.0) || !std::isfinite(nv)) break;
+    v /= nv;
+  }
   // The DOF that moves most, a rotation counted as the motion it gives an anchor at the mean
   // platform radius (so metres compare with metres).
-  const Eigen::VectorXcd v = es.eigenvectors().col(best);
   double big = -1.0;
-  for (int a = 0; a < 6; ++a) {
+  for (int a = 0; a < 6 && a < n; ++a) {
     const double mag = std::abs(v[a]) * (a < 3 ? 1.0 : radius_m);
     if (mag > big) {
       big = mag;
@@ -223,9 +239,8 @@ PoseResult analyse_pose(Loop& loop, const FrozenPose& f, double period_s, int k,
     A.col(j) = (fp - fm) / (2.0 * eps);
   }
   if (!A.allFinite()) return {std::numeric_limits<double>::infinity(), Mode{}};
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A);
   PoseResult r;
-  r.mode = dominant_mode(es, period_s, radius_m);
+  r.mode = dominant_mode(A, period_s, radius_m);
   r.rho = std::abs(r.mode.z);
   return r;
 }
@@ -398,8 +413,7 @@ PoseResult analyse_pose_whole(const Scenario& sc, const ControllerConfig& cfg, c
       r.rho = std::numeric_limits<double>::infinity();
       return;
     }
-    const Eigen::EigenSolver<Eigen::MatrixXd> es(A);
-    const Mode mode = dominant_mode(es, 1.0 / rate_hz, radius_m);
+    const Mode mode = dominant_mode(A, 1.0 / rate_hz, radius_m);
     if (std::abs(mode.z) > r.rho) {
       r.rho = std::abs(mode.z);
       r.mode = mode;
@@ -499,9 +513,11 @@ double log_rho(double rho) {
 // and log rho is close to linear in x there: the estimate is the line through the two unstable
 // points nearest the boundary (x_u2, y_u2 the other one; NaN: none yet, then plain bisection).
 // Each estimate is followed by a probe tol / 2 across it, towards the other end, so that a good
-// estimate closes the bracket at once. Estimates are kept inside the middle 96 % of the bracket;
-// after four, bisection. `eval(x)` returns log rho at x. Where bisection alone takes 7
-// evaluations from a factor 2 to 1 %, this usually takes 2 or 3 (tests/test_whole_loop.cpp).
+// estimate closes the bracket at once. A line is drawn again only once a new unstable point is
+// found (else it would give the same estimate): in between, and after eight, bisection.
+// Estimates are kept inside the middle 96 % of the bracket. `eval(x)` returns log rho at x. Where
+// bisection alone takes 7 evaluations from a factor 2 to 1 %, this usually takes 2 or 3
+// (tests/test_whole_loop.cpp).
 template <class Eval>
 void refine_boundary(double& x_s, double& y_s, double& x_u, double& y_u, double x_u2, double y_u2,
                      double tol, Eval&& eval) {
@@ -516,10 +532,11 @@ void refine_boundary(double& x_s, double& y_s, double& x_u, double& y_u, double 
       y_u = y;
     }
   };
+  bool fresh = true;  // the last evaluation added an unstable point: a new line to try
   for (int step = 0; std::abs(x_u - x_s) > tol; ++step) {
     const double w = x_u - x_s;
     double x = 0.5 * (x_s + x_u);
-    const bool line = step < 4 && std::isfinite(y_u) && std::isfinite(y_u2) &&
+    const bool line = fresh && step < 8 && std::isfinite(y_u) && std::isfinite(y_u2) &&
                       std::isfinite(x_u2) && y_u2 > y_u && x_u2 != x_u;
     if (line) {
       const double root = x_u - y_u * (x_u2 - x_u) / (y_u2 - y_u);
@@ -527,11 +544,16 @@ void refine_boundary(double& x_s, double& y_s, double& x_u, double& y_u, double 
     }
     const double y = eval(x);
     take(x, y);
+    fresh = y >= 0.0;
     if (!line || std::abs(x_u - x_s) <= tol) continue;
     // The probe: across the estimate by tol / 2, on the side the boundary lies.
     const double dir = (y < 0.0 ? 1.0 : -1.0) * (w > 0.0 ? 1.0 : -1.0);
     const double xp = x + dir * 0.5 * tol;
-    if ((xp - x_s) * (x_u - xp) > 0.0) take(xp, eval(xp));
+    if ((xp - x_s) * (x_u - xp) > 0.0) {
+      const double yp = eval(xp);
+      take(xp, yp);
+      fresh = fresh || yp >= 0.0;
+    }
   }
 }
 
@@ -568,11 +590,36 @@ SampledAnalysis analyse_with(const Scenario& sc, const ControllerConfig& cfg,
     a.notes = loop_notes(sc, cfg);
     a.untrusted = static_limit(sc, cfg, poses);
   }
+  // The whole loop's poses are independent (each its own run): shared among threads, then read
+  // in pose order exactly as a serial pass would (the first untrusted pose or error ends it).
+  // Inside a parallel region (a study's runs) they stay serial, the Jacobians' columns too.
+  const long np = static_cast<long>(poses.size());
+  std::vector<PoseResult> res(static_cast<std::size_t>(np));
+  std::vector<std::string> whys(static_cast<std::size_t>(np));
+  std::vector<int> sizes(static_cast<std::size_t>(np), a.states);
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(np));
+  if (whole && a.untrusted.empty()) {
+    bool outer = false;
+#ifdef _OPENMP
+    outer = np > 1 && !omp_in_parallel() && omp_get_max_threads() > 1;
+#endif
+#pragma omp parallel for schedule(dynamic, 1) if (outer)
+    for (long i = 0; i < np; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      try {
+        res[k] =
+            analyse_pose_whole(sc, cfg, poses[k], rate_hz, delay, eps, radius, whys[k], sizes[k]);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    }
+  }
   for (std::size_t i = 0; i < poses.size() && a.untrusted.empty(); ++i) {
-    std::string why;
+    if (errors[i]) std::rethrow_exception(errors[i]);
+    std::string why = whys[i];
+    a.states = sizes[i];
     const PoseResult r =
-        whole ? analyse_pose_whole(sc, cfg, poses[i], rate_hz, delay, eps, radius, why, a.states)
-              : analyse_pose(loop, poses[i], a.period_s, a.substeps, delay, eps, radius);
+        whole ? res[i] : analyse_pose(loop, poses[i], a.period_s, a.substeps, delay, eps, radius);
     char at[48];
     std::snprintf(at, sizeof at, "at t = %.3g s of the path: ", poses[i].t_s);
     if (!why.empty()) {

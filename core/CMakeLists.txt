@@ -2,6 +2,13 @@
 # model, kinematics, dynamics, tension, workspace, trajectory, control, sim, ident, io.
 # Every .cpp under src/ belongs to it.
 file(GLOB_RECURSE CDPR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# The fuzz build (CDPR_FUZZ, scripts/fuzz.sh) links only the input readers' harnesses: the
+# simulator, the stability analysis, the workspace tools and identification are left out, so the
+# instrumented build compiles about half the library (test.sh builds it on every run).
+if(CDPR_FUZZ)
+  list(FILTER CDPR_CORE_SOURCES EXCLUDE REGEX
+       "/src/(sim/(simulator|continuous_loop|sampled_loop|stability|stability_tail|metrics_recorder|preflight|setup|estimator)|workspace/[a-z_]+|ident/(identification|identification_kinematics|excitation))\\.cpp$")
+endif()
 
 # The git commit lives in one generated file, rewritten only when it changes.
 set(CDPR_BUILD_INFO ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp)

@@ -1,9 +1,13 @@
 # The study runner (a library, so tests can use it) and the command-line program `cdpr`.
-add_library(
-  cdpr_studies STATIC
-  src/study_spec.cpp src/study_journal.cpp src/study_runner.cpp src/study_mpi.cpp src/study_shards.cpp
-  src/study_provenance.cpp src/study_interrupt.cpp src/study_folder.cpp src/progress.cpp src/study_tables.cpp
-  src/study_feasibility.cpp src/study_schedule.cpp src/study_preflight.cpp)
+set(CDPR_STUDIES_SOURCES
+    src/study_spec.cpp src/study_journal.cpp src/study_runner.cpp src/study_mpi.cpp src/study_shards.cpp
+    src/study_provenance.cpp src/study_interrupt.cpp src/study_folder.cpp src/progress.cpp src/study_tables.cpp
+    src/study_feasibility.cpp src/study_schedule.cpp src/study_preflight.cpp)
+if(CDPR_FUZZ)
+  # The fuzz harnesses read specs, nothing runs (core/CMakeLists.txt).
+  set(CDPR_STUDIES_SOURCES src/study_spec.cpp src/study_provenance.cpp src/study_feasibility.cpp)
+endif()
+add_library(cdpr_studies STATIC ${CDPR_STUDIES_SOURCES})
 # Installed as cdpr::studies. Its public headers are in include/cdpr/studies/, the layout they
 # are installed in (cmake/install.cmake), so a program includes <cdpr/studies/study.hpp> the
 # same way against the source tree or an install; the headers of src/ are internal.

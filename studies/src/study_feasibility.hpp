@@ -5,7 +5,9 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "cdpr/io/json_view.hpp"
 #include "cdpr/model/robot_model.hpp"
 #include "cdpr/sim/scenario.hpp"
 #include "cdpr/tension/tension_distribution.hpp"
@@ -27,5 +29,11 @@ HomeHold hold_at_home(const RobotModel& robot);
 /// loader reads them), the home pose and `where` (the spec and run).
 void require_feasible_home(const Scenario& sc, const nlohmann::json& scenario,
                            const std::string& base_dir, const std::string& where);
+
+/// Values for a "workspace_samples" axis: {"count": N, "seed": S, "wrench_box": [6] (default
+/// 0), "orientation_rad": [3] (default 0)}: N seeded positions from the feasible workspace of the
+/// base scenario's robot, each a JSON [x, y, z].
+std::vector<nlohmann::json> workspace_sample_values(const JsonView& v, const std::string& base_dir,
+                                                    const nlohmann::json& base_scenario);
 
 }  // namespace cdpr::study

@@ -26,10 +26,4 @@ std::vector<std::string> bad_run_lines(const Spec& spec,
 void print_bad_runs(const Spec& spec, const std::map<std::size_t, nlohmann::json>& records,
                     std::size_t cap = 20);
 
-/// Values for a "workspace_samples" axis: {"count": N, "seed": S, "wrench_box": [6] (default
-/// 0), "orientation_rad": [3] (default 0)}: N seeded positions from the feasible workspace of the
-/// base scenario's robot, each a JSON [x, y, z].
-std::vector<nlohmann::json> workspace_sample_values(const JsonView& v, const std::string& base_dir,
-                                                    const nlohmann::json& base_scenario);
-
 }  // namespace cdpr::study

@@ -413,8 +413,9 @@ m = find(rf"the boundary gain scale it finds is bracketed by held\s+simulations 
          rf"winch \({NUM}, {NUM} and {NUM} kHz, one sample of delay, the true pose or forward "
          rf"kinematics\s+with a {NUM}, {NUM} or {NUM} Hz velocity filter\)\. The misses are all on "
          rf"the winch, at boundary gain\s+scales below {NUM} where the loop's slowest mode is "
-         rf"within {NUM} of ρ = 1 \({NUM} of them: too slow\s+for the runs to tell\) or, once "
-         rf"\(the observer with the true pose at {NUM} kHz\), [\s\S]*?\({NUM} misses then\)\. "
+         rf"within {NUM} of ρ = 1 \({NUM} of them: too slow\s+for the runs to tell\) or, for "
+         rf"the observer with the true pose \({NUM} of them, at {NUM} and {NUM} kHz\), "
+         rf"[\s\S]*?\({NUM} misses then\)\. "
          rf"{NUM} combinations \(the observer and the adaptive\s+law with forward kinematics on "
          rf"the winch\) are unstable at every gain scale searched: [\s\S]*? The filter\s+is what "
          rf"costs: on the "
@@ -441,23 +442,25 @@ if m:
     check(m, 14, 2e-4, WL, what="the marginal threshold")
     check(m, 15, sum(1 for r_ in miss if r_["marginal"]), WL, what="marginal misses")
     odd = [r_ for r_ in miss if not r_["marginal"]]
-    check_true(m, len(odd) == 1 and odd[0]["controller"] == "idc_eso"
-               and odd[0]["estimator"] == "true_pose" and "active set switches" in odd[0]["notes"],
-               WL, "the one other miss: the observer with the true pose, at a switching pose")
-    if odd:
-        check(m, 16, odd[0]["rate_hz"], WL, 1e-3, "its rate, kHz")
+    check_true(m, all(r_["controller"] == "idc_eso" and r_["estimator"] == "true_pose"
+                      and "active set switches" in r_["notes"] and r_["sim_above"]["stable"]
+                      for r_ in odd),
+               WL, "the other misses: the observer with the true pose, at a switching pose")
+    check(m, 16, len(odd), WL, what="the other misses")
+    for g, r_ in zip((17, 18), odd):
+        check(m, g, r_["rate_hz"], WL, 1e-3, "their rates, kHz")
     none = [r_ for r_ in wl_rows if r_["outcome"] == "unstable at every scale"]
-    check(m, 18, len(none), WL, what="unstable at every scale")
+    check(m, 20, len(none), WL, what="unstable at every scale")
     check_true(m, {(r_["controller"], r_["drive"]) for r_ in none} == {("idc_eso", "winch"),
                ("adaptive", "winch")} and all(r_["estimator"] != "true_pose" for r_ in none), WL,
                "those are the observer and the adaptive law with FK on the winch")
     def wl(est):
         return [r_ for r_ in wl_rows if r_["controller"] == "workspace" and r_["drive"] == "ideal"
                 and r_["rate_hz"] == 1000 and r_["estimator"] == est][0]["boundary_gain_scale"]
-    check(m, 19, 1000, WL, 1e-3, "rate of the filter comparison, kHz")
-    check(m, 20, wl("true_pose"), WL, what="workspace boundary, true pose")
-    check(m, 21, wl("fk_50Hz"), WL, what="workspace boundary, 50 Hz filter")
-    check(m, 22, 50, WL, what="that filter, Hz")
+    check(m, 21, 1000, WL, 1e-3, "rate of the filter comparison, kHz")
+    check(m, 22, wl("true_pose"), WL, what="workspace boundary, true pose")
+    check(m, 23, wl("fk_50Hz"), WL, what="workspace boundary, 50 Hz filter")
+    check(m, 24, 50, WL, what="that filter, Hz")
 
 REAL_POSES_RUNS = "results/realistic_rates_poses/runs.csv"
 with open(os.path.join(REPO, REAL_POSES_RUNS), encoding="utf-8") as f:

@@ -54,6 +54,15 @@ nlohmann::json hold(const std::string& type, double rate, int delay, double gain
         {"control", {{"mode", "sampled"}, {"rate_hz", rate}, {"delay_samples", delay}}}}}};
 }
 
+// Elastic 2e5 N cables on winches with a light drum (3e-4 kg m^2): drums and stretch in the loop.
+nlohmann::json winch_plant() {
+  return {{"cable_model", "elastic"},
+          {"drive", "winch"},
+          {"cable_EA_N", 2e5},
+          {"cable_damping_N_s", 100.0},
+          {"winch", {{"inertia_kg_m2", 3e-4}, {"gear_ratio", 3.0}, {"drum_radius_m", 0.1}}}};
+}
+
 Scenario make(const nlohmann::json& j) { return scenario_from_json(j, "test.json", kStudies); }
 
 FrozenPose pose_of(const Scenario& sc) { return frozen_poses(sc, 1).front(); }
@@ -97,11 +106,7 @@ TEST(WholeLoop, PeriodsOfTheSimulatorFollowTheLinearMap) {
   nlohmann::json j = hold("idc_eso", 4000.0, 2, 0.005);
   j["simulator"]["control"]["estimator"] = "forward_kinematics";
   j["simulator"]["control"]["velocity_bandwidth_hz"] = 100.0;
-  j["plant"] = {{"cable_model", "elastic"},
-                {"drive", "winch"},
-                {"cable_EA_N", 2e5},
-                {"cable_damping_N_s", 100.0},
-                {"winch", {{"inertia_kg_m2", 3e-4}, {"gear_ratio", 3.0}, {"drum_radius_m", 0.1}}}};
+  j["plant"] = winch_plant();
   const Scenario sc = make(j);
   const LoopLinearisation lin = linearise_loop(sc, 4000.0, pose_of(sc));
   std::vector<std::string> names;
@@ -172,12 +177,7 @@ TEST(WholeLoop, TheBoundaryScaleIsBracketedToItsTolerance) {
   cases.push_back(make(hold("joint", 1000.0, 2)));
   {
     nlohmann::json j = hold("integrated", 4000.0, 1);
-    j["plant"] = {
-        {"cable_model", "elastic"},
-        {"drive", "winch"},
-        {"cable_EA_N", 2e5},
-        {"cable_damping_N_s", 100.0},
-        {"winch", {{"inertia_kg_m2", 3e-4}, {"gear_ratio", 3.0}, {"drum_radius_m", 0.1}}}};
+    j["plant"] = winch_plant();
     cases.push_back(make(j));
   }
   for (const Scenario& sc : cases) {

@@ -137,6 +137,15 @@ double radius_of(const RobotModel& r) {
   return b.cols() > 0 && s > 0 ? s / static_cast<double>(b.cols()) : 1.0;
 }
 
+// The largest of x over the fraction [from, to) of its length: the windows both tests compare.
+double window_max(const std::vector<double>& x, double from, double to) {
+  const auto n = static_cast<double>(x.size());
+  double m = 0.0;
+  for (auto k = static_cast<std::size_t>(from * n); k < static_cast<std::size_t>(to * n); ++k)
+    m = std::max(m, x[k]);
+  return m;
+}
+
 // The directions of the 1e-6 offset, position then rotation signs: the first is the default;
 // the others are tried above the boundary where the distribution's active set switches at the
 // pose (a piecewise map: the worst piece is met only by some perturbations).
@@ -173,15 +182,8 @@ SimVerdict simulate_held(Scenario sc, const Pose& pose, double scale, long perio
   v.periods = static_cast<long>(e.size());
   const SimResult& r = sim.result();
   v.cls = to_string(r.stability.cls);
-  const auto window_max = [&](double from, double to) {
-    const std::size_t a = static_cast<std::size_t>(from * static_cast<double>(e.size()));
-    const std::size_t b = static_cast<std::size_t>(to * static_cast<double>(e.size()));
-    double m = 0.0;
-    for (std::size_t k = a; k < b && k < u.size(); ++k) m = std::max(m, u[k]);
-    return m;
-  };
-  v.early = window_max(0.2, 0.4);
-  v.late = window_max(0.8, 1.0);
+  v.early = window_max(u, 0.2, 0.4);
+  v.late = window_max(u, 0.8, 1.0);
   const bool diverged = r.status == RunStatus::Diverged;
   // An unstable mode may grow into a bounded nonlinear oscillation (millimetres, tensions on
   // their bounds) before the windows: growth by 100 times the start's error counts as unstable.
@@ -221,15 +223,8 @@ LoopVerdict loop_verdict(const Scenario& sc, double rate_hz, const FrozenPose& f
   }
   std::vector<double> d(zs.size(), 0.0);
   for (std::size_t k = 1; k < zs.size(); ++k) d[k] = (zs[k] - zs[k - 1]).cwiseProduct(w).norm();
-  const auto window_max = [&](double from, double to) {
-    double m = 0.0;
-    for (auto k = static_cast<std::size_t>(from * static_cast<double>(d.size()));
-         k < static_cast<std::size_t>(to * static_cast<double>(d.size())); ++k)
-      m = std::max(m, d[k]);
-    return m;
-  };
-  v.early = window_max(0.2, 0.4);
-  v.late = window_max(0.8, 1.0);
+  v.early = window_max(d, 0.2, 0.4);
+  v.late = window_max(d, 0.8, 1.0);
   v.stable = std::isfinite(v.late) && v.late < v.early;
   return v;
 }
